@@ -1,0 +1,160 @@
+"""Irvine's parabolic ("simplified hefty") cable, Sections IV and V of the paper.
+
+The cable is described by its chord force t_i >= 0, the component of the end
+force along the chord: tau_x = t cos(beta_0) and, Eq 17,
+tau_z = rho g L / 2 + tau_x tan(beta_0) = rho g L / 2 + t sin(beta_0).
+Working with t rather than tau_x keeps every formula finite for a vertical
+cable (zero span, beta_0 = -90 deg), where tau_x = 0 but t carries the load;
+the wrench matrix in t has unit-chord columns (the paper's W_x scaled by
+cos(beta_0) column by column).
+
+The closed-form length of Section V.D is evaluated in a rearranged form that is
+free of cancellation for small sag (r -> 0) and for steep chords (B_ix -> 0).
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from ..geometry import ChordGeometry
+from .base import CableModel, CableState
+
+__all__ = ["ParabolicCable", "parabolic_state", "parabolic_profile", "length_ratio"]
+
+
+@nb.njit(cache=True, inline="always")
+def asinhc(x: float) -> float:
+    """asinh(x) / x, continuous at 0."""
+    if abs(x) < 1e-4:
+        x2 = x * x
+        return 1.0 - x2 / 6.0 + 3.0 * x2 * x2 / 40.0
+    return np.arcsinh(x) / x
+
+
+@nb.njit(cache=True)
+def length_ratio(c: float, s: float, eps: float) -> float:
+    """Parabolic cable length over chord length, l / L (Section V.D).
+
+    Parameters
+    ----------
+    c, s
+        cos(beta_0) >= 0 and sin(beta_0) of the chord.
+    eps
+        rho g L / (2 t): half the chord-weight over the chord force.
+
+    Notes
+    -----
+    With k_{1,2} = tan(beta_0) +- r/2 and r = rho g L / tau_x, the paper's
+    closed form is l = B_x (c1 k1 - c2 k2 + ln((c1 + k1)/(c2 + k2))) / (2 r).
+    Writing m_{1,2} = s +- eps = k_{1,2} cos(beta_0) and
+    n_j = sqrt(c^2 + m_j^2) = c_j cos(beta_0) gives
+    l / L = [m1 n1 - m2 n2 + c^2 (asinh k1 - asinh k2)] / (4 eps), which is
+    rationalised below when m1 and m2 have the same sign (the lowest point of
+    the profile outside the span), the case where the differences cancel.
+    """
+    if eps == 0.0:
+        return 1.0
+    m1 = s + eps
+    m2 = s - eps
+    c2 = c * c
+    n1 = np.sqrt(c2 + m1 * m1)
+    n2 = np.sqrt(c2 + m2 * m2)
+    if m1 * m2 > 0.0:
+        den = m1 * n2 + m2 * n1
+        first = s * (c2 + m1 * m1 + m2 * m2) / (m1 * n1 + m2 * n2)
+        x = 4.0 * s * eps / den
+        return first + c2 * s * asinhc(x) / den
+    logs = 0.0
+    if c > 0.0:
+        logs = c2 * (np.arcsinh(m1 / c) - np.arcsinh(m2 / c))
+    return (m1 * n1 - m2 * n2 + logs) / (4.0 * eps)
+
+
+@nb.njit(cache=True, inline="always")
+def parabolic_cable(t, c, s, L, w):
+    """End forces and length of one parabolic cable from its chord force.
+
+    Returns tau_x, tau_z [N] (Eq 17), length l [m] (Section V.D), tension at
+    the anchor T_A and at the platform T_B [N] (Eq 27 at s = 0 and s = l).
+    """
+    half = 0.5 * w * L
+    tau_x = t * c
+    tau_z = half + t * s
+    if t != 0.0:
+        length = L * length_ratio(c, s, half / t)
+    else:
+        length = np.nan
+    v_a = tau_z - w * length
+    return tau_x, tau_z, length, np.sqrt(tau_x * tau_x + v_a * v_a), np.sqrt(tau_x * tau_x + tau_z * tau_z)
+
+
+@nb.njit(cache=True, parallel=True)
+def _state_kernel(t, c, s, L, w, rho_g_true):
+    P, m = t.shape
+    out = np.empty((8, P, m))
+    for p in nb.prange(P):
+        for i in range(m):
+            tx, tz, ln, ta, tb = parabolic_cable(t[p, i], c[p, i], s[p, i], L[p, i], w[i])
+            out[0, p, i] = tx
+            out[1, p, i] = tz
+            out[2, p, i] = ln
+            out[3, p, i] = ta
+            out[4, p, i] = tb
+            out[5, p, i] = max(ta, tb)
+            out[6, p, i] = tx / (rho_g_true[i] * L[p, i])
+            # Eq 11 in chord-force form: d = -rho g B_x L / (8 tau_x) = -rho g L^2 / (8 t)
+            out[7, p, i] = -w[i] * L[p, i] * L[p, i] / (8.0 * t[p, i]) if t[p, i] != 0.0 else np.nan
+    return out
+
+
+def parabolic_state(t: np.ndarray, geometry: ChordGeometry, weight_per_length: np.ndarray,
+                    validity_weight: np.ndarray | None = None) -> CableState:
+    """State of parabolic cables with chord forces ``t`` (P, m) [N].
+
+    Parameters
+    ----------
+    t
+        Chord forces (P, m) [N].
+    geometry
+        The chords.
+    weight_per_length
+        rho_i g (m,) [N/m]; zero gives the massless straight cable.
+    validity_weight
+        rho_i g used in the validity ratio of Eq 13 (defaults to
+        ``weight_per_length``).
+    """
+    w = np.ascontiguousarray(weight_per_length, dtype=float)
+    vw = w if validity_weight is None else np.ascontiguousarray(validity_weight, dtype=float)
+    out = _state_kernel(np.ascontiguousarray(t, dtype=float), geometry.cos_beta, geometry.sin_beta,
+                        geometry.length, w, vw)
+    return CableState(tau_x=out[0], tau_z=out[1], length=out[2], tension_a=out[3], tension_b=out[4],
+                      tension_max=out[5], validity_ratio=out[6], sag=out[7], chord_force=t)
+
+
+def parabolic_profile(geometry: ChordGeometry, t: np.ndarray, weight_per_length: np.ndarray,
+                      anchors: np.ndarray, points: int = 33) -> np.ndarray:
+    """Points of each cable's parabolic profile (Eq 8) in the fixed frame.
+
+    Returns an array (P, m, points, 3) [m], from A_i (first) to B_i (last).
+    Eq 8 is parametrised by u = x / B_ix in [0, 1], where it reads
+    z = u B_iz - (rho g L^2 / (2 t)) u (1 - u), finite for a vertical cable.
+    """
+    u = np.linspace(0.0, 1.0, points)
+    w = np.asarray(weight_per_length, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bulge = np.where(t != 0, w * geometry.length**2 / (2.0 * t), np.nan)
+    horiz = geometry.span[..., None] * u  # (P, m, k)
+    z = geometry.rise[..., None] * u - bulge[..., None] * u * (1.0 - u)
+    pts = anchors[None, :, None, :] + horiz[..., None] * geometry.direction[:, :, None, :]
+    pts[..., 2] = anchors[None, :, None, 2] + z
+    return pts
+
+
+class ParabolicCable(CableModel):
+    """Irvine's parabolic heavy cable: linear statics W_x tau_x + f_cab = f_e (Eq 22)."""
+
+    name = "parabolic"
+
+    def weight_per_length(self, robot) -> np.ndarray:
+        return robot.weight_per_length

@@ -1,0 +1,118 @@
+"""Chord geometry of every cable at every pose: the vertical cable planes.
+
+For cable i at a pose, B_i = p + Q b_i.  The chord runs from the anchor A_i to
+B_i; its horizontal length is the span B_ix >= 0, its signed rise B_iz, and its
+length L_i.  The cable plane frame R_i has x_i = q_i1, the horizontal unit
+vector from A_i towards B_i (the paper's gamma_i, Eq 6).
+
+The per-pose kernels here are compiled with numba and shared by every batched
+path (statics, tension distribution, wrench sets) so that the geometry is
+written once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from .poses import Poses
+from .robot import Robot
+
+__all__ = ["ChordGeometry", "chord_geometry"]
+
+
+@nb.njit(cache=True, inline="always")
+def rotation_into(roll: float, pitch: float, yaw: float, R: np.ndarray) -> None:
+    """Write ``Rz(yaw) Ry(pitch) Rx(roll)`` into the 3x3 array R."""
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    R[0, 0] = cy * cp
+    R[0, 1] = cy * sp * sr - sy * cr
+    R[0, 2] = cy * sp * cr + sy * sr
+    R[1, 0] = sy * cp
+    R[1, 1] = sy * sp * sr + cy * cr
+    R[1, 2] = sy * sp * cr - cy * sr
+    R[2, 0] = -sp
+    R[2, 1] = cp * sr
+    R[2, 2] = cp * cr
+
+
+@nb.njit(cache=True, inline="always")
+def pose_chords(position, rpy, anchors, attachments, R, arm, chord) -> None:
+    """Fill arm[i] = Q b_i and chord[i] = B_i - A_i for one pose."""
+    rotation_into(rpy[0], rpy[1], rpy[2], R)
+    for i in range(anchors.shape[0]):
+        for k in range(3):
+            arm[i, k] = R[k, 0] * attachments[i, 0] + R[k, 1] * attachments[i, 1] + R[k, 2] * attachments[i, 2]
+            chord[i, k] = position[k] + arm[i, k] - anchors[i, k]
+
+
+@nb.njit(cache=True, parallel=True)
+def _batch_chords(position, rpy, anchors, attachments):
+    P, m = position.shape[0], anchors.shape[0]
+    arm = np.empty((P, m, 3))
+    chord = np.empty((P, m, 3))
+    for p in nb.prange(P):
+        R = np.empty((3, 3))
+        pose_chords(position[p], rpy[p], anchors, attachments, R, arm[p], chord[p])
+    return arm, chord
+
+
+@dataclass(frozen=True, eq=False)
+class ChordGeometry:
+    """Chords of m cables at P poses.
+
+    Attributes
+    ----------
+    arm : ndarray (P, m, 3)
+        [m] Q b_i, from O_B to B_i in the fixed frame.
+    chord : ndarray (P, m, 3)
+        [m] B_i - A_i in the fixed frame.
+    length : ndarray (P, m)
+        [m] chord length L_i.
+    span : ndarray (P, m)
+        [m] horizontal span B_ix >= 0.
+    rise : ndarray (P, m)
+        [m] B_iz, height of B_i above A_i (negative when the platform hangs).
+    direction : ndarray (P, m, 3)
+        Horizontal unit vector q_i1 from A_i towards B_i; for a vertical
+        cable (zero span), the fixed x axis.
+    """
+
+    arm: np.ndarray
+    chord: np.ndarray
+    length: np.ndarray
+    span: np.ndarray
+    rise: np.ndarray
+    direction: np.ndarray
+
+    @property
+    def cos_beta(self) -> np.ndarray:
+        """cos(beta_0) = B_ix / L_i, in [0, 1]."""
+        return self.span / self.length
+
+    @property
+    def sin_beta(self) -> np.ndarray:
+        """sin(beta_0) = B_iz / L_i."""
+        return self.rise / self.length
+
+    @property
+    def unit_chord(self) -> np.ndarray:
+        """(P, m, 3) unit vector from A_i to B_i."""
+        return self.chord / self.length[..., None]
+
+
+def chord_geometry(robot: Robot, poses: Poses) -> ChordGeometry:
+    """Chord geometry of every cable of ``robot`` at every pose, batched."""
+    arm, chord = _batch_chords(np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
+                               robot.anchors, robot.attachments)
+    span = np.hypot(chord[..., 0], chord[..., 1])
+    length = np.sqrt(span**2 + chord[..., 2] ** 2)
+    direction = np.zeros_like(chord)
+    flat = span > 0
+    direction[..., 0] = np.where(flat, chord[..., 0] / np.where(flat, span, 1.0), 1.0)
+    direction[..., 1] = np.where(flat, chord[..., 1] / np.where(flat, span, 1.0), 0.0)
+    return ChordGeometry(arm, chord, length, span, chord[..., 2].copy(), direction)

@@ -1,0 +1,167 @@
+"""Platform poses: batches of positions and roll-pitch-yaw orientations.
+
+A pose is the position of the platform reference point O_B in the fixed frame
+[m] and its orientation as roll, pitch, yaw [rad] with
+``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)`` mapping platform-frame vectors into the
+fixed frame (the paper's Q).  Every computation takes a :class:`Poses`, whose
+arrays have the poses on their leading axis; one pose is a batch of one.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .exceptions import PoseError
+
+__all__ = ["Poses", "as_poses", "read_poses_csv", "rotation_matrices"]
+
+
+@dataclass(frozen=True, eq=False)
+class Poses:
+    """A batch of P platform poses.
+
+    Attributes
+    ----------
+    position : ndarray (P, 3)
+        [m] O_B in the fixed frame.
+    rpy : ndarray (P, 3)
+        [rad] roll, pitch, yaw.
+    """
+
+    position: np.ndarray
+    rpy: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.position.shape[0])
+
+    def __getitem__(self, index) -> "Poses":
+        idx = np.atleast_1d(np.arange(len(self))[index])
+        return Poses(self.position[idx], self.rpy[idx])
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """(P, 3, 3) rotation matrices Q."""
+        return rotation_matrices(self.rpy)
+
+
+def as_poses(position, rpy=None) -> Poses:
+    """Make a :class:`Poses` from one pose or a batch.
+
+    Parameters
+    ----------
+    position : array_like (3,) or (P, 3), or Poses
+        [m] platform position(s).  A :class:`Poses` is returned unchanged
+        (``rpy`` must then be None).
+    rpy : array_like (3,) or (P, 3), optional
+        [rad] roll, pitch, yaw; zero when omitted.  A single orientation is
+        used for every position.
+
+    Raises
+    ------
+    PoseError
+        Wrong shapes, or non-finite values.
+    """
+    if isinstance(position, Poses):
+        if rpy is not None:
+            raise PoseError("rpy given together with a Poses object: the orientation is already in it")
+        return position
+    p = _as_batch(position, "position")
+    if rpy is None:
+        r = np.zeros_like(p)
+    else:
+        r = _as_batch(rpy, "rpy")
+        if r.shape[0] == 1 and p.shape[0] > 1:
+            r = np.repeat(r, p.shape[0], axis=0)
+        elif r.shape[0] != p.shape[0]:
+            raise PoseError(f"rpy has {r.shape[0]} rows but position has {p.shape[0]}: "
+                            "give one orientation, or one per position")
+    return Poses(p, r)
+
+
+def _as_batch(value, name: str) -> np.ndarray:
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise PoseError(f"{name}: expected numbers, got {value!r}") from None
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise PoseError(f"{name}: expected shape (3,) or (P, 3), got {np.shape(value)}")
+    if not np.all(np.isfinite(a)):
+        bad = int(np.flatnonzero(~np.all(np.isfinite(a), axis=1))[0])
+        raise PoseError(f"{name}[{bad}]: non-finite value {a[bad].tolist()}")
+    return a
+
+
+def rotation_matrices(rpy: np.ndarray) -> np.ndarray:
+    """``Rz(yaw) Ry(pitch) Rx(roll)`` for each row of ``rpy`` (P, 3) [rad] -> (P, 3, 3)."""
+    rpy = np.atleast_2d(np.asarray(rpy, dtype=float))
+    cr, cp, cy = np.cos(rpy.T)
+    sr, sp, sy = np.sin(rpy.T)
+    R = np.empty(rpy.shape[:1] + (3, 3))
+    R[:, 0, 0] = cy * cp
+    R[:, 0, 1] = cy * sp * sr - sy * cr
+    R[:, 0, 2] = cy * sp * cr + sy * sr
+    R[:, 1, 0] = sy * cp
+    R[:, 1, 1] = sy * sp * sr + cy * cr
+    R[:, 1, 2] = sy * sp * cr - cy * sr
+    R[:, 2, 0] = -sp
+    R[:, 2, 1] = cp * sr
+    R[:, 2, 2] = cp * cr
+    return R
+
+
+def read_poses_csv(path: str | Path) -> Poses:
+    """Read poses from a CSV file with a header: columns x, y, z [m] and,
+    optionally, roll, pitch, yaw [rad] (other columns are ignored).
+
+    Raises
+    ------
+    PoseError
+        Missing columns, a row that is not numeric, or an empty file; the
+        message names the file, the line and the column.
+    """
+    path = Path(path)
+    try:
+        handle = path.open(newline="", encoding="utf-8")
+    except OSError as exc:
+        raise PoseError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+    with handle:
+        reader = csv.DictReader(handle)
+        header = [h.strip() for h in (reader.fieldnames or [])]
+        reader.fieldnames = header
+        missing = [c for c in ("x", "y", "z") if c not in header]
+        if missing:
+            raise PoseError(f"{path}: missing column(s) {', '.join(missing)} in the header "
+                            f"(found {header}); the header must name x, y, z and optionally roll, pitch, yaw")
+        angles = [c for c in ("roll", "pitch", "yaw") if c in header]
+        if angles and len(angles) != 3:
+            raise PoseError(f"{path}: give all of roll, pitch, yaw or none of them (found {angles})")
+        rows = []
+        for line, row in enumerate(reader, start=2):
+            cols = ("x", "y", "z") + tuple(angles)
+            try:
+                values = [float(row[c]) for c in cols]
+            except (TypeError, ValueError):
+                bad = next(c for c in cols if not _is_number(row.get(c)))
+                raise PoseError(f"{path}: line {line}: column {bad}: expected a number, got {row.get(bad)!r}") from None
+            if not all(np.isfinite(values)):
+                raise PoseError(f"{path}: line {line}: non-finite value")
+            rows.append(values)
+    if not rows:
+        raise PoseError(f"{path}: no poses in the file")
+    a = np.array(rows)
+    rpy = a[:, 3:6] if angles else None
+    return as_poses(a[:, :3], rpy)
+
+
+def _is_number(text) -> bool:
+    try:
+        float(text)
+    except (TypeError, ValueError):
+        return False
+    return True
