@@ -17,8 +17,15 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from typing import TYPE_CHECKING
+
 from ..geometry import ChordGeometry
-from .base import CableModel, CableState
+from ..statics import linear_square_solve
+from .base import CableModel, CableState, StaticsResult
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..poses import Poses
+    from ..robot import Robot
 
 __all__ = ["ParabolicCable", "parabolic_state", "parabolic_profile", "length_ratio"]
 
@@ -108,16 +115,17 @@ def _state_kernel(t, c, s, L, w, rho_g_true):
     return out
 
 
-def parabolic_state(t: np.ndarray, geometry: ChordGeometry, weight_per_length: np.ndarray,
-                    validity_weight: np.ndarray | None = None) -> CableState:
+def parabolic_state(t: np.ndarray, length: np.ndarray, cos_beta: np.ndarray, sin_beta: np.ndarray,
+                    weight_per_length: np.ndarray, validity_weight: np.ndarray | None = None) -> CableState:
     """State of parabolic cables with chord forces ``t`` (P, m) [N].
 
     Parameters
     ----------
     t
         Chord forces (P, m) [N].
-    geometry
-        The chords.
+    length, cos_beta, sin_beta
+        Chord length L [m], cos and sin of the chord angle beta_0, (P, m)
+        (see :class:`~wrenchset.geometry.ChordGeometry`).
     weight_per_length
         rho_i g (m,) [N/m]; zero gives the massless straight cable.
     validity_weight
@@ -126,8 +134,9 @@ def parabolic_state(t: np.ndarray, geometry: ChordGeometry, weight_per_length: n
     """
     w = np.ascontiguousarray(weight_per_length, dtype=float)
     vw = w if validity_weight is None else np.ascontiguousarray(validity_weight, dtype=float)
-    out = _state_kernel(np.ascontiguousarray(t, dtype=float), geometry.cos_beta, geometry.sin_beta,
-                        geometry.length, w, vw)
+    t = np.ascontiguousarray(t, dtype=float)
+    out = _state_kernel(t, np.ascontiguousarray(cos_beta), np.ascontiguousarray(sin_beta),
+                        np.ascontiguousarray(length), w, vw)
     return CableState(tau_x=out[0], tau_z=out[1], length=out[2], tension_a=out[3], tension_b=out[4],
                       tension_max=out[5], validity_ratio=out[6], sag=out[7], chord_force=t)
 
@@ -156,5 +165,14 @@ class ParabolicCable(CableModel):
 
     name = "parabolic"
 
-    def weight_per_length(self, robot) -> np.ndarray:
+    def weight_per_length(self, robot: "Robot") -> np.ndarray:
+        """[N/m] the cable weight per length this model accounts for."""
         return robot.weight_per_length
+
+    def square_statics(self, robot: "Robot", poses: "Poses", external_wrench: np.ndarray) -> StaticsResult:
+        """Eq 26, then Eq 17, Eq 11, Section V.D and Eq 27 per cable."""
+        t, L, c, s, status, residual = linear_square_solve(robot, poses, external_wrench,
+                                                           self.weight_per_length(robot))
+        state = parabolic_state(t, L, c, s, self.weight_per_length(robot), robot.weight_per_length)
+        return StaticsResult(self.name, poses, external_wrench, status, state, residual,
+                             np.zeros(len(poses), dtype=int))

@@ -1,0 +1,22 @@
+"""Shared fixtures; hypothesis is seeded so that every run checks the same cases."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+import wrenchset as ws
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "configs"
+
+settings.register_profile("wrenchset", derandomize=True, deadline=None, max_examples=60,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("wrenchset")
+
+
+@pytest.fixture(scope="session")
+def robocrane() -> ws.Robot:
+    return ws.load_robot(CONFIGS / "robocrane_6x6.yaml")

@@ -1,0 +1,298 @@
+"""The catenary cable, inextensible (Eqs 1-4) and elastic (``math.md``).
+
+With w = rho g, unstrained length l0, compliance kappa = 1 / EA (zero for an
+inextensible cable) and end force (tau_x, tau_z) at B_i, write
+V_B = tau_z and V_A = tau_z - w l0 for the vertical force at either end and
+T_B, T_A for the end tensions.  The position of B_i in the cable plane
+(math.md; Eqs 1-2 when kappa = 0) is
+
+    B_x = tau_x l0 kappa + (tau_x / w) [asinh(V_B / tau_x) - asinh(V_A / tau_x)]
+    B_z = l0 (V_A + V_B) kappa / 2 + (T_B - T_A) / w
+
+and is evaluated here as divided differences,
+B_x = tau_x l0 (kappa + G), B_z = l0 (V_A + V_B) (kappa / 2 + 1 / (T_A + T_B)),
+with G = [asinh(V_B/tau_x) - asinh(V_A/tau_x)] / (V_B - V_A), so that the
+equations stay exact as w -> 0 (massless limit) and tau_x -> 0 (vertical
+cable).  The robot statics with m = n couples these 2m equations with the n
+equilibrium equations ``W_1 tau_x + W_3 tau_z = f_e`` (Eqs 5-7); it is solved
+by Newton's method from the parabolic solution, batched over poses.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..geometry import ChordGeometry, chord_geometry
+from ..tolerances import tol
+from .base import CableModel, CableState, StaticsResult, StaticsStatus
+from .parabolic import ParabolicCable
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..poses import Poses
+    from ..robot import Robot
+
+__all__ = [
+    "CatenaryCable",
+    "catenary_endpoint",
+    "catenary_jacobian",
+    "catenary_state",
+    "catenary_given_tau_x",
+]
+
+# Above this, the Newton iterate is accepted as a solution (relative residual).
+_ACCEPT = 1e-10
+
+
+def _asinhc(x):
+    small = np.abs(x) < 1e-4
+    xs = np.where(small, 1.0, x)
+    return np.where(small, 1.0 - x * x / 6.0 + 3.0 * x**4 / 40.0, np.arcsinh(xs) / xs)
+
+
+def _divided(vb, va, tau):
+    """G and H: divided differences over [V_A, V_B] of asinh(V / tau_x) and of V / T(V)."""
+    tb = np.hypot(tau, vb)
+    ta = np.hypot(tau, va)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        same = vb * va > 0.0
+        equal = vb == va
+        den = vb * ta + va * tb
+        x = (vb - va) * (vb + va) / den
+        g_same = _asinhc(x) * (vb + va) / den
+        h_same = tau * tau * (vb + va) / (tb * ta * den)
+        diff = vb - va
+        g_other = (np.arcsinh(vb / tau) - np.arcsinh(va / tau)) / diff
+        h_other = (vb / tb - va / ta) / diff
+        g_eq = 1.0 / tb
+        h_eq = tau * tau / tb**3
+    g = np.where(same, g_same, np.where(equal, g_eq, g_other))
+    h = np.where(same, h_same, np.where(equal, h_eq, h_other))
+    return g, h, ta, tb
+
+
+def catenary_endpoint(tau_x, tau_z, l0, w, compliance):
+    """Position (B_x, B_z) [m] of the cable end in the cable plane (math.md).
+
+    Parameters
+    ----------
+    tau_x, tau_z
+        [N] force the platform applies to the cable at B_i (tau_x >= 0).
+    l0
+        [m] unstrained length.
+    w
+        [N/m] weight per unstrained length, rho g.
+    compliance
+        [1/N] 1 / EA; zero for the inextensible catenary (Eqs 1-2).
+    """
+    va = tau_z - w * l0
+    g, _, ta, tb = _divided(tau_z, va, tau_x)
+    bx = tau_x * l0 * (compliance + g)
+    bz = l0 * (va + tau_z) * (0.5 * compliance + 1.0 / (ta + tb))
+    return bx, bz
+
+
+def catenary_jacobian(tau_x, tau_z, l0, w, compliance):
+    """Partial derivatives of (B_x, B_z) with respect to (tau_x, tau_z, l0).
+
+    Returns the six arrays dBx/dtau_x, dBx/dtau_z, dBx/dl0, dBz/dtau_x,
+    dBz/dtau_z, dBz/dl0 (the 2x3 Jacobian is symmetric in its force block).
+    """
+    va = tau_z - w * l0
+    g, h, ta, tb = _divided(tau_z, va, tau_x)
+    cross = -tau_x * l0 * (tau_z + va) / (ta * tb * (ta + tb))
+    return (l0 * (compliance + g - h), cross, tau_x * (compliance + 1.0 / ta),
+            cross, l0 * (compliance + h), va * (compliance + 1.0 / ta))
+
+
+def catenary_state(tau_x, tau_z, l0, w, validity_weight, chord_length) -> CableState:
+    """Cable state from the end force and unstrained length."""
+    va = tau_z - w * l0
+    ta = np.hypot(tau_x, va)
+    tb = np.hypot(tau_x, tau_z)
+    nan = np.full_like(tau_x, np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = tau_x / (validity_weight * chord_length)
+    return CableState(tau_x=tau_x, tau_z=tau_z, tension_a=ta, tension_b=tb, tension_max=np.maximum(ta, tb),
+                      length=l0, validity_ratio=ratio, sag=nan, chord_force=nan)
+
+
+def _start_from_parabolic(robot: "Robot", poses: "Poses", fe: np.ndarray, compliance: np.ndarray):
+    """Parabolic solution (Eq 26, Eq 17, Section V.D), with l0 shortened by the mean stretch."""
+    para = ParabolicCable().square_statics(robot, poses, fe)
+    c = para.cables
+    tau = np.maximum(c.tau_x, 0.0)
+    mean_tension = 0.5 * (c.tension_a + c.tension_b)
+    l0 = c.length / (1.0 + compliance * mean_tension)
+    return para, tau, c.tau_z.copy(), l0
+
+
+def _equilibrium_columns(robot: "Robot", geom: ChordGeometry):
+    """W_1 and W_3 of Eq 5, (P, n, m): wrenches of unit tau_x and unit tau_z."""
+    rows = list(robot.wrench_rows)
+    q1 = geom.direction
+    z = np.zeros_like(q1)
+    z[..., 2] = 1.0
+    w1 = np.concatenate([q1, np.cross(geom.arm, q1)], axis=-1)[..., rows]
+    w3 = np.concatenate([z, np.cross(geom.arm, z)], axis=-1)[..., rows]
+    return np.swapaxes(w1, -1, -2), np.swapaxes(w3, -1, -2)
+
+
+def _square_newton(geom: ChordGeometry, W1, W3, fe, tau, vz, l0, w, kappa):
+    """Newton's method on the 3m x 3m system, scaled, with projection and backtracking.
+
+    Unknowns are scaled by a force scale S per pose (tau_x, tau_z) and by the
+    chord (l0); residuals are the endpoint errors over the chord and the
+    equilibrium error over S.  Returns tau_x, tau_z, l0, the final relative
+    residual and the iteration count per pose.
+    """
+    P, m = tau.shape
+    L = geom.length
+    S = np.maximum(np.abs(fe).max(-1), (w * L).sum(-1))[:, None]
+    x = np.concatenate([tau / S, vz / S, l0 / L], axis=1)
+
+    def unpack(x, rows):
+        return x[:, :m] * S[rows], x[:, m:2 * m] * S[rows], x[:, 2 * m:] * L[rows]
+
+    def residual(x, rows):
+        t, v, l = unpack(x, rows)
+        bx, bz = catenary_endpoint(t, v, l, w, kappa)
+        eq = np.einsum("pnm,pm->pn", W1[rows], t) + np.einsum("pnm,pm->pn", W3[rows], v) - fe[rows]
+        r = np.concatenate([(bx - geom.span[rows]) / L[rows], (bz - geom.rise[rows]) / L[rows],
+                            eq / S[rows]], axis=1)
+        f = np.abs(r).max(-1)
+        return r, np.where(np.isfinite(f), f, np.inf)
+
+    everything = np.arange(P)
+    r, f = residual(x, everything)
+    iters = np.zeros(P, dtype=int)
+    live = np.ones(P, dtype=bool)
+    idx = np.arange(m)
+    for _ in range(tol.newton_max_iter):
+        act = np.flatnonzero(live & (f > tol.newton_rtol))
+        if act.size == 0:
+            break
+        t, v, l = unpack(x[act], act)
+        jx_t, jx_v, jx_l, jz_t, jz_v, jz_l = catenary_jacobian(t, v, l, w, kappa)
+        Sa, La = S[act], L[act]
+        J = np.zeros((act.size, 3 * m, 3 * m))
+        J[:, idx, idx] = jx_t * Sa / La
+        J[:, idx, m + idx] = jx_v * Sa / La
+        J[:, idx, 2 * m + idx] = jx_l
+        J[:, m + idx, idx] = jz_t * Sa / La
+        J[:, m + idx, m + idx] = jz_v * Sa / La
+        J[:, m + idx, 2 * m + idx] = jz_l
+        J[:, 2 * m:, :m] = W1[act]
+        J[:, 2 * m:, m:2 * m] = W3[act]
+        rhs = -r[act]
+        bad = ~(np.all(np.isfinite(J), axis=(1, 2)) & np.all(np.isfinite(rhs), axis=1))
+        J[bad] = np.eye(3 * m)
+        rhs[bad] = 0.0
+        try:
+            dx = np.linalg.solve(J, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            dx = np.einsum("pij,pj->pi", np.linalg.pinv(J), rhs)
+        iters[act] += 1
+        live[act[bad]] = False
+        # Backtracking on the largest residual, keeping tau_x >= 0 and l0 > 0.
+        alpha = np.ones(act.size)
+        pending = ~bad
+        for _ in range(16):
+            k = np.flatnonzero(pending)
+            if k.size == 0:
+                break
+            rows = act[k]
+            trial = x[rows] + alpha[k, None] * dx[k]
+            trial[:, :m] = np.maximum(trial[:, :m], 0.0)
+            trial[:, 2 * m:] = np.maximum(trial[:, 2 * m:], 1e-3 * x[rows, 2 * m:])
+            rt, ft = residual(trial, rows)
+            good = ft < f[rows]
+            x[rows[good]], r[rows[good]], f[rows[good]] = trial[good], rt[good], ft[good]
+            pending[k[good]] = False
+            alpha[k[~good]] *= 0.5
+        live[act[pending]] = False  # no decrease along the Newton direction: stalled
+    t, v, l = unpack(x, everything)
+    return t, v, l, f, iters
+
+
+class CatenaryCable(CableModel):
+    """The inextensible catenary (Eqs 1-4): heavy, sagging, rigid cables."""
+
+    name = "catenary"
+
+    def compliance(self, robot: "Robot") -> np.ndarray:
+        """[1/N] 1 / EA of each cable (zero: inextensible)."""
+        return np.zeros(robot.m)
+
+    def square_statics(self, robot: "Robot", poses: "Poses", external_wrench: np.ndarray) -> StaticsResult:
+        """The coupled statics (Eqs 4-7 or their elastic form), by Newton's
+        method from the parabolic solution; status per pose."""
+        kappa = self.compliance(robot)
+        para, tau0, vz0, l00 = _start_from_parabolic(robot, poses, external_wrench, kappa)
+        P, m = tau0.shape
+        status = np.full(P, StaticsStatus.OK, dtype=np.int8)
+        singular = para.status == StaticsStatus.SINGULAR
+        status[singular] = StaticsStatus.SINGULAR
+        go = np.flatnonzero(~singular)
+        w = robot.weight_per_length
+        tau = np.full((P, m), np.nan)
+        vz = np.full((P, m), np.nan)
+        l0 = np.full((P, m), np.nan)
+        resid = np.full(P, np.nan)
+        iters = np.zeros(P, dtype=int)
+        if go.size:
+            sub = poses[go]
+            geom = chord_geometry(robot, sub)
+            W1, W3 = _equilibrium_columns(robot, geom)
+            t, v, l, f, it = _square_newton(geom, W1, W3, external_wrench[go], tau0[go], vz0[go], l00[go],
+                                               w, kappa)
+            tau[go], vz[go], l0[go], resid[go], iters[go] = t, v, l, f, it
+            converged = f <= _ACCEPT
+            was_slack = para.status[go] == StaticsStatus.SLACK
+            at_zero = np.any((t <= 0.0) & (geom.span > tol.coincide), axis=1)
+            failed = ~converged
+            status[go[failed & (was_slack | at_zero)]] = StaticsStatus.SLACK
+            status[go[failed & ~(was_slack | at_zero)]] = StaticsStatus.NOT_CONVERGED
+        chord = chord_geometry(robot, poses).length
+        state = catenary_state(tau, vz, l0, w, robot.weight_per_length, chord)
+        return StaticsResult(self.name, poses, external_wrench, status, state, resid, iters)
+
+
+def catenary_given_tau_x(geometry: ChordGeometry, tau_x: np.ndarray, w: np.ndarray, compliance: np.ndarray,
+                         tau_z0: np.ndarray, l00: np.ndarray, max_iter: int | None = None):
+    """The catenary through A_i and B_i that carries a given tau_x, per cable.
+
+    Solves the two endpoint equations for (tau_z, l0) by Newton's method,
+    batched over every cable of every pose; used to check a distribution
+    computed with the parabolic model a posteriori.
+
+    Returns
+    -------
+    tau_z, l0 : ndarray (P, m)
+    residual : ndarray (P, m)
+        max(|B_x - span|, |B_z - rise|) / L.
+    """
+    L = geometry.length
+    scale = np.maximum(np.abs(tau_z0), np.abs(tau_x)) + w * L
+    v = np.array(tau_z0, dtype=float)
+    l = np.array(l00, dtype=float)
+    res = np.full(v.shape, np.inf)
+    for _ in range(max_iter or tol.newton_max_iter):
+        bx, bz = catenary_endpoint(tau_x, v, l, w, compliance)
+        rx, rz = (bx - geometry.span) / L, (bz - geometry.rise) / L
+        res = np.maximum(np.abs(rx), np.abs(rz))
+        if np.all(~(res > tol.newton_rtol)):
+            break
+        _, jx_v, jx_l, _, jz_v, jz_l = catenary_jacobian(tau_x, v, l, w, compliance)
+        det = jx_v * jz_l - jx_l * jz_v
+        dv = -(jz_l * (bx - geometry.span) - jx_l * (bz - geometry.rise)) / det
+        dl = -(-jz_v * (bx - geometry.span) + jx_v * (bz - geometry.rise)) / det
+        step = np.where(np.isfinite(dv) & np.isfinite(dl) & (res > tol.newton_rtol), 1.0, 0.0)
+        # Keep the step within the scale of the problem: Newton on the
+        # catenary overshoots from a poor start.
+        dv = np.clip(np.nan_to_num(dv), -scale, scale)
+        dl = np.clip(np.nan_to_num(dl), -0.5 * l, 0.5 * l)
+        v = v + step * dv
+        l = l + step * dl
+    return v, l, res

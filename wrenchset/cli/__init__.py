@@ -1,0 +1,57 @@
+"""The ``wrenchset`` command line.
+
+One module per command in this package; each defines ``add_parser(subparsers)``
+which registers its sub-command and sets ``func(args) -> int`` on it.  Errors
+of the user's making (a bad robot file, bad poses) are printed as one line,
+``wrenchset: error: ...``, with exit status 2; never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+
+from ..exceptions import WrenchsetError
+
+__all__ = ["main", "build_parser"]
+
+#: sub-command modules, in the order ``--help`` lists them.
+COMMANDS = ("check", "statics", "compare")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .. import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="wrenchset",
+        description="Static analysis of cable-driven parallel robots with heavy cables.",
+    )
+    parser.add_argument("--version", action="version", version=f"wrenchset {__version__}")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output (repeatable)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in COMMANDS:
+        importlib.import_module(f"{__name__}.{name}").add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``wrenchset`` command; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.WARNING - 10 * min(args.verbose, 2),
+                        format="%(asctime)s %(name)s: %(message)s", stream=sys.stderr)
+    try:
+        return int(args.func(args) or 0)
+    except WrenchsetError as exc:
+        msg = str(exc).replace("\n", "\n  ")
+        print(f"wrenchset: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("wrenchset: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,21 @@
+"""``wrenchset check CONFIG``: validate a robot file and summarise it."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..robot import load_robot
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("check", help="validate a robot file and summarise the robot",
+                       description="Validate a robot file; print a summary, or the problems found.")
+    p.add_argument("config", help="robot file (YAML)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    robot = load_robot(args.config)
+    print(robot.summary())
+    print(f"{args.config}: ok")
+    return 0

@@ -1,0 +1,258 @@
+"""Platform statics: external wrench, W_x and f_cab (Eqs 19-25), and the
+square solve of Eq 26.
+
+Equilibrium of the platform with heavy parabolic cables, Eq 22:
+
+    W_x tau_x + f_cab = f_e,
+
+with W_x = [w_x1 ... w_xm] (Eqs 20, 24), w_xi = [r_i; Q b_i x r_i],
+r_i = [cos gamma_i, sin gamma_i, tan beta_0i], and f_cab = sum_i f_cab_i
+(Eqs 21, 25), f_i = [0, 0, rho g L_i / 2].  The massless straight cable is the
+case rho = 0.  Internally the unknowns are the chord forces
+t_i = tau_x,i / cos(beta_0i), whose matrix ``W_u = W_x diag(cos beta_0)`` has
+unit-chord columns and stays finite for a vertical cable.
+
+Rows: the 6-D wrench is ``[Fx, Fy, Fz, Mx, My, Mz]``; point-mass robots keep
+the forces, planar robots (x-z plane) keep Fx, Fz and My.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .exceptions import ModelError, PoseError
+from .geometry import ChordGeometry, chord_geometry, pose_chords
+from .linalg import lu_solve_inplace
+from .poses import Poses, as_poses
+from .robot import Robot
+from .tolerances import tol
+
+__all__ = [
+    "external_wrench",
+    "wrench_matrix",
+    "cable_weight_wrench",
+    "equilibrium_residual",
+    "solve_statics",
+    "linear_square_solve",
+]
+
+
+def external_wrench(robot: Robot, poses: Poses, payload=None, wrench=None) -> np.ndarray:
+    """The wrench f_e applied to the platform at O_B, (P, n) [N, N m].
+
+    Parameters
+    ----------
+    robot, poses
+    payload : float or array_like (P,), optional
+        [kg] payload carried at the centre of mass; default the robot's
+        minimal payload.
+    wrench : array_like (6,), (n,), (P, 6) or (P, n), optional
+        [N, N m] an applied wrench at O_B, added to gravity.  A 6-D wrench
+        is reduced to the robot's rows.
+
+    Notes
+    -----
+    Gravity of platform and payload, ``[0, 0, -(M + m_p) g]``, acts at the
+    centre of mass c; its moment about O_B is ``(Q c) x F``.
+    """
+    P = len(poses)
+    mp = robot.payload_min if payload is None else payload
+    mp = np.broadcast_to(np.asarray(mp, dtype=float), (P,)) if np.ndim(mp) == 0 else np.asarray(mp, dtype=float)
+    if mp.shape != (P,):
+        raise PoseError(f"payload: expected a number or {P} values, got shape {mp.shape}")
+    fz = -(robot.mass + mp) * robot.gravity
+    f6 = np.zeros((P, 6))
+    f6[:, 2] = fz
+    if np.any(robot.center_of_mass != 0.0):
+        arm = poses.rotation @ robot.center_of_mass  # (P, 3)
+        f6[:, 3] = arm[:, 1] * fz
+        f6[:, 4] = -arm[:, 0] * fz
+    rows = list(robot.wrench_rows)
+    fe = f6[:, rows]
+    if wrench is not None:
+        w = np.asarray(wrench, dtype=float)
+        if w.ndim == 1:
+            w = w[None, :]
+        if w.ndim != 2 or w.shape[0] not in (1, P) or w.shape[1] not in (6, robot.n):
+            raise PoseError(f"wrench: expected shape (6,), ({robot.n},), (P, 6) or (P, {robot.n}) "
+                            f"with P = {P}, got {np.shape(wrench)}")
+        if not np.all(np.isfinite(w)):
+            raise PoseError("wrench: non-finite value")
+        if w.shape[1] == 6 and robot.n != 6:
+            w = w[:, rows]
+        fe = fe + w
+    return fe
+
+
+def _rows6(vectors: np.ndarray, arm: np.ndarray) -> np.ndarray:
+    """Stack forces (..., 3) applied at arm (..., 3) into wrenches (..., 6)."""
+    return np.concatenate([vectors, np.cross(arm, vectors)], axis=-1)
+
+
+def wrench_matrix(robot: Robot, poses: Poses | None = None, geometry: ChordGeometry | None = None,
+                  basis: str = "tau_x") -> np.ndarray:
+    """The wrench matrix of the parabolic (and massless) cables, (P, n, m).
+
+    Parameters
+    ----------
+    basis : {"tau_x", "chord"}
+        ``"tau_x"``: the paper's W_x (Eqs 20, 24), columns per unit of
+        horizontal force; infinite for a vertical cable.  ``"chord"``: the
+        columns per unit of chord force, ``W_x diag(cos beta_0)``, whose force
+        parts are the unit chord vectors A_i -> B_i.
+    """
+    g = geometry if geometry is not None else chord_geometry(robot, poses)
+    if basis == "chord":
+        r = g.unit_chord
+    elif basis == "tau_x":
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = g.unit_chord / g.cos_beta[..., None]
+    else:
+        raise ValueError(f"basis must be 'tau_x' or 'chord', got {basis!r}")
+    cols = _rows6(r, g.arm)[..., list(robot.wrench_rows)]  # (P, m, n)
+    return np.swapaxes(cols, -1, -2)
+
+
+def cable_weight_wrench(robot: Robot, poses: Poses | None = None, geometry: ChordGeometry | None = None,
+                        weight_per_length: np.ndarray | None = None) -> np.ndarray:
+    """f_cab (Eqs 21, 25), (P, n): half of each chord's weight, rho g L / 2,
+    acting upwards on the cable at B_i."""
+    g = geometry if geometry is not None else chord_geometry(robot, poses)
+    w = robot.weight_per_length if weight_per_length is None else np.asarray(weight_per_length, dtype=float)
+    f = np.zeros(g.chord.shape)
+    f[..., 2] = 0.5 * w * g.length
+    return _rows6(f, g.arm).sum(axis=-2)[..., list(robot.wrench_rows)]
+
+
+def equilibrium_residual(W: np.ndarray, x: np.ndarray, offset: np.ndarray, fe: np.ndarray) -> np.ndarray:
+    """Relative residual of ``W x + offset = fe`` per pose, (P,).
+
+    The infinity norm of the residual over the largest term of the balance:
+    ``max(|fe|, |offset|, max_i |x_i| |W[:, i]|)``.
+    """
+    res = np.einsum("pnm,pm->pn", W, x) + offset - fe
+    scale = np.maximum.reduce([np.abs(fe).max(-1), np.abs(offset).max(-1),
+                               (np.abs(W).max(-2) * np.abs(x)).max(-1), np.full(len(fe), np.finfo(float).tiny)])
+    return np.abs(res).max(-1) / scale
+
+
+@nb.njit(cache=True, inline="always")
+def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
+    """Chord-basis columns W (n, m) and rhs -= f_cab for one pose."""
+    m = arm.shape[0]
+    col = np.empty(6)
+    fcab = np.empty(6)
+    for i in range(m):
+        dx, dy, dz = chord[i, 0], chord[i, 1], chord[i, 2]
+        span = np.sqrt(dx * dx + dy * dy)
+        length = np.sqrt(span * span + dz * dz)
+        L[i] = length
+        c[i] = span / length
+        s[i] = dz / length
+        ex, ey, ez = dx / length, dy / length, dz / length
+        ax, ay, az = arm[i, 0], arm[i, 1], arm[i, 2]
+        col[0], col[1], col[2] = ex, ey, ez
+        col[3] = ay * ez - az * ey
+        col[4] = az * ex - ax * ez
+        col[5] = ax * ey - ay * ex
+        h = 0.5 * w[i] * length
+        fcab[0], fcab[1], fcab[2] = 0.0, 0.0, h
+        fcab[3], fcab[4], fcab[5] = ay * h, -ax * h, 0.0
+        for r in range(rows.shape[0]):
+            W[r, i] = col[rows[r]]
+            rhs[r] -= fcab[rows[r]]
+
+
+@nb.njit(cache=True, parallel=True)
+def _linear_square_kernel(position, rpy, anchors, attachments, w, fe, rows, singular_tol, block):
+    P, m = position.shape[0], anchors.shape[0]
+    n = rows.shape[0]
+    t = np.empty((P, m))
+    L = np.empty((P, m))
+    c = np.empty((P, m))
+    s = np.empty((P, m))
+    status = np.zeros(P, dtype=np.int8)
+    residual = np.empty(P)
+    nblocks = (P + block - 1) // block
+    for blk in nb.prange(nblocks):
+        R = np.empty((3, 3))
+        arm = np.empty((m, 3))
+        chord = np.empty((m, 3))
+        W = np.empty((n, m))
+        A = np.empty((n, m))
+        rhs = np.empty(n)
+        x = np.empty(n)
+        for p in range(blk * block, min(P, (blk + 1) * block)):
+            pose_chords(position[p], rpy[p], anchors, attachments, R, arm, chord)
+            for r in range(n):
+                rhs[r] = fe[p, r]
+            _columns(arm, chord, w, rows, W, rhs, L[p], c[p], s[p])
+            A[:, :] = W
+            x[:] = rhs
+            ratio = lu_solve_inplace(A, x)
+            if ratio < singular_tol:
+                status[p] = 2
+                t[p, :] = np.nan
+                residual[p] = np.nan
+                continue
+            scale = 1e-300
+            worst = 0.0
+            for r in range(n):
+                acc = -rhs[r]
+                scale = max(scale, abs(fe[p, r]), abs(fe[p, r] - rhs[r]))
+                for i in range(m):
+                    acc += W[r, i] * x[i]
+                    scale = max(scale, abs(W[r, i] * x[i]))
+                worst = max(worst, abs(acc))
+            residual[p] = worst / scale
+            for i in range(m):
+                t[p, i] = x[i]
+                if x[i] < 0.0:
+                    status[p] = 1
+    return t, L, c, s, status, residual
+
+
+def linear_square_solve(robot: Robot, poses: Poses, external: np.ndarray, weight_per_length: np.ndarray):
+    """Eq 26 for cables of weight ``weight_per_length`` (zero: massless), batched.
+
+    Returns chord forces t (P, m) [N], chord lengths L, cos and sin of beta_0
+    (P, m), status codes (P,) and relative residuals (P,).
+    """
+    if robot.m != robot.n:
+        raise ModelError(f"the square statics needs as many cables as DOF; {robot.name} has {robot.m} cables "
+                         f"for {robot.n} DOF: use the tension distribution (wrenchset.distribute)")
+    return _linear_square_kernel(
+        np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,
+        np.ascontiguousarray(weight_per_length, dtype=float), np.ascontiguousarray(external, dtype=float),
+        np.array(robot.wrench_rows, dtype=np.int64), tol.singular, 256)
+
+
+def solve_statics(robot: Robot, position, rpy=None, *, model: str = "parabolic", payload=None, wrench=None):
+    """Statics of a robot with as many cables as DOF, at one pose or a batch.
+
+    Parameters
+    ----------
+    robot
+        A :class:`~wrenchset.robot.Robot` with m = n.
+    position, rpy
+        One pose or P poses (see :func:`~wrenchset.poses.as_poses`), or a
+        :class:`~wrenchset.poses.Poses` as ``position``.
+    model : {"massless", "parabolic", "catenary", "elastic-catenary"}
+    payload : float or (P,), optional
+        [kg] payload; default the robot's minimal payload.
+    wrench : optional
+        [N, N m] wrench applied at O_B besides gravity (see
+        :func:`external_wrench`).
+
+    Returns
+    -------
+    StaticsResult
+        Per-pose status, cable forces, tensions and lengths.  Poses that fail
+        get their status; nothing is raised for them.
+    """
+    from .cables import get_model
+
+    poses = as_poses(position, rpy)
+    fe = external_wrench(robot, poses, payload, wrench)
+    return get_model(model).square_statics(robot, poses, fe)
