@@ -1,0 +1,120 @@
+"""Grids of poses over a robot's workspace region.
+
+The region comes from the robot file (``workspace: cylinder`` or ``box``).  A
+grid keeps the points of a regular lattice that lie inside the region; the
+lattice spans the region's bounding box (for a section, its bounding square).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .exceptions import PoseError
+from .poses import Poses, as_poses
+from .robot import CylinderRegion, Robot, Workspace
+
+__all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace"]
+
+
+def require_workspace(robot: Robot) -> Workspace:
+    """The robot's workspace region, or a clear error when the file has none."""
+    if robot.workspace is None:
+        raise PoseError(f"{robot.source}: workspace: missing key; add a 'workspace' region "
+                        "(cylinder or box) to the robot file, or give the poses explicitly")
+    return robot.workspace
+
+
+@dataclass(frozen=True, eq=False)
+class SectionGrid:
+    """A horizontal section of the workspace at height z, on an N x N lattice.
+
+    Attributes
+    ----------
+    x, y : ndarray (N,)
+        [m] lattice coordinates.
+    z : float
+        [m] height of the section.
+    inside : ndarray (N, N) of bool
+        ``inside[j, i]`` is True where (x[i], y[j]) lies in the region.
+    poses : Poses
+        The inside points, row by row (y outer, x inner), zero orientation.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    z: float
+    inside: np.ndarray
+    poses: Poses
+
+    def to_image(self, values: np.ndarray, fill: float = np.nan) -> np.ndarray:
+        """Scatter per-pose ``values`` (P, ...) back onto the (N, N, ...) lattice."""
+        values = np.asarray(values)
+        out = np.full(self.inside.shape + values.shape[1:], fill, dtype=float)
+        out[self.inside] = values
+        return out
+
+
+def _check_resolution(resolution: int) -> int:
+    if isinstance(resolution, bool) or int(resolution) != resolution or resolution < 2:
+        raise PoseError(f"resolution: expected a whole number of at least 2, got {resolution!r}")
+    return int(resolution)
+
+
+def section_grid(robot: Robot, z: float | None = None, resolution: int = 41, rpy=None) -> SectionGrid:
+    """The lattice points of the workspace section at height ``z``.
+
+    Parameters
+    ----------
+    robot
+        A robot whose file has a ``workspace`` region.
+    z : float, optional
+        [m] height of the section; default the bottom of the region.
+    resolution : int
+        Points along each axis of the section's bounding square (default 41).
+    rpy : array_like (3,), optional
+        [rad] orientation given to every pose (default zero).
+
+    Raises
+    ------
+    PoseError
+        No workspace in the robot file, a bad resolution, or a height outside
+        the region.
+    """
+    region = require_workspace(robot)
+    n = _check_resolution(resolution)
+    z0, z1 = region.z_range
+    z = z0 if z is None else float(z)
+    if not (z0 - 1e-9 <= z <= z1 + 1e-9):
+        raise PoseError(f"height {z:g} m is outside the workspace, which spans z = {z0:g}..{z1:g} m")
+    lo, hi = region.bounds
+    if isinstance(region, CylinderRegion):
+        x = np.linspace(lo[0], hi[0], n)
+        y = np.linspace(lo[1], hi[1], n)
+    else:
+        x = np.linspace(lo[0], hi[0], n) if hi[0] > lo[0] else np.array([lo[0]])
+        y = np.linspace(lo[1], hi[1], n) if hi[1] > lo[1] else np.array([lo[1]])
+    X, Y = np.meshgrid(x, y)
+    pts = np.stack([X, Y, np.full_like(X, z)], axis=-1)
+    inside = region.contains(pts)
+    return SectionGrid(x, y, z, inside, as_poses(pts[inside], rpy))
+
+
+def region_grid(robot: Robot, resolution: int | tuple[int, int, int] = 11) -> np.ndarray:
+    """Lattice points (K, 3) [m] inside the whole workspace region.
+
+    ``resolution`` is the number of points along each axis of the bounding
+    box (one number, or one per axis); a flat extent gets a single point.
+    """
+    region = require_workspace(robot)
+    res = (resolution,) * 3 if np.ndim(resolution) == 0 else tuple(resolution)
+    if len(res) != 3:
+        raise PoseError(f"resolution: expected one number or three, got {resolution!r}")
+    res = tuple(_check_resolution(r) for r in res)
+    lo, hi = region.bounds
+    axes = [np.linspace(lo[k], hi[k], res[k]) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3)]
+    pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    return pts[region.contains(pts)]
+
+
