@@ -14,6 +14,8 @@ platform:
 cable:
   linear_density: 0.343
   axial_stiffness: 7.85e6
+  # Table I gives no tension limits: 10 N keeps the cables taut, 20 kN is about a third of
+  # the breaking load of a 10 mm steel wire rope.
   tension: {min: 10.0, max: 20000.0}
 cables:
   - {anchor: [-6.982, -4, 8], attachment: [-0.693, 0.4, 0]}

@@ -12,6 +12,12 @@ __all__ = [
     "ConfigError",
     "PoseError",
     "ModelError",
+    "EmptySetError",
+    "FlatSetError",
+    "ExportError",
+    "SweepError",
+    "WrenchSetError",
+    "DistributionError",
 ]
 
 
@@ -44,3 +50,33 @@ class PoseError(WrenchsetError, ValueError):
 
 class ModelError(WrenchsetError, ValueError):
     """An unknown cable model, or a model asked for something it cannot do."""
+
+
+class EmptySetError(WrenchsetError, ValueError):
+    """A set asked for is empty (for example the slice of the available wrench
+    set at a moment the cables cannot balance)."""
+
+
+class FlatSetError(WrenchsetError, ValueError):
+    """A set has no interior in the space it is drawn in, so it has no closed
+    mesh (a rank-deficient wrench matrix, parallel generators)."""
+
+
+class ExportError(WrenchsetError, ValueError):
+    """A mesh or scene cannot be written as asked (unknown file format)."""
+
+
+class SweepError(WrenchsetError):
+    """A workspace sweep cannot start or go on (e.g. its output folder holds
+    another sweep's results); the message says what to do."""
+
+
+class WrenchSetError(WrenchsetError, ValueError):
+    """A wrench, a required wrench set or a polytope given in a shape, or
+    with values, that cannot be used (the message gives the expected shape)."""
+
+
+class DistributionError(WrenchsetError, ValueError):
+    """A tension distribution asked for with an unknown or unavailable solver,
+    an unknown objective, or data of the wrong shape (the message says what
+    is accepted)."""

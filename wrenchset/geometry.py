@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from .parallel import threads_for
 from .poses import Poses
 from .robot import Robot
 
@@ -107,8 +108,9 @@ class ChordGeometry:
 
 def chord_geometry(robot: Robot, poses: Poses) -> ChordGeometry:
     """Chord geometry of every cable of ``robot`` at every pose, batched."""
-    arm, chord = _batch_chords(np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
-                               robot.anchors, robot.attachments)
+    with threads_for(len(poses)):
+        arm, chord = _batch_chords(np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
+                                   robot.anchors, robot.attachments)
     span = np.hypot(chord[..., 0], chord[..., 1])
     length = np.sqrt(span**2 + chord[..., 2] ** 2)
     direction = np.zeros_like(chord)

@@ -122,46 +122,59 @@ def read_poses_csv(path: str | Path) -> Poses:
     Raises
     ------
     PoseError
-        Missing columns, a row that is not numeric, or an empty file; the
-        message names the file, the line and the column.
+        An unreadable file, a header without x, y, z (or with only some of
+        roll, pitch, yaw, or a column named twice), a missing or non-numeric
+        value, or no poses at all; the message names the file and, for a
+        bad value, its line and column.
     """
     path = Path(path)
     try:
-        handle = path.open(newline="", encoding="utf-8")
+        with path.open(newline="", encoding="utf-8-sig") as handle:
+            return _read_poses(csv.reader(handle), path)
     except OSError as exc:
         raise PoseError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
-    with handle:
-        reader = csv.DictReader(handle)
-        header = [h.strip() for h in (reader.fieldnames or [])]
-        reader.fieldnames = header
-        missing = [c for c in ("x", "y", "z") if c not in header]
-        if missing:
-            raise PoseError(f"{path}: missing column(s) {', '.join(missing)} in the header "
-                            f"(found {header}); the header must name x, y, z and optionally roll, pitch, yaw")
-        angles = [c for c in ("roll", "pitch", "yaw") if c in header]
-        if angles and len(angles) != 3:
-            raise PoseError(f"{path}: give all of roll, pitch, yaw or none of them (found {angles})")
-        rows = []
-        for line, row in enumerate(reader, start=2):
-            cols = ("x", "y", "z") + tuple(angles)
-            try:
-                values = [float(row[c]) for c in cols]
-            except (TypeError, ValueError):
-                bad = next(c for c in cols if not _is_number(row.get(c)))
-                raise PoseError(f"{path}: line {line}: column {bad}: expected a number, got {row.get(bad)!r}") from None
-            if not all(np.isfinite(values)):
-                raise PoseError(f"{path}: line {line}: non-finite value")
-            rows.append(values)
+    except UnicodeDecodeError as exc:
+        raise PoseError(f"{path}: not a UTF-8 text file (byte {exc.start})") from None
+    except csv.Error as exc:
+        raise PoseError(f"{path}: not a valid CSV file: {exc}") from None
+
+
+def _read_poses(reader, path: Path) -> Poses:
+    header = [h.strip() for h in next(reader, [])]
+    if not header:
+        raise PoseError(f"{path}: the file is empty; it needs a header naming x, y, z "
+                        "and optionally roll, pitch, yaw")
+    twice = sorted({h for h in header if header.count(h) > 1 and h})
+    if twice:
+        raise PoseError(f"{path}: column(s) {', '.join(twice)} named twice in the header")
+    missing = [c for c in ("x", "y", "z") if c not in header]
+    if missing:
+        raise PoseError(f"{path}: missing column(s) {', '.join(missing)} in the header "
+                        f"(found {header}); the header must name x, y, z and optionally roll, pitch, yaw")
+    angles = [c for c in ("roll", "pitch", "yaw") if c in header]
+    if angles and len(angles) != 3:
+        raise PoseError(f"{path}: give all of roll, pitch, yaw or none of them (found {angles})")
+    columns = ("x", "y", "z") + tuple(angles)
+    index = [header.index(c) for c in columns]
+    rows = []
+    for row in reader:
+        if not any(cell.strip() for cell in row):
+            continue  # blank lines separate blocks of poses in hand-written files
+        rows.append([_number(row, k, name, path, reader.line_num) for k, name in zip(index, columns)])
     if not rows:
-        raise PoseError(f"{path}: no poses in the file")
+        raise PoseError(f"{path}: no poses in the file, only a header")
     a = np.array(rows)
-    rpy = a[:, 3:6] if angles else None
-    return as_poses(a[:, :3], rpy)
+    return as_poses(a[:, :3], a[:, 3:6] if angles else None)
 
 
-def _is_number(text) -> bool:
+def _number(row: list[str], k: int, name: str, path: Path, line: int) -> float:
+    """The finite number in cell ``k`` of a CSV row, or a PoseError naming line and column."""
+    if k >= len(row) or not row[k].strip():
+        raise PoseError(f"{path}: line {line}: column {name}: missing value")
     try:
-        float(text)
-    except (TypeError, ValueError):
-        return False
-    return True
+        value = float(row[k])
+    except ValueError:
+        raise PoseError(f"{path}: line {line}: column {name}: expected a number, got {row[k]!r}") from None
+    if not np.isfinite(value):
+        raise PoseError(f"{path}: line {line}: column {name}: expected a finite number, got {row[k].strip()}")
+    return value

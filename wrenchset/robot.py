@@ -10,6 +10,7 @@ what every computation in wrenchset takes.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal, Mapping
@@ -49,25 +50,33 @@ MOTIONS: dict[str, tuple[int, ...]] = {
 
 # --------------------------------------------------------------------------- schema
 def _finite(v: Any) -> Any:
-    if isinstance(v, bool):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise ValueError(f"expected a number, got {v!r}")
-    if isinstance(v, (int, float)):
-        if not math.isfinite(v):
-            raise ValueError(f"expected a finite number, got {v}")
-        return float(v)
-    raise ValueError(f"expected a number, got {v!r}")
+    try:
+        x = float(v)
+    except OverflowError:
+        raise ValueError(f"expected a finite number, got an integer of {len(str(v))} digits") from None
+    if not math.isfinite(x):
+        raise ValueError(f"expected a finite number, got {v}")
+    return x
 
 
-def _vec3(v: Any) -> Any:
-    if not isinstance(v, (list, tuple)):
-        raise ValueError(f"expected 3 numbers, got {v!r}")
-    if len(v) != 3:
-        raise ValueError(f"expected 3 numbers, got {len(v)}")
-    return [_finite(x) for x in v]
+def _numbers(count: int):
+    """A validator of a list of exactly ``count`` finite numbers."""
+
+    def check(v: Any) -> Any:
+        if not isinstance(v, (list, tuple)):
+            raise ValueError(f"expected {count} numbers, got {v!r}")
+        if len(v) != count:
+            raise ValueError(f"expected {count} numbers, got {len(v)}")
+        return [_finite(x) for x in v]
+
+    return check
 
 
 Number = Annotated[float, BeforeValidator(_finite)]
-Vec3 = Annotated[list[float], BeforeValidator(_vec3)]
+Vec3 = Annotated[list[float], BeforeValidator(_numbers(3))]
+Vec6 = Annotated[list[float], BeforeValidator(_numbers(6))]
 Positive = Annotated[float, BeforeValidator(_finite), Field(gt=0)]
 NonNegative = Annotated[float, BeforeValidator(_finite), Field(ge=0)]
 
@@ -119,12 +128,14 @@ class _CylinderSpec(_Strict):
     height: NonNegative
 
 
-class _BoxSpec(_Strict):
+class _RangeSpec(_Strict):
+    """An axis-aligned range of 3-vectors: a box [m], or a force [N] or moment [N m] range."""
+
     min: Vec3
     max: Vec3
 
     @model_validator(mode="after")
-    def _ordered(self) -> "_BoxSpec":
+    def _ordered(self) -> "_RangeSpec":
         bad = [ax for ax, lo, hi in zip("xyz", self.min, self.max) if lo > hi]
         if bad:
             raise ValueError(f"min is above max along {', '.join(bad)}")
@@ -133,13 +144,23 @@ class _BoxSpec(_Strict):
 
 class _WorkspaceSpec(_Strict):
     cylinder: _CylinderSpec | None = None
-    box: _BoxSpec | None = None
+    box: _RangeSpec | None = None
 
     @model_validator(mode="after")
     def _one_region(self) -> "_WorkspaceSpec":
         if (self.cylinder is None) == (self.box is None):
             raise ValueError("give exactly one region: 'cylinder' or 'box'")
         return self
+
+
+class _DisturbanceSpec(_Strict):
+    force: _RangeSpec | None = None
+    moment: _RangeSpec | None = None
+
+
+class _RequiredSpec(_Strict):
+    disturbance: _DisturbanceSpec | None = None
+    wrenches: list[Vec6] = Field(default_factory=list)
 
 
 class _RobotSpec(_Strict):
@@ -153,6 +174,7 @@ class _RobotSpec(_Strict):
     anchors: list[Vec3] | None = None
     attachments: list[Vec3] | None = None
     workspace: _WorkspaceSpec | None = None
+    required: _RequiredSpec | None = None
 
 
 # --------------------------------------------------------------------------- regions
@@ -250,6 +272,16 @@ class Robot:
         [N] allowed tension anywhere along each cable.
     cable_names : tuple of str
     workspace : CylinderRegion or BoxRegion or None
+        The default region of sweeps and reports.
+    disturbance_min, disturbance_max : ndarray (6,)
+        [N, N m] bounds of the disturbance wrench ``[Fx, Fy, Fz, Mx, My, Mz]``
+        at O_B in the fixed frame that must be balanced on top of the gravity
+        of platform and payload, for every payload of the payload range
+        (the ``required.disturbance`` section); zeros when the file gives none.
+    required_wrenches : ndarray (k, 6)
+        [N, N m] further wrenches at O_B, fixed frame, that must be available
+        (``required.wrenches``); shape (0, 6) when the file gives none.
+        Components outside :attr:`wrench_rows` are zero.
     source : str
         The file (or ``"<mapping>"``) the robot was read from.
     """
@@ -269,6 +301,9 @@ class Robot:
     tension_max: np.ndarray
     cable_names: tuple[str, ...]
     workspace: Workspace | None = None
+    disturbance_min: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    disturbance_max: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    required_wrenches: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
     description: str | None = None
     source: str = "<mapping>"
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False)
@@ -304,7 +339,9 @@ class Robot:
             if key not in values:
                 raise AttributeError(f"Robot has no attribute {key!r}")
             old = values[key]
-            if isinstance(old, np.ndarray):
+            if key == "required_wrenches":
+                val = np.array(val, dtype=float).reshape(-1, 6)
+            elif isinstance(old, np.ndarray):
                 val = np.broadcast_to(np.asarray(val, dtype=float), old.shape).copy()
             values[key] = val
         return Robot(**values)
@@ -326,6 +363,11 @@ class Robot:
                              f"axis at ({w.center[0]:g}, {w.center[1]:g})")
             else:
                 lines.append(f"  workspace box {np.round(w.min, 6).tolist()} .. {np.round(w.max, 6).tolist()} m")
+        if np.any(self.disturbance_min != 0.0) or np.any(self.disturbance_max != 0.0):
+            lines.append(f"  required disturbance {np.round(self.disturbance_min, 6).tolist()} .. "
+                         f"{np.round(self.disturbance_max, 6).tolist()} N, N m")
+        if len(self.required_wrenches):
+            lines.append(f"  {len(self.required_wrenches)} further required wrench(es)")
         span = np.ptp(self.anchors, axis=0)
         lines.append(f"  anchor extent {np.round(span, 3).tolist()} m")
         return "\n".join(lines)
@@ -340,31 +382,26 @@ def _span(a: np.ndarray) -> str:
 
 
 # --------------------------------------------------------------------------- loading
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """Safe loader that refuses duplicate keys (a silent overwrite hides typos)."""
+class _PlainLoader(yaml.SafeLoader):
+    """The safe loader, reading ``7.85e6`` as a number.
+
+    YAML 1.1 reads a float without a dot or a signed exponent (``7.85e6``,
+    ``1e3``) as a string; engineers write numbers that way, so the YAML 1.2
+    float forms are numbers here too.
+    """
 
 
-def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    seen: dict[Any, Any] = {}
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {key!r}", key_node.start_mark)
-        seen[key] = True
-    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-# YAML 1.1 reads ``7.85e6`` (no sign in the exponent) as a string; engineers
-# write it that way, so accept the YAML 1.2 float forms as numbers too.
-import re as _re  # noqa: E402
-
-_UniqueKeyLoader.add_implicit_resolver(
+_PlainLoader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
-    _re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
     list("-+0123456789"),
 )
+
+_YAML_CORE = "tag:yaml.org,2002:"
+#: The tags of plain data; any other (``!!python/...``, ``!!binary``, a local
+#: ``!tag``) is refused before anything is constructed.
+_PLAIN_TAGS = frozenset(_YAML_CORE + t for t in ("str", "int", "float", "bool", "null", "map", "seq",
+                                                  "merge", "timestamp"))
 
 
 def load_robot(path: str | Path) -> Robot:
@@ -378,27 +415,77 @@ def load_robot(path: str | Path) -> Robot:
     Raises
     ------
     ConfigError
-        The file cannot be read, is not safe YAML, or describes an invalid
-        robot; the message names the file and the key path.
+        The file cannot be read, is not plain YAML (bad syntax, a tag, a
+        duplicate key), or describes an invalid robot; the message names the
+        file and the key path.
     """
     source = str(path)
     try:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(source, [("", f"cannot read the file: {exc.strerror or exc}")]) from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(source, [("", f"not a UTF-8 text file (byte {exc.start}): a robot file is "
+                                        "plain YAML text")]) from None
+    return robot_from_mapping(_read_plain_yaml(text, source), source=source)
+
+
+def _read_plain_yaml(text: str, source: str) -> Any:
+    """Parse YAML text into plain Python data, refusing tags and duplicate keys.
+
+    The document is composed into nodes and checked before any object is
+    constructed, so a ``!!python/...`` tag never reaches a constructor.
+    """
+    loader = _PlainLoader(text)
     try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.constructor.ConstructorError as exc:
-        mark = exc.problem_mark
-        where = f"line {mark.line + 1}: " if mark is not None else ""
-        raise ConfigError(source, [("", f"{where}{exc.problem} (only plain YAML is accepted; "
-                                        "tags such as !!python/... are refused)")]) from None
+        node = loader.get_single_node()
+        if node is None:
+            raise ConfigError(source, [("", "the file is empty: a robot file is a mapping of keys "
+                                            "(see docs/robot-files.md)")])
+        problems = _plain_yaml_problems(node)
+        if problems:
+            raise ConfigError(source, problems)
+        return loader.construct_document(node)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
         problem = getattr(exc, "problem", None) or str(exc)
         raise ConfigError(source, [("", f"{where}not valid YAML: {problem}")]) from None
-    return robot_from_mapping(data, source=source)
+    finally:
+        loader.dispose()
+
+
+def _plain_yaml_problems(root: yaml.Node) -> list[tuple[str, str]]:
+    """``(key_path, message)`` for every non-plain tag and duplicate key under ``root``."""
+    problems: list[tuple[int, str, str]] = []
+    seen: set[int] = set()  # aliases share nodes; a recursive alias would loop
+    stack: list[tuple[yaml.Node, tuple[Any, ...]]] = [(root, ())]
+    while stack:
+        node, loc = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        line = node.start_mark.line + 1
+        if node.tag not in _PLAIN_TAGS:
+            tag = node.tag.replace(_YAML_CORE, "!!")
+            problems.append((line, _key_path(loc), f"line {line}: the tag {tag} is refused: a robot file is plain "
+                                             "YAML (mappings, lists, numbers, strings), nothing is executed"))
+            continue
+        if isinstance(node, yaml.MappingNode):
+            first: dict[str, int] = {}
+            for key_node, value_node in node.value:
+                key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node.start_mark)
+                key_line = key_node.start_mark.line + 1
+                if key in first and key_node.tag != _YAML_CORE + "merge":
+                    problems.append((key_line, _key_path(loc + (key,)),
+                                     f"line {key_line}: duplicate key (first given on line {first[key]}): "
+                                     "give each key once"))
+                first.setdefault(key, key_line)
+                stack.append((key_node, loc + (key,)))
+                stack.append((value_node, loc + (key,)))
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((item, loc + (i,)) for i, item in enumerate(node.value))
+    return [(path, msg) for _, path, msg in sorted(problems)]
 
 
 def robot_from_mapping(data: Any, source: str = "<mapping>") -> Robot:
@@ -491,8 +578,11 @@ def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
 
     if motion == "point":
         for i in np.flatnonzero(np.any(attach_a != 0.0, axis=1)):
-            problems.append((f"{where}[{i}].attachment" if where == "cables" else f"attachments[{i}]",
+            problems.append((_point_key(where, i, "attachment"),
                              "a point-mass platform has every cable at its origin: use [0, 0, 0] or omit it"))
+        if np.any(com != 0.0):
+            problems.append(("platform.center_of_mass",
+                             "a point-mass platform carries its mass at its origin: use [0, 0, 0] or omit it"))
     if motion == "planar":
         for i in np.flatnonzero(anchors_a[:, 1] != 0.0):
             problems.append((_point_key(where, i, "anchor"), "a planar robot lies in the x-z plane: y must be 0"))
@@ -500,6 +590,8 @@ def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
             problems.append((_point_key(where, i, "attachment"), "a planar robot lies in the x-z plane: y must be 0"))
         if com[1] != 0.0:
             problems.append(("platform.center_of_mass", "a planar robot lies in the x-z plane: y must be 0"))
+        problems.extend(_planar_workspace_problems(spec.workspace))
+    disturbance_min, disturbance_max, required = _required(spec.required, motion, problems)
 
     region = _region(spec.workspace)
     if region is not None and not problems:
@@ -528,10 +620,64 @@ def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
         tension_max=t_max,
         cable_names=tuple(names),
         workspace=region,
+        disturbance_min=disturbance_min,
+        disturbance_max=disturbance_max,
+        required_wrenches=required,
         description=spec.description,
         source=source,
         raw=raw,
     )
+
+
+def _planar_workspace_problems(ws: _WorkspaceSpec | None) -> list[tuple[str, str]]:
+    if ws is None:
+        return []
+    if ws.cylinder is not None:
+        return [("workspace.cylinder", "a planar robot moves in the x-z plane: give a flat box "
+                                       "with min[1] = max[1] = 0 instead")]
+    assert ws.box is not None
+    if ws.box.min[1] != 0.0 or ws.box.max[1] != 0.0:
+        return [("workspace.box", "a planar robot moves in the x-z plane: y must be 0 in min and max")]
+    return []
+
+
+_WRENCH_NAMES = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+
+
+def _required(spec: _RequiredSpec | None, motion: str, problems: list[tuple[str, str]]):
+    """Disturbance bounds (6,), (6,) and further required wrenches (k, 6) [N, N m].
+
+    A component that the platform's motion does not keep (a moment on a
+    point mass, Fy on a planar robot) must be zero: it could not be balanced,
+    nor would it be checked.
+    """
+    lo, hi, extra = np.zeros(6), np.zeros(6), np.zeros((0, 6))
+    if spec is None:
+        return lo, hi, extra
+    dropped = [k for k in range(6) if k not in MOTIONS[motion]]
+    parts = (("force", slice(0, 3)), ("moment", slice(3, 6)))
+    for part, rows in parts:
+        rng = getattr(spec.disturbance, part) if spec.disturbance is not None else None
+        if rng is None:
+            continue
+        lo[rows], hi[rows] = rng.min, rng.max
+        for bound, values in (("min", lo), ("max", hi)):
+            bad = [_WRENCH_NAMES[k] for k in dropped if rows.start <= k < rows.stop and values[k] != 0.0]
+            if bad:
+                problems.append((f"required.disturbance.{part}.{bound}", _dropped_message(motion, bad)))
+    if spec.wrenches:
+        extra = np.array(spec.wrenches, dtype=float)
+        for i, w in enumerate(extra):
+            bad = [_WRENCH_NAMES[k] for k in dropped if w[k] != 0.0]
+            if bad:
+                problems.append((f"required.wrenches[{i}]", _dropped_message(motion, bad)))
+    return lo, hi, extra
+
+
+def _dropped_message(motion: str, names: list[str]) -> str:
+    kept = ", ".join(_WRENCH_NAMES[k] for k in MOTIONS[motion])
+    kind = "point-mass" if motion == "point" else motion
+    return f"a {kind} platform takes only {kept}: {', '.join(names)} must be 0"
 
 
 def _point_key(where: str, i: int, what: str) -> str:

@@ -24,6 +24,7 @@ import numpy as np
 from .exceptions import ModelError, PoseError
 from .geometry import ChordGeometry, chord_geometry, pose_chords
 from .linalg import lu_solve_inplace
+from .parallel import threads_for
 from .poses import Poses, as_poses
 from .robot import Robot
 from .tolerances import tol
@@ -191,7 +192,8 @@ def _linear_square_kernel(position, rpy, anchors, attachments, w, fe, rows, sing
             A[:, :] = W
             x[:] = rhs
             ratio = lu_solve_inplace(A, x)
-            if ratio < singular_tol:
+            # ``not >=`` also catches NaN: a cable of zero length has no direction.
+            if not ratio >= singular_tol:
                 status[p] = 2
                 t[p, :] = np.nan
                 residual[p] = np.nan
@@ -222,10 +224,11 @@ def linear_square_solve(robot: Robot, poses: Poses, external: np.ndarray, weight
     if robot.m != robot.n:
         raise ModelError(f"the square statics needs as many cables as DOF; {robot.name} has {robot.m} cables "
                          f"for {robot.n} DOF: use the tension distribution (wrenchset.distribute)")
-    return _linear_square_kernel(
-        np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,
-        np.ascontiguousarray(weight_per_length, dtype=float), np.ascontiguousarray(external, dtype=float),
-        np.array(robot.wrench_rows, dtype=np.int64), tol.singular, 256)
+    with threads_for(len(poses)):
+        return _linear_square_kernel(
+            np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,
+            np.ascontiguousarray(weight_per_length, dtype=float), np.ascontiguousarray(external, dtype=float),
+            np.array(robot.wrench_rows, dtype=np.int64), tol.singular, 256)
 
 
 def solve_statics(robot: Robot, position, rpy=None, *, model: str = "parabolic", payload=None, wrench=None):

@@ -32,12 +32,40 @@ class Tolerances:
         wrench scale.
     newton_max_iter : int
         Iteration cap of the catenary Newton solves.
+    flat : float
+        Relative size below which a 3-D set is flat or a direction vanishes
+        in the wrench-set meshes: an inscribed ball smaller than ``flat``
+        times the set's size, a cross product smaller than ``flat`` times
+        the product of its factors' norms.  The exact polytopes of
+        :mod:`wrenchset.aws` use it for their rank tests too: parallel
+        generators, a flat zonotope, a subset of generators spanning no
+        facet.
+    membership : float
+        Relative slack of the wrench-set membership and feasibility tests: a
+        required set is inside an available wrench set when no facet is
+        violated by more than ``membership`` times the set's size
+        (``|centre| + sum_i |generator_i|`` in the scaled wrench space).
+    distribution_feasibility : float
+        Relative slack of the tension-distribution bounds: a chord force
+        beyond its bound by less than this times the pose's force scale
+        (the largest finite bound) counts as within it.
+    distribution_pivot : float
+        The min-norm objective restricted to the equilibrium solutions is
+        singular when a Cholesky pivot falls below this times the largest
+        diagonal entry (vertical cables whose forces it does not determine).
+    distribution_max_iter : int
+        Iteration cap of the native tension-distribution active-set solver.
     """
 
     coincide: float = 1e-9
     singular: float = 1e-12
     newton_rtol: float = 1e-12
     newton_max_iter: int = 60
+    flat: float = 1e-9
+    membership: float = 1e-9
+    distribution_feasibility: float = 1e-11
+    distribution_pivot: float = 1e-12
+    distribution_max_iter: int = 200
 
 
 tol = Tolerances()

@@ -15,7 +15,8 @@ from .exceptions import PoseError
 from .poses import Poses, as_poses
 from .robot import CylinderRegion, Robot, Workspace
 
-__all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace"]
+__all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace", "RegionLattice", "region_lattice",
+           "parse_orientations", "lattice_poses"]
 
 
 def require_workspace(robot: Robot) -> Workspace:
@@ -107,14 +108,127 @@ def region_grid(robot: Robot, resolution: int | tuple[int, int, int] = 11) -> np
     ``resolution`` is the number of points along each axis of the bounding
     box (one number, or one per axis); a flat extent gets a single point.
     """
+    return region_lattice(robot, resolution).points
+
+
+# --------------------------------------------------------------------------- lattices with orientations
+@dataclass(frozen=True, eq=False)
+class RegionLattice:
+    """The lattice points inside the workspace region, with their lattice indices.
+
+    Attributes
+    ----------
+    axes : tuple of three ndarray
+        [m] lattice coordinates along x, y and z (a flat extent has one).
+    inside : ndarray (nx, ny, nz) of bool
+        Which lattice points lie in the region.
+    points : ndarray (K, 3)
+        [m] the inside points, x outer, z inner (C order of ``inside``).
+    index : ndarray (K, 3) of int
+        Lattice indices (i, j, k) of each inside point.
+    """
+
+    axes: tuple[np.ndarray, np.ndarray, np.ndarray]
+    inside: np.ndarray
+    points: np.ndarray
+    index: np.ndarray
+
+    @property
+    def spacing(self) -> np.ndarray:
+        """[m] lattice step along x, y, z (zero along a flat extent)."""
+        return np.array([a[1] - a[0] if a.size > 1 else 0.0 for a in self.axes])
+
+    @property
+    def cell_volume(self) -> float:
+        """[m^3] volume each lattice point stands for (area for a plane region, [m^2])."""
+        h = self.spacing
+        return float(np.prod(h[h > 0])) if np.any(h > 0) else 0.0
+
+    def to_volume(self, values: np.ndarray, fill: float = np.nan) -> np.ndarray:
+        """Scatter per-point ``values`` (K,) back onto the (nx, ny, nz) lattice."""
+        out = np.full(self.inside.shape, fill, dtype=float)
+        out[self.inside] = values
+        return out
+
+
+def region_lattice(robot: Robot, resolution: int | tuple[int, int, int] = 11) -> RegionLattice:
+    """The points of :func:`region_grid` with the lattice they come from.
+
+    Raises
+    ------
+    PoseError
+        No workspace in the robot file, or a bad resolution.
+    """
     region = require_workspace(robot)
     res = (resolution,) * 3 if np.ndim(resolution) == 0 else tuple(resolution)
     if len(res) != 3:
         raise PoseError(f"resolution: expected one number or three, got {resolution!r}")
     res = tuple(_check_resolution(r) for r in res)
     lo, hi = region.bounds
-    axes = [np.linspace(lo[k], hi[k], res[k]) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3)]
-    pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    return pts[region.contains(pts)]
+    axes = tuple(np.linspace(lo[k], hi[k], res[k]) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3))
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+    inside = region.contains(grid)
+    return RegionLattice(axes, inside, grid[inside], np.argwhere(inside))
 
 
+def parse_orientations(spec: str | None) -> np.ndarray:
+    """Orientations (O, 3) [rad] from a text specification in degrees.
+
+    Parameters
+    ----------
+    spec : str or None
+        Either a list of ``roll,pitch,yaw`` triples separated by ``;``
+        (``"0,0,0; 10,0,0"``), or a grid ``roll=A:B:N,pitch=...,yaw=...``
+        where each angle is a single value or ``start:stop:count`` (angles
+        not named are zero).  None or an empty text gives the zero
+        orientation.
+
+    Raises
+    ------
+    PoseError
+        The text cannot be read; the message shows the expected forms.
+    """
+    if spec is None or not spec.strip():
+        return np.zeros((1, 3))
+    text = spec.replace(" ", "")
+    help_ = ("expected 'roll,pitch,yaw[;roll,pitch,yaw...]' or 'roll=A:B:N,pitch=A:B:N,yaw=A:B:N' "
+             "in degrees")
+    try:
+        if "=" in text:
+            ranges = {"roll": [0.0], "pitch": [0.0], "yaw": [0.0]}
+            for part in text.split(","):
+                name, value = part.split("=")
+                if name not in ranges:
+                    raise ValueError(name)
+                bits = value.split(":")
+                if len(bits) == 1:
+                    ranges[name] = [float(bits[0])]
+                elif len(bits) == 3 and int(bits[2]) >= 1:
+                    ranges[name] = list(np.linspace(float(bits[0]), float(bits[1]), int(bits[2])))
+                else:
+                    raise ValueError(value)
+            deg = np.stack(np.meshgrid(ranges["roll"], ranges["pitch"], ranges["yaw"], indexing="ij"),
+                           axis=-1).reshape(-1, 3)
+        else:
+            deg = np.array([[float(v) for v in triple.split(",")] for triple in text.split(";") if triple])
+            if deg.ndim != 2 or deg.shape[1] != 3:
+                raise ValueError(text)
+    except ValueError:
+        raise PoseError(f"orientations: cannot read {spec!r}: {help_}") from None
+    if not np.all(np.isfinite(deg)):
+        raise PoseError(f"orientations: non-finite angle in {spec!r}")
+    return np.radians(deg)
+
+
+def lattice_poses(lattice: RegionLattice, orientations: np.ndarray, start: int = 0,
+                  stop: int | None = None) -> Poses:
+    """Poses ``start:stop`` of the sweep of every lattice point at every orientation.
+
+    Pose q is lattice point ``q // O`` at orientation ``q % O`` (O orientations),
+    so that a slice of the sweep is made without building the whole of it.
+    """
+    O = len(orientations)
+    total = len(lattice.points) * O
+    stop = total if stop is None else min(stop, total)
+    q = np.arange(start, stop)
+    return Poses(lattice.points[q // O], np.asarray(orientations, dtype=float)[q % O])

@@ -41,7 +41,7 @@ __all__ = [
     "catenary_given_tau_x",
 ]
 
-# Above this, the Newton iterate is accepted as a solution (relative residual).
+# A Newton iterate whose scaled residual is at most this is accepted as a solution.
 _ACCEPT = 1e-10
 
 
@@ -263,36 +263,80 @@ def catenary_given_tau_x(geometry: ChordGeometry, tau_x: np.ndarray, w: np.ndarr
                          tau_z0: np.ndarray, l00: np.ndarray, max_iter: int | None = None):
     """The catenary through A_i and B_i that carries a given tau_x, per cable.
 
-    Solves the two endpoint equations for (tau_z, l0) by Newton's method,
-    batched over every cable of every pose; used to check a distribution
-    computed with the parabolic model a posteriori.
+    Solves the two endpoint equations (Eqs 1-2, or their elastic form in
+    math.md) for (tau_z, l0) by a damped Newton method, batched over every
+    cable of every pose; used to check a tension distribution computed with
+    the parabolic model a posteriori.
+
+    Parameters
+    ----------
+    geometry
+        Chords of the P poses (m cables).
+    tau_x
+        [N] horizontal forces (P, m), >= 0.
+    w
+        [N/m] weight per unstrained length rho g, (m,).
+    compliance
+        [1/N] 1 / EA, (m,); zero for the inextensible catenary.
+    tau_z0, l00
+        [N], [m] starting point (P, m), e.g. the parabolic tau_z (Eq 17) and
+        length (Section V.D).
+    max_iter
+        Iteration cap; default ``tol.newton_max_iter``.
 
     Returns
     -------
     tau_z, l0 : ndarray (P, m)
+        [N], [m].  A vertical cable (zero span) has tau_x = 0 and its
+        geometry fixes only l0: its tau_z is kept at ``tau_z0``.
     residual : ndarray (P, m)
-        max(|B_x - span|, |B_z - rise|) / L.
+        max(|B_x - span|, |B_z - rise|) / L at the returned point; at most
+        ``tol.newton_rtol`` where the solve converged (inf for non-finite
+        input).
     """
-    L = geometry.length
-    scale = np.maximum(np.abs(tau_z0), np.abs(tau_x)) + w * L
-    v = np.array(tau_z0, dtype=float)
-    l = np.array(l00, dtype=float)
-    res = np.full(v.shape, np.inf)
-    for _ in range(max_iter or tol.newton_max_iter):
-        bx, bz = catenary_endpoint(tau_x, v, l, w, compliance)
-        rx, rz = (bx - geometry.span) / L, (bz - geometry.rise) / L
-        res = np.maximum(np.abs(rx), np.abs(rz))
-        if np.all(~(res > tol.newton_rtol)):
+    shape = geometry.length.shape
+
+    def flat(a):
+        return np.array(np.broadcast_to(np.asarray(a, dtype=float), shape)).ravel()
+
+    L, span, rise = flat(geometry.length), flat(geometry.span), flat(geometry.rise)
+    tau, w, kappa = flat(tau_x), flat(w), flat(compliance)
+    v, l = flat(tau_z0), flat(l00)
+
+    def misfit(k, vk, lk):
+        with np.errstate(invalid="ignore", over="ignore"):
+            bx, bz = catenary_endpoint(tau[k], vk, lk, w[k], kappa[k])
+        ex, ez = bx - span[k], bz - rise[k]
+        f = np.maximum(np.abs(ex), np.abs(ez)) / L[k]
+        return ex, ez, np.where(np.isnan(f), np.inf, f)
+
+    ex, ez, res = misfit(slice(None), v, l)
+    res[~(tau >= 0.0)] = np.inf  # a pushing (or undefined) force has no catenary
+    live = np.isfinite(res)
+    for _ in range(tol.newton_max_iter if max_iter is None else max_iter):
+        k = np.flatnonzero(live & (res > tol.newton_rtol))
+        if k.size == 0:
             break
-        _, jx_v, jx_l, _, jz_v, jz_l = catenary_jacobian(tau_x, v, l, w, compliance)
+        vk, lk, tk = v[k], l[k], tau[k]
+        _, jx_v, jx_l, _, jz_v, jz_l = catenary_jacobian(tk, vk, lk, w[k], kappa[k])
         det = jx_v * jz_l - jx_l * jz_v
-        dv = -(jz_l * (bx - geometry.span) - jx_l * (bz - geometry.rise)) / det
-        dl = -(-jz_v * (bx - geometry.span) + jx_v * (bz - geometry.rise)) / det
-        step = np.where(np.isfinite(dv) & np.isfinite(dl) & (res > tol.newton_rtol), 1.0, 0.0)
-        # Keep the step within the scale of the problem: Newton on the
-        # catenary overshoots from a poor start.
-        dv = np.clip(np.nan_to_num(dv), -scale, scale)
-        dl = np.clip(np.nan_to_num(dl), -0.5 * l, 0.5 * l)
-        v = v + step * dv
-        l = l + step * dl
-    return v, l, res
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dv = np.where(tk > 0.0, -(jz_l * ex[k] - jx_l * ez[k]) / det, 0.0)
+            dl = np.where(tk > 0.0, -(-jz_v * ex[k] + jx_v * ez[k]) / det, -ez[k] / jz_l)
+            # Keep l0 positive: at most halve it in one step.
+            alpha = np.where(dl < 0.0, np.minimum(1.0, -0.5 * lk / dl), 1.0)
+        pending = np.isfinite(dv) & np.isfinite(dl)
+        for _ in range(30):  # backtracking: take the first step that lowers the misfit
+            j = np.flatnonzero(pending)
+            if j.size == 0:
+                break
+            vt, lt = vk[j] + alpha[j] * dv[j], lk[j] + alpha[j] * dl[j]
+            ext, ezt, rt = misfit(k[j], vt, lt)
+            better = rt < res[k[j]]
+            acc = k[j[better]]
+            v[acc], l[acc], ex[acc], ez[acc], res[acc] = vt[better], lt[better], ext[better], ezt[better], rt[better]
+            pending[j[better]] = False
+            alpha[j[~better]] *= 0.5
+        # No finite step, or no decrease along it: this cable cannot improve.
+        live[k[~(np.isfinite(dv) & np.isfinite(dl)) | pending]] = False
+    return v.reshape(shape), l.reshape(shape), res.reshape(shape)

@@ -20,6 +20,7 @@ import numpy as np
 from typing import TYPE_CHECKING
 
 from ..geometry import ChordGeometry
+from ..parallel import threads_for
 from ..statics import linear_square_solve
 from .base import CableModel, CableState, StaticsResult
 
@@ -90,8 +91,10 @@ def parabolic_cable(t, c, s, L, w):
     tau_z = half + t * s
     if t != 0.0:
         length = L * length_ratio(c, s, half / t)
+    elif half == 0.0:
+        length = L  # a weightless cable at zero force is still straight
     else:
-        length = np.nan
+        length = np.nan  # a heavy cable without force has no finite sag
     v_a = tau_z - w * length
     return tau_x, tau_z, length, np.sqrt(tau_x * tau_x + v_a * v_a), np.sqrt(tau_x * tau_x + tau_z * tau_z)
 
@@ -135,8 +138,9 @@ def parabolic_state(t: np.ndarray, length: np.ndarray, cos_beta: np.ndarray, sin
     w = np.ascontiguousarray(weight_per_length, dtype=float)
     vw = w if validity_weight is None else np.ascontiguousarray(validity_weight, dtype=float)
     t = np.ascontiguousarray(t, dtype=float)
-    out = _state_kernel(t, np.ascontiguousarray(cos_beta), np.ascontiguousarray(sin_beta),
-                        np.ascontiguousarray(length), w, vw)
+    with threads_for(len(t)):
+        out = _state_kernel(t, np.ascontiguousarray(cos_beta), np.ascontiguousarray(sin_beta),
+                            np.ascontiguousarray(length), w, vw)
     return CableState(tau_x=out[0], tau_z=out[1], length=out[2], tension_a=out[3], tension_b=out[4],
                       tension_max=out[5], validity_ratio=out[6], sag=out[7], chord_force=t)
 

@@ -18,7 +18,7 @@ from ..exceptions import WrenchsetError
 __all__ = ["main", "build_parser"]
 
 #: sub-command modules, in the order ``--help`` lists them.
-COMMANDS = ("check",)
+COMMANDS = ("check", "statics", "compare", "aws", "report")
 
 
 def build_parser() -> argparse.ArgumentParser:

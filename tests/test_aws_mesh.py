@@ -1,0 +1,260 @@
+"""Meshes of wrench sets and their files: volumes, closedness, orientation, units."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.spatial import ConvexHull
+
+from wrenchset.aws.mesh import (
+    axis_metadata,
+    chebyshev_center,
+    convex_hull_mesh,
+    halfspace_mesh,
+    slice_halfspaces,
+    zonotope_mesh,
+)
+from wrenchset.exceptions import EmptySetError, ExportError, FlatSetError
+from wrenchset.exchange import FORMATS, export_mesh, export_scene, units_line
+
+
+def zonotope_volume(G: np.ndarray) -> float:
+    """Volume of {G u : |u_j| <= 1} in 3-D: 2^3 sum over 3-subsets of |det|.
+
+    (With full generators 2 g_j the sum of |det| alone; the half-generators
+    double every edge, hence the factor 8.)
+    """
+    return 8.0 * sum(abs(np.linalg.det(G[:, list(s)])) for s in itertools.combinations(range(G.shape[1]), 3))
+
+
+def corner_points(center: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """All 2^k points center + G u, u in {-1, 1}^k."""
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=G.shape[1])))
+    return center + signs @ G.T
+
+
+def assert_closed_outward(mesh: trimesh.Trimesh) -> None:
+    assert mesh.is_watertight
+    assert mesh.is_winding_consistent
+    assert mesh.volume > 0
+    # convex: every face's outward normal points away from the interior point
+    inside = mesh.vertices.mean(axis=0)
+    out = np.einsum("ij,ij->i", mesh.face_normals, mesh.triangles_center - inside)
+    assert np.all(out > 0)
+
+
+generators = st.integers(3, 8).flatmap(
+    lambda k: st.integers(0, 2**31 - 1).map(lambda seed: np.random.default_rng(seed).normal(size=(3, k))))
+
+
+# --------------------------------------------------------------------------- zonotopes
+@given(G=generators, shift=st.tuples(*[st.floats(-1e3, 1e3)] * 3))
+def test_zonotope_mesh_has_the_analytic_volume(G, shift):
+    scale = 1e3  # forces of kN size, as a robot's
+    mesh = zonotope_mesh(np.array(shift), scale * G)
+    assert mesh.volume == pytest.approx(zonotope_volume(scale * G), rel=1e-10)
+    assert_closed_outward(mesh)
+    k = G.shape[1]
+    assert len(mesh.vertices) == k * k - k + 2  # generic zonotope: 2 sum_{i<3} C(k-1, i)
+
+
+@given(G=generators)
+def test_zonotope_mesh_is_the_hull_of_its_corners(G):
+    c = np.array([0.5, -2.0, 3.0])
+    mesh = zonotope_mesh(c, G)
+    hull = ConvexHull(corner_points(c, G))
+    assert mesh.volume == pytest.approx(hull.volume, rel=1e-10)
+    # the mesh's vertices are exactly the hull's
+    got = np.array(sorted(map(tuple, np.round(mesh.vertices, 9))))
+    want = np.array(sorted(map(tuple, np.round(hull.points[hull.vertices], 9))))
+    np.testing.assert_allclose(got, want, atol=1e-9)
+
+
+def test_coplanar_generators_take_the_halfspace_route():
+    # four generators in the x-y plane: the top and bottom facets are octagons
+    G = np.array([[1, 0, 0], [0, 1, 0], [1, 1, 0], [1, -1, 0], [0, 0, 2]], dtype=float).T
+    mesh = zonotope_mesh(np.zeros(3), G)
+    assert mesh.volume == pytest.approx(zonotope_volume(G), rel=1e-12)
+    assert_closed_outward(mesh)
+    assert len(mesh.vertices) == 16  # two octagons
+
+
+def test_parallel_generators_add_up():
+    G = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [-2, 0, 0], [0, 0, 0]], dtype=float).T
+    mesh = zonotope_mesh(np.zeros(3), G)
+    assert mesh.volume == pytest.approx(2 * 2 * 6, rel=1e-12)  # a 6 x 2 x 2 box
+    assert len(mesh.vertices) == 8
+    assert_closed_outward(mesh)
+
+
+@pytest.mark.parametrize("G", [np.array([[1, 0, 0], [0, 1, 0], [1, 1, 0]], dtype=float).T,
+                               np.array([[1, 2, 3], [-2, -4, -6]], dtype=float).T,
+                               np.zeros((3, 4))])
+def test_flat_zonotope_is_refused(G):
+    with pytest.raises(FlatSetError, match="flat|dimensions|parallel"):
+        zonotope_mesh(np.zeros(3), G)
+
+
+# --------------------------------------------------------------------------- halfspaces
+BOX = (np.vstack([np.eye(3), -np.eye(3)]), np.array([1.0, 2.0, 3.0, 1.0, 2.0, 3.0]))
+
+
+def test_halfspace_mesh_of_a_box():
+    mesh = halfspace_mesh(*BOX, axis_metadata((0, 1, 2), "box"))
+    assert mesh.volume == pytest.approx(2 * 4 * 6, rel=1e-12)
+    assert_closed_outward(mesh)
+    np.testing.assert_allclose(mesh.bounds, [[-1, -2, -3], [1, 2, 3]], atol=1e-12)
+    assert mesh.metadata["axes"] == ["Fx", "Fy", "Fz"]
+
+
+def test_chebyshev_center_of_a_box():
+    centre, radius = chebyshev_center(BOX[0], BOX[1] + np.array([1, 0, 0, -1, 0, 0]))
+    np.testing.assert_allclose(centre[0], 1.0, atol=1e-9)
+    assert radius == pytest.approx(1.0, rel=1e-9)
+
+
+def test_empty_and_flat_halfspaces_are_refused():
+    normals, offsets = BOX
+    with pytest.raises(EmptySetError, match="empty"):
+        halfspace_mesh(normals, np.array([1.0, 2.0, 3.0, -2.0, 2.0, 3.0]))  # x <= 1 and x >= 2
+    with pytest.raises(FlatSetError, match="flat"):
+        halfspace_mesh(normals, np.array([1.0, 2.0, 3.0, -1.0, 2.0, 3.0]))  # x = 1
+
+
+# --------------------------------------------------------------------------- slices of a 6-D set
+def sheared_box(b: np.ndarray, half: np.ndarray):
+    """H-rep of {(f, M): f = u, M = diag(b) u + v, |u_i|, |v_i| <= half}: a 6-D zonotope
+    with generators [e_i; b_i e_i] and [0; e_i], written by hand: |f_i| <= h, |M_i - b_i f_i| <= h."""
+    rows = []
+    for i in range(3):
+        f = np.zeros(6)
+        f[i] = 1.0
+        g = np.zeros(6)
+        g[i], g[3 + i] = -b[i], 1.0
+        rows += [f, -f, g, -g]
+    return np.array(rows), np.full(len(rows), float(half))
+
+
+def test_slice_at_zero_moment_of_a_box_like_zonotope():
+    b, h = np.array([2.0, 4.0, 0.5]), 1.0
+    normals, offsets = sheared_box(b, h)
+    A, d = slice_halfspaces(normals, offsets, (3, 4, 5), np.zeros(3))
+    mesh = halfspace_mesh(A, d)
+    # at M = 0, |b_i f_i| <= 1 and |f_i| <= 1: a box of half-widths min(1, 1/b_i)
+    half = np.minimum(1.0, 1.0 / b)
+    assert mesh.volume == pytest.approx(np.prod(2 * half), rel=1e-12)
+    np.testing.assert_allclose(mesh.bounds, [-half, half], atol=1e-12)
+    assert_closed_outward(mesh)
+
+
+def test_slice_at_a_moment_shifts_the_force_box():
+    b = np.array([2.0, 4.0, 0.5])
+    normals, offsets = sheared_box(b, 1.0)
+    M0 = np.array([1.0, -2.0, 0.25])
+    mesh = halfspace_mesh(*slice_halfspaces(normals, offsets, (3, 4, 5), M0))
+    lo = np.maximum(-1.0, (M0 - 1.0) / b)
+    hi = np.minimum(1.0, (M0 + 1.0) / b)
+    np.testing.assert_allclose(mesh.bounds, [lo, hi], atol=1e-12)
+    assert mesh.volume == pytest.approx(np.prod(hi - lo), rel=1e-12)
+
+
+def test_slice_beyond_the_moments_is_empty():
+    normals, offsets = sheared_box(np.array([2.0, 4.0, 0.5]), 1.0)
+    with pytest.raises(EmptySetError, match="empty"):
+        halfspace_mesh(*slice_halfspaces(normals, offsets, (3, 4, 5), np.array([10.0, 0.0, 0.0])))
+
+
+def test_slice_parallel_facet_violated_is_empty():
+    # a facet with no force part (M_x <= 1) cannot be met at M_x = 2
+    normals = np.zeros((7, 4))
+    normals[:6, :3] = BOX[0]
+    normals[6, 3] = 1.0
+    offsets = np.r_[BOX[1], 1.0]
+    with pytest.raises(EmptySetError, match="parallel to the slice"):
+        slice_halfspaces(normals, offsets, (3,), np.array([2.0]))
+    A, d = slice_halfspaces(normals, offsets, (3,), np.array([0.5]))
+    assert A.shape == (6, 3)
+
+
+def test_projection_is_the_hull_of_the_corner_forces():
+    rng = np.random.default_rng(11)
+    G6 = rng.normal(size=(6, 8))
+    c6 = rng.normal(size=6)
+    mesh = zonotope_mesh(c6[:3], G6[:3])
+    brute = ConvexHull(corner_points(c6, G6)[:, :3])
+    assert mesh.volume == pytest.approx(brute.volume, rel=1e-10)
+
+
+# --------------------------------------------------------------------------- files
+@pytest.fixture(scope="module")
+def force_mesh() -> trimesh.Trimesh:
+    G = 1e3 * np.random.default_rng(5).normal(size=(3, 6))
+    return zonotope_mesh(np.array([0.0, 0.0, 2e3]), G, axis_metadata((0, 1, 2), "force-projection"))
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_export_reread_keeps_the_volume_and_states_units(fmt, force_mesh, tmp_path):
+    path = export_mesh(force_mesh, tmp_path / f"aws.{fmt}")
+    back = trimesh.load(path, force="mesh")
+    # STL, PLY and GLB store float32 coordinates
+    assert back.volume == pytest.approx(force_mesh.volume, rel=1e-6)
+    assert back.is_watertight and back.is_winding_consistent
+    line = units_line(force_mesh)
+    assert "x=Fx [N], y=Fy [N], z=Fz [N]" in line
+    raw = path.read_bytes()
+    if fmt == "glb":
+        assert back.metadata["axis_units"] == ["N", "N", "N"]
+        assert trimesh.load(path).metadata["axes"] == ["Fx", "Fy", "Fz"]
+    else:
+        assert line.encode() in raw[:400]
+    if fmt == "stl":
+        assert back.metadata["header"] == line
+
+
+def test_glb_scene_has_both_sets_the_marker_and_units(force_mesh, tmp_path):
+    required = np.array([[0.0, 0.0, 500.0], [0.0, 0.0, 2500.0]])  # a segment: thickened
+    worst = required[1]
+    path = export_scene(tmp_path / "scene.glb", force_mesh, required=required, worst=worst,
+                        metadata={"capacity_margin": 12.5})
+    scene = trimesh.load(path)
+    assert set(scene.geometry) == {"available_wrench_set", "required_wrench_set", "worst_margin_point"}
+    assert scene.metadata["axis_units"] == ["N", "N", "N"]
+    assert scene.metadata["capacity_margin"] == 12.5
+    for geom in scene.geometry.values():
+        assert geom.is_watertight and geom.volume > 0
+        assert geom.metadata["axis_units"] == ["N", "N", "N"]
+    aws = scene.geometry["available_wrench_set"]
+    assert aws.volume == pytest.approx(force_mesh.volume, rel=1e-6)
+    marker = scene.geometry["worst_margin_point"]
+    np.testing.assert_allclose(marker.vertices.mean(axis=0), worst, atol=1e-3 * np.max(force_mesh.extents))
+    req = scene.geometry["required_wrench_set"]
+    assert req.bounds[0][2] < 500.0 and req.bounds[1][2] > 2500.0  # the segment lies inside its drawing
+
+
+def test_required_box_is_drawn_as_it_is(force_mesh, tmp_path):
+    corners = corner_points(np.zeros(3), 100.0 * np.eye(3))
+    scene = trimesh.load(export_scene(tmp_path / "s.glb", force_mesh, required=corners))
+    assert scene.geometry["required_wrench_set"].volume == pytest.approx(200.0**3, rel=1e-6)
+    assert "worst_margin_point" not in scene.geometry
+
+
+@pytest.mark.parametrize("name", ["aws.step", "aws", "aws.STL.txt"])
+def test_unknown_export_extension_is_refused(name, force_mesh, tmp_path):
+    with pytest.raises(ExportError, match=r"\.stl, \.obj, \.ply, \.glb"):
+        export_mesh(force_mesh, tmp_path / name)
+    assert not (tmp_path / name).exists()
+
+
+def test_scene_needs_glb(force_mesh, tmp_path):
+    with pytest.raises(ExportError, match=r"\.glb"):
+        export_scene(tmp_path / "scene.stl", force_mesh)
+
+
+def test_convex_hull_of_coplanar_points_is_flat():
+    with pytest.raises(FlatSetError, match="less than 3 dimensions"):
+        convex_hull_mesh(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]]))

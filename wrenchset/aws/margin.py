@@ -1,0 +1,129 @@
+"""Capacity margin and wrench feasibility, batched over poses.
+
+The capacity margin of a pose is the signed distance from the required
+wrench set R to the boundary of the available wrench set, positive when R is
+inside:
+
+    margin = min_j (offset_j - h_R(normal_j)),
+
+over the AWS facets, unit normals in the scaled wrench space (moments
+divided by a characteristic length, see :mod:`wrenchset.aws.available`),
+h_R the support function of R.  Inside, it is the radius of the largest
+ball (in that space) that can be added to every required wrench; outside, it
+is minus the largest violation of a facet inequality, a lower bound on the
+distance from the farthest required wrench to the AWS.
+
+The batch is one compiled kernel (:func:`wrenchset.aws.kernels.margin_kernel`):
+per pose it builds the geometry, the unit-chord wrench matrix, f_cab and the
+chord-force bounds, then enumerates the facets from the wrench matrix itself;
+nothing of size (P, m, ...) is stored.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from ..poses import Poses, as_poses
+from ..robot import Robot
+from ..tolerances import tol
+from .available import available_wrench_set, characteristic_length_for, wrench_scale
+from .kernels import EMPTY, FLAT, OK, margin_kernel
+from .required import as_required
+from .zonotope import subsets
+
+__all__ = ["MarginResult", "MarginStatus", "capacity_margin"]
+
+#: poses per parallel work unit of the kernel.
+_BLOCK = 256
+
+
+class MarginStatus(IntEnum):
+    """How the margin of a pose was obtained."""
+
+    #: the AWS is full-dimensional: facets from the compiled kernel.
+    OK = OK
+    #: some cable has no feasible force: the AWS is empty, margin -inf.
+    EMPTY = EMPTY
+    #: the AWS is flat (rank-deficient W_u): margin <= 0 from the exact polytope.
+    FLAT = FLAT
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+
+@dataclass(frozen=True, eq=False)
+class MarginResult:
+    """Capacity margins of P poses.
+
+    Attributes
+    ----------
+    margin : ndarray (P,)
+        [N] signed scaled distance from the required set to the AWS boundary,
+        positive inside; -inf where the AWS is empty.
+    feasible : ndarray (P,) bool
+        The required set lies in the AWS (``margin >= -tol.membership`` times
+        the AWS size).
+    status : ndarray (P,) int8
+        :class:`MarginStatus` per pose.
+    characteristic_length : float
+        [m] the length moments were divided by.
+    """
+
+    margin: np.ndarray
+    feasible: np.ndarray
+    status: np.ndarray
+    characteristic_length: float
+
+    def __len__(self) -> int:
+        return self.margin.shape[0]
+
+
+def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, rpy=None,
+                    characteristic_length: float | None = None, validity: bool = False,
+                    k: float = 1.0) -> MarginResult:
+    """Capacity margin of a required wrench set at every pose, batched.
+
+    Parameters
+    ----------
+    robot
+    poses : Poses or array_like (P, 3)
+        The poses (positions [m], with ``rpy`` [rad] when not a Poses).
+    required : RequiredWrenchSet or array_like (6,) or (n,), optional
+        The wrenches to balance; default :func:`~wrenchset.aws.required_wrench_set`
+        (gravity of platform and every payload of the range, plus the robot
+        file's disturbance box and required wrenches).
+    characteristic_length : float, optional
+        [m] moments are divided by it; default the platform radius max |b_i|
+        (1 m when every b_i is 0).
+    validity, k
+        Bound the forces by Eq 13 too (tau_x >= k rho g L).
+
+    Returns
+    -------
+    MarginResult
+    """
+    poses = as_poses(poses, rpy)
+    R = as_required(robot, required)
+    ell = characteristic_length_for(robot, characteristic_length)
+    n, m = robot.n, robot.m
+    kk = float(k) if validity else 0.0
+    rows = np.array(robot.wrench_rows, dtype=np.int64)
+    margin, status, size = margin_kernel(
+        np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,
+        np.ascontiguousarray(robot.weight_per_length, dtype=float),
+        np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
+        kk, rows, wrench_scale(robot, ell), subsets(m, n - 1),
+        np.ascontiguousarray(R.centre), np.ascontiguousarray(R.generators.T), np.ascontiguousarray(R.vertices),
+        np.ascontiguousarray(R.force_centre, dtype=float), np.ascontiguousarray(R.force_generators.T, dtype=float),
+        np.ascontiguousarray(R.force_point, dtype=float), tol.flat, _BLOCK)
+    feasible = margin >= -tol.membership * size
+    for p in np.flatnonzero(status == FLAT):
+        aws = available_wrench_set(robot, poses.position[p], poses.rpy[p], validity=validity, k=k,
+                                   characteristic_length=ell)
+        margin[p] = aws.margin(R)
+        feasible[p] = aws.feasible(R)
+    return MarginResult(margin, feasible, status, ell)

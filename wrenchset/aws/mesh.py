@@ -1,0 +1,254 @@
+"""Three-dimensional views of the available wrench set as trimesh meshes.
+
+A robot with n = 3 degrees of freedom has a 3-D available wrench set (AWS),
+meshed as it is.  A spatial robot's AWS lives in R^6 = forces x moments; it is
+shown through two 3-D sets of forces:
+
+* the **slice** at a moment M0 (default zero: the *available force set*), the
+  forces f such that (f, M0) is in the AWS.  Substituting M = M0 in the 6-D
+  facets ``n_f . f + n_m . M <= d`` gives the 3-D halfspaces
+  ``n_f . f <= d - n_m . M0``, intersected about their Chebyshev centre;
+* the **projection** onto the force subspace, every force the cables can
+  produce whatever the moment: the 3-D zonotope of the force parts of the
+  generators, built directly from them.
+
+Every mesh is a closed convex polyhedron with outward normals
+(``mesh.is_watertight``, ``mesh.is_winding_consistent``, ``mesh.volume > 0``)
+whose coordinates are the wrench components themselves: forces in [N],
+moments in [N m] (a planar robot's third axis, My).  ``mesh.metadata`` names
+the axes and their units (``"axes"``, ``"axis_units"``), the view (``"view"``)
+and, for a slice, the moment it was cut at.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+import trimesh
+from scipy.optimize import linprog
+from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
+
+from ..exceptions import EmptySetError, FlatSetError
+from ..tolerances import tol
+
+__all__ = [
+    "AXES",
+    "AXIS_UNITS",
+    "chebyshev_center",
+    "convex_hull_mesh",
+    "halfspace_mesh",
+    "polygon_faces",
+    "slice_halfspaces",
+    "zonotope_mesh",
+]
+
+#: names of the 6-D wrench components ``[Fx, Fy, Fz, Mx, My, Mz]`` and their units.
+AXES: tuple[str, ...] = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+AXIS_UNITS: tuple[str, ...] = ("N", "N", "N", "N m", "N m", "N m")
+
+
+def axis_metadata(rows: Sequence[int], view: str, **extra: Any) -> dict[str, Any]:
+    """Metadata of a mesh whose coordinates are the wrench components ``rows``."""
+    return {"view": view, "axes": [AXES[r] for r in rows], "axis_units": [AXIS_UNITS[r] for r in rows],
+            **extra}
+
+
+def chebyshev_center(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre and radius of the largest ball in ``{x : normals x <= offsets}``.
+
+    Parameters
+    ----------
+    normals : ndarray (K, d)
+        Rows of the halfspaces (any scale; zero rows are not allowed).
+    offsets : ndarray (K,)
+
+    Returns
+    -------
+    center : ndarray (d,)
+    radius : float
+        Negative when the set is empty (then minus the smallest uniform
+        relaxation that would make it non-empty), zero when it is flat.
+
+    Notes
+    -----
+    The linear program ``max r  s.t.  a_k . x + r |a_k| <= d_k`` is solved
+    with DAQP (tens of microseconds for the sizes met here), and with HiGHS
+    if DAQP reports a failure.
+    """
+    A = np.asarray(normals, dtype=float)
+    d = np.asarray(offsets, dtype=float)
+    scale = np.linalg.norm(A, axis=1)
+    A, d = A / scale[:, None], d / scale
+    K, dim = A.shape
+    lp = np.hstack([A, np.ones((K, 1))])
+    cost = np.zeros(dim + 1)
+    cost[-1] = -1.0
+    try:
+        import daqp
+        from ctypes import c_int
+
+        inf = 1e30
+        x, _, flag, _ = daqp.solve(np.zeros((dim + 1, dim + 1)), cost, lp, np.r_[np.full(dim + 1, inf), d],
+                                   np.r_[np.full(dim + 1, -inf), np.full(K, -inf)],
+                                   np.zeros(dim + 1 + K, dtype=c_int))
+        if flag > 0:
+            return np.asarray(x[:dim]), float(x[dim])
+    except ImportError:  # pragma: no cover - daqp is a dependency
+        pass
+    res = linprog(cost, A_ub=lp, b_ub=d, bounds=[(None, None)] * (dim + 1), method="highs")
+    return res.x[:dim], float(res.x[dim])
+
+
+def convex_hull_mesh(points: np.ndarray, metadata: dict[str, Any] | None = None) -> trimesh.Trimesh:
+    """The convex hull of 3-D ``points`` as a closed mesh with outward normals.
+
+    Raises
+    ------
+    FlatSetError
+        The points span less than three dimensions.
+    """
+    pts = np.asarray(points, dtype=float)
+    try:
+        hull = ConvexHull(pts)
+    except QhullError:
+        raise FlatSetError(f"the {len(pts)} points span less than 3 dimensions: their hull has no volume, "
+                           "so no closed mesh can be made (look at a lower-dimensional view)") from None
+    faces = hull.simplices.copy()
+    tri = hull.points[faces]
+    outward = np.einsum("ij,ij->i", np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), hull.equations[:, :3])
+    faces[outward < 0] = faces[outward < 0][:, ::-1]
+    used, faces = np.unique(faces, return_inverse=True)
+    return trimesh.Trimesh(hull.points[used], faces.reshape(-1, 3), process=False,
+                           metadata=dict(metadata or {}))
+
+
+def halfspace_mesh(normals: np.ndarray, offsets: np.ndarray, metadata: dict[str, Any] | None = None,
+                   interior: np.ndarray | None = None) -> trimesh.Trimesh:
+    """The bounded 3-D polytope ``{x : normals x <= offsets}`` as a closed mesh.
+
+    Parameters
+    ----------
+    normals : ndarray (K, 3)
+    offsets : ndarray (K,)
+    metadata : dict, optional
+        Stored in ``mesh.metadata``.
+    interior : ndarray (3,), optional
+        A point strictly inside; by default the Chebyshev centre.
+
+    Raises
+    ------
+    EmptySetError
+        No point satisfies every inequality.
+    FlatSetError
+        The polytope has no interior (its inscribed ball is smaller than
+        ``tol.flat`` times its offsets' scale).
+    """
+    A = np.asarray(normals, dtype=float)
+    d = np.asarray(offsets, dtype=float)
+    if interior is None:
+        interior, radius = chebyshev_center(A, d)
+        size = max(float(np.max(np.abs(d) / np.linalg.norm(A, axis=1))), np.finfo(float).tiny)
+        if radius < -tol.flat * size:
+            raise EmptySetError("the inequalities have no common point: the set is empty "
+                                f"(violated by at least {-radius:.6g} in the offsets' units)")
+        if radius <= tol.flat * size:
+            raise FlatSetError(f"the set has no interior (its largest inscribed ball has radius {radius:.3g} "
+                               f"for a size of {size:.3g}): it is flat, so no closed mesh can be made")
+    hs = HalfspaceIntersection(np.hstack([A, -d[:, None]]), np.asarray(interior, dtype=float))
+    return convex_hull_mesh(hs.intersections, metadata)
+
+
+def slice_halfspaces(normals: np.ndarray, offsets: np.ndarray, fixed: Sequence[int],
+                     values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fix the coordinates ``fixed`` of ``{w : normals w <= offsets}`` to ``values``.
+
+    Returns the halfspaces (K', d - len(fixed)) of the slice in the
+    remaining coordinates.  Rows left with no free part (facets parallel to
+    the slice) are dropped when they hold and make the slice empty when they
+    do not.
+
+    Raises
+    ------
+    EmptySetError
+        A dropped row is violated: the slice is empty.
+    """
+    A = np.asarray(normals, dtype=float)
+    fixed = list(fixed)
+    free = [k for k in range(A.shape[1]) if k not in fixed]
+    d = np.asarray(offsets, dtype=float) - A[:, fixed] @ np.asarray(values, dtype=float)
+    Af = A[:, free]
+    size = np.linalg.norm(A, axis=1)
+    keep = np.linalg.norm(Af, axis=1) > tol.flat * size
+    worst = np.min(d[~keep] / size[~keep], initial=np.inf)
+    scale = max(float(np.max(np.abs(offsets) / size)), np.finfo(float).tiny)
+    if worst < -tol.flat * scale:
+        raise EmptySetError(f"the slice is empty: the fixed values violate a facet parallel to the slice by "
+                            f"{-worst:.6g}")
+    return Af[keep], d[keep]
+
+
+def polygon_faces(vertices: np.ndarray, facets: Sequence[np.ndarray], normals: np.ndarray) -> np.ndarray:
+    """Triangles (T, 3) of convex polygonal facets, wound counter-clockwise
+    about their outward ``normals`` (F, 3).
+
+    Each facet, a list of indices into ``vertices`` in any order, is sorted
+    by angle about its centroid in its own plane and split into a fan.
+    Facets with the same number of corners are done together.
+    """
+    V = np.asarray(vertices, dtype=float)
+    sizes = np.array([len(f) for f in facets])
+    out = []
+    for k in np.unique(sizes):
+        which = np.flatnonzero(sizes == k)
+        idx = np.array([facets[h] for h in which], dtype=np.int64)  # (H, k)
+        pts = V[idx]
+        rel = pts - pts.mean(axis=1, keepdims=True)
+        u = rel[:, 0] / np.linalg.norm(rel[:, 0], axis=1)[:, None]
+        w = np.cross(normals[which], u)
+        order = np.argsort(np.arctan2(np.einsum("hkd,hd->hk", rel, w), np.einsum("hkd,hd->hk", rel, u)), axis=1)
+        ring = np.take_along_axis(idx, order, axis=1)
+        fan = np.arange(1, k - 1)
+        out.append(np.stack([np.repeat(ring[:, :1], k - 2, axis=1), ring[:, fan], ring[:, fan + 1]],
+                            axis=-1).reshape(-1, 3))
+    return np.concatenate(out)
+
+
+def zonotope_mesh(center: np.ndarray, generators: np.ndarray,
+                  metadata: dict[str, Any] | None = None) -> trimesh.Trimesh:
+    """The 3-D zonotope ``center + generators @ [-1, 1]^k`` as a closed mesh.
+
+    Parameters
+    ----------
+    center : ndarray (3,)
+    generators : ndarray (3, k)
+        Half-generators.
+    metadata : dict, optional
+        Stored in ``mesh.metadata``.
+
+    Raises
+    ------
+    FlatSetError
+        The generators span less than R^3.
+
+    Notes
+    -----
+    No hull is computed: the facets, their vertices and which vertex lies on
+    which facet come from the zonotope's structure
+    (:class:`~wrenchset.aws.zonotope.Zonotope`), and every facet polygon
+    (a parallelogram, or a larger centrally symmetric polygon where three or
+    more generators are coplanar) is split into triangles.  Vertices shared
+    by neighbouring facets are the same vertex, so the mesh is closed by
+    construction.
+    """
+    from .zonotope import Zonotope
+
+    Z = Zonotope(np.asarray(center, dtype=float), np.asarray(generators, dtype=float))
+    if Z.n != 3:
+        raise ValueError(f"zonotope_mesh: expected a 3-D zonotope, got n = {Z.n}")
+    if Z.flat:
+        raise FlatSetError(f"the generators span {Z.dimension} of 3 dimensions: the zonotope is flat, "
+                           "with no volume, so no closed mesh can be made")
+    V = Z.vertices
+    faces = polygon_faces(V, Z.incidence, Z.normals)
+    return trimesh.Trimesh(V, faces, process=False, metadata=dict(metadata or {}))

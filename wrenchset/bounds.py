@@ -1,0 +1,378 @@
+"""Bounds on the cable forces from the tension limits, per cable and pose.
+
+The unknown of the parabolic statics is the chord force t_i (tau_x,i = t_i
+cos(beta_0,i), see :mod:`wrenchset.cables.parabolic`).  For each cable the
+tension limits ``tension.min <= T(s) <= tension.max`` anywhere along the cable
+(Eq 27) become an interval ``t_lo <= t <= t_hi``:
+
+* upper bound: the maximal tension is the larger end tension,
+  T_max = max(T_A, T_B).  With h = rho g L / 2, T_B^2 = t^2 + 2 h s t + h^2 is
+  closed-form; T_A uses the arc length l of Section V.D and is solved by
+  Newton's method from its value with l = L.  t_hi is exact: at it
+  T_max = tension.max to rounding.
+* lower bound, the exact rule "the smallest tension along the cable is at
+  least tension.min": the smallest tension is tau_x where the lowest point of
+  the profile lies inside the span, else the tension of the lower end.  This
+  is the rule the limit means (a slack-detecting winch sees the tension, not
+  its horizontal part) and it admits every t the conservative
+  ``tau_x >= tension.min`` admits, plus the steep cables whose lowest point is
+  an end: for those the conservative rule wrongly excludes feasible forces
+  (for a vertical cable tau_x = 0 and it would exclude everything).
+* optionally the validity criterion of Eq 13, tau_x >= k rho g L, so that the
+  distribution stays where the parabolic model is accurate.
+
+``t_lo > t_hi`` means the cable cannot satisfy its limits at that pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numba as nb
+import numpy as np
+
+from .cables.parabolic import parabolic_cable
+from .geometry import ChordGeometry, pose_chords
+from .poses import Poses
+from .robot import Robot
+
+__all__ = ["Bounds", "BoundCode", "chord_force_bounds", "tension_bounds"]
+
+_NEWTON_MAX_ITER = 60
+# Newton stops once the step is this small relative to t: T_A is then exact to rounding.
+_NEWTON_STEP_RTOL = 1e-15
+
+
+class BoundCode(IntEnum):
+    """Why the feasible chord force of one cable is empty (0: it is not)."""
+
+    OK = 0
+    #: tension.max cannot even carry the cable's own weight at this pose.
+    WEIGHT = 1
+    #: the force the minimal tension needs exceeds the one the maximal tension allows.
+    CROSSING = 2
+    #: the validity criterion of Eq 13 asks for more than tension.max allows.
+    VALIDITY = 3
+    #: the attachment point lies on the anchor (zero chord).
+    ZERO_CHORD = 4
+
+    @property
+    def message(self) -> str:
+        return _MESSAGES[self]
+
+
+_MESSAGES = {
+    BoundCode.OK: "",
+    BoundCode.WEIGHT: "tension.max cannot carry the cable's own weight",
+    BoundCode.CROSSING: "tension.min needs more force than tension.max allows (bounds cross)",
+    BoundCode.VALIDITY: "the validity criterion (Eq 13) needs more force than tension.max allows",
+    BoundCode.ZERO_CHORD: "the attachment point is on the anchor (zero chord)",
+}
+
+
+@nb.njit(cache=True, inline="always")
+def _anchor_tension_slope(t, c, s, L, w):
+    """T_A and dT_A/dt of the parabolic cable at chord force t > 0."""
+    tau_x, tau_z, length, t_a, t_b = parabolic_cable(t, c, s, L, w)
+    h = 0.5 * w * L
+    eps = h / t
+    m1 = s + eps
+    m2 = s - eps
+    mean_n = 0.5 * (np.sqrt(c * c + m1 * m1) + np.sqrt(c * c + m2 * m2))
+    # d(l/L)/d(eps) = ((n1 + n2)/2 - l/L) / eps and d(eps)/dt = -eps/t
+    dl_dt = -L * (mean_n - length / L) / t
+    v_a = tau_z - w * length
+    return t_a, (t * c * c + v_a * (s - w * dl_dt)) / t_a
+
+
+@nb.njit(cache=True, inline="always")
+def _convex_anchor_root(target, t, c, s, L, w, side):
+    """Root of T_A(t) = target by Newton's method from t > 0 on one side of it.
+
+    T_A is convex in t for s <= 0 (its vertical part t|s| + h + rho g (l - L)
+    is convex since l is), so Newton's iterates approach the root
+    monotonically: from the right (``side = 1``, T_A rising) they reach the
+    larger root, from the left (``side = -1``, T_A falling) the smaller.  A
+    slope of the wrong sign means there is no root on that side: NaN.
+    """
+    for _ in range(_NEWTON_MAX_ITER):
+        t_a, slope = _anchor_tension_slope(t, c, s, L, w)
+        if not slope * side > 0.0:
+            return np.nan
+        t_new = t - (t_a - target) / slope
+        if t_new <= 0.0:
+            return np.nan
+        if abs(t_new - t) <= _NEWTON_STEP_RTOL * t:
+            return t_new
+        t = t_new
+    if abs(_anchor_tension_slope(t, c, s, L, w)[0] - target) <= 1e-12 * target:
+        return t
+    return np.nan
+
+
+@nb.njit(cache=True, inline="always")
+def _least_tension_slope(t, c, s, L, w):
+    """The smallest tension along the cable and its derivative in t."""
+    tau_x, tau_z, length, t_a, t_b = parabolic_cable(t, c, s, L, w)
+    if s > 0.0 and tau_z - w * length > 0.0:  # lowest point at A
+        return _anchor_tension_slope(t, c, s, L, w)
+    if s <= 0.0 and tau_z < 0.0:  # lowest point at B
+        return t_b, (t + 0.5 * w * L * s) / t_b
+    return tau_x, c
+
+
+@nb.njit(cache=True, inline="always")
+def _least_tension_root(target, hi, c, s, L, w):
+    """Smallest t in (0, hi] with least tension >= target, by safeguarded Newton.
+
+    The least tension along the cable rises with t and is below ``target``
+    as t -> 0 and at least ``target`` at ``hi``: a bracket, kept by
+    bisection whenever a Newton step leaves it.
+    """
+    lo = 0.0
+    t = hi
+    for _ in range(2 * _NEWTON_MAX_ITER):
+        value, slope = _least_tension_slope(t, c, s, L, w)
+        if value >= target:
+            hi = t
+        else:
+            lo = t
+        t_new = t - (value - target) / slope if slope > 0.0 else -1.0
+        if not lo < t_new < hi:
+            t_new = 0.5 * (lo + hi)
+        if abs(t_new - t) <= _NEWTON_STEP_RTOL * t or hi - lo <= _NEWTON_STEP_RTOL * hi:
+            return t_new
+        t = t_new
+    return hi
+
+
+@nb.njit(cache=True, inline="always")
+def _max_tension(t, c, s, L, w):
+    tau_x, tau_z, length, t_a, t_b = parabolic_cable(t, c, s, L, w)
+    return max(t_a, t_b)
+
+
+@nb.njit(cache=True, inline="always")
+def _upper(L, c, s, w, tension_max):
+    """Largest t with max(T_A, T_B) <= tension_max; NaN when there is none."""
+    h = 0.5 * w * L
+    disc = tension_max * tension_max - h * h * c * c
+    if disc < 0.0:
+        return np.nan
+    root = np.sqrt(disc)
+    t_b = root - h * s  # T_B^2 = (t + h s)^2 + (h c)^2, closed form
+    if w == 0.0:
+        return t_b
+    if s <= 0.0:
+        # T_A >= T_B here; T_A with l = L, (t - h s)^2 + (h c)^2, starts Newton right of the root
+        return _convex_anchor_root(tension_max, root + h * s, c, s, L, w, 1.0)
+    if t_b <= 0.0:
+        return np.nan
+    if parabolic_cable(t_b, c, s, L, w)[3] <= tension_max:
+        return t_b
+    return _convex_anchor_root(tension_max, t_b, c, s, L, w, 1.0)
+
+
+@nb.njit(cache=True, inline="always")
+def _lower(L, c, s, w, tension_min):
+    """Smallest t >= 0 whose least tension along the cable is >= tension_min."""
+    if tension_min <= 0.0:
+        return 0.0
+    h = 0.5 * w * L
+    if s <= 0.0:
+        # the anchor is the higher end: the lowest point is inside the span while V_B >= 0
+        if c > 0.0 and h + tension_min / c * s >= 0.0:
+            return tension_min / c
+        return np.sqrt(max(tension_min * tension_min - h * h * c * c, 0.0)) - h * s  # T_B = tension_min
+    if w == 0.0:
+        return tension_min
+    # the lowest point is at A or inside the span; the least tension is >= tau_x = t c
+    return _least_tension_root(tension_min, tension_min / c if c > 0.0 else tension_min + h, c, s, L, w)
+
+
+@nb.njit(cache=True, inline="always")
+def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
+    """Feasible interval (t_lo, t_hi) [N] of one parabolic cable's chord force.
+
+    Parameters
+    ----------
+    L : float
+        [m] chord length.
+    c, s : float
+        cos(beta_0) >= 0 and sin(beta_0) of the chord.
+    w : float
+        [N/m] rho g, weight per length.
+    tension_min, tension_max : float
+        [N] tension limits anywhere along the cable.
+    validity_k : float
+        Eq 13 with factor k: tau_x >= k rho g L, i.e. t >= k rho g L / c;
+        ``<= 0`` disables it.
+
+    Returns
+    -------
+    (t_lo, t_hi) : (float, float)
+        ``t_lo > t_hi`` (or NaN in ``t_hi``) when the cable has no feasible
+        force.  tau_x = t c gives the bounds on tau_x.
+
+    Notes
+    -----
+    t_hi: max(T_A, T_B) = tension_max exactly (see the module notes).  t_lo:
+    the minimal tension along the cable equals tension_min.  When that t_lo
+    is so small that the sag makes T_A exceed tension_max (T_A grows again
+    as t -> 0), t_lo is raised to the smaller root of T_A = tension_max,
+    reached monotonically by Newton's method since T_A is convex there.
+    """
+    t_hi = _upper(L, c, s, w, tension_max)
+    t_lo = _lower(L, c, s, w, tension_min)
+    if validity_k > 0.0:
+        t_lo = max(t_lo, validity_k * w * L / c) if c > 0.0 else np.inf
+    if w > 0.0 and t_lo < t_hi:
+        start = max(t_lo, 1e-9 * t_hi)
+        if _max_tension(start, c, s, L, w) > tension_max:
+            t_lo = _convex_anchor_root(tension_max, start, c, s, L, w, -1.0)
+            if not np.isfinite(t_lo):
+                t_lo = np.inf
+    return t_lo, t_hi
+
+
+@nb.njit(cache=True, inline="always")
+def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
+    """Bounds and :class:`BoundCode` of the m cables of one pose (arrays (m,))."""
+    for i in range(L.shape[0]):
+        if L[i] == 0.0 or not np.isfinite(L[i]):
+            t_lo[i], t_hi[i], code[i] = np.nan, np.nan, 4
+            continue
+        lo, hi = chord_force_bounds(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
+        t_lo[i] = lo
+        t_hi[i] = hi
+        if not np.isfinite(hi):
+            code[i] = 1
+        elif lo > hi:
+            code[i] = 2
+            if k > 0.0 and chord_force_bounds(L[i], c[i], s[i], w[i], tmin[i], tmax[i], 0.0)[0] <= hi:
+                code[i] = 3
+        else:
+            code[i] = 0
+
+
+@nb.njit(cache=True, parallel=True)
+def _bounds_from_poses(position, rpy, anchors, attachments, w, tmin, tmax, k, block):
+    P, m = position.shape[0], anchors.shape[0]
+    t_lo = np.empty((P, m))
+    t_hi = np.empty((P, m))
+    cos_beta = np.empty((P, m))
+    code = np.zeros((P, m), dtype=np.int8)
+    nblocks = (P + block - 1) // block
+    for blk in nb.prange(nblocks):
+        R = np.empty((3, 3))
+        arm = np.empty((m, 3))
+        chord = np.empty((m, 3))
+        L = np.empty(m)
+        s = np.empty(m)
+        for p in range(blk * block, min(P, (blk + 1) * block)):
+            pose_chords(position[p], rpy[p], anchors, attachments, R, arm, chord)
+            for i in range(m):
+                span = np.sqrt(chord[i, 0] ** 2 + chord[i, 1] ** 2)
+                L[i] = np.sqrt(span * span + chord[i, 2] ** 2)
+                cos_beta[p, i] = span / L[i] if L[i] > 0.0 else np.nan
+                s[i] = chord[i, 2] / L[i] if L[i] > 0.0 else np.nan
+            cable_bounds_into(L, cos_beta[p], s, w, tmin, tmax, k, t_lo[p], t_hi[p], code[p])
+    return t_lo, t_hi, cos_beta, code
+
+
+@nb.njit(cache=True, parallel=True)
+def _bounds_from_chords(L, c, s, w, tmin, tmax, k):
+    P, m = L.shape
+    t_lo = np.empty((P, m))
+    t_hi = np.empty((P, m))
+    code = np.zeros((P, m), dtype=np.int8)
+    for p in nb.prange(P):
+        cable_bounds_into(L[p], c[p], s[p], w, tmin, tmax, k, t_lo[p], t_hi[p], code[p])
+    return t_lo, t_hi, code
+
+
+@dataclass(frozen=True, eq=False)
+class Bounds:
+    """Feasible cable forces of m cables at P poses.
+
+    Attributes
+    ----------
+    t_min, t_max : ndarray (P, m)
+        [N] bounds on the chord force t = tau_x / cos(beta_0).
+    tau_x_min, tau_x_max : ndarray (P, m)
+        [N] the same bounds on the horizontal force tau_x (the paper's
+        variable; zero-width at a vertical cable).
+    code : ndarray (P, m) int8
+        :class:`BoundCode` per cable; non-zero where the interval is empty.
+    validity : float
+        The factor k of Eq 13 applied, 0 when the criterion was off.
+    """
+
+    t_min: np.ndarray
+    t_max: np.ndarray
+    tau_x_min: np.ndarray
+    tau_x_max: np.ndarray
+    code: np.ndarray
+    validity: float = 0.0
+
+    @property
+    def empty(self) -> np.ndarray:
+        """(P, m) bool: the cable has no feasible force at that pose."""
+        return self.code != 0
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """(P,) bool: every cable has a non-empty interval."""
+        return ~self.empty.any(axis=1)
+
+    @property
+    def reasons(self) -> np.ndarray:
+        """(P,) str: why a pose's bounds are empty ("" where they are not).
+
+        Names the first cable (0-based) with an empty interval.
+        """
+        out = np.full(self.code.shape[0], "", dtype=object)
+        for p in np.flatnonzero(~self.feasible):
+            i = int(np.flatnonzero(self.code[p])[0])
+            out[p] = f"cable {i}: {BoundCode(int(self.code[p, i])).message}"
+        return out
+
+    def __len__(self) -> int:
+        return self.t_min.shape[0]
+
+
+def tension_bounds(robot: Robot, poses: Poses | ChordGeometry, validity: bool = False, k: float = 1.0) -> Bounds:
+    """Bounds on every cable's force from its tension limits, batched over poses.
+
+    Parameters
+    ----------
+    robot
+        The robot (its cable weights and ``tension_min``/``tension_max`` [N]).
+    poses
+        :class:`~wrenchset.poses.Poses`, or a precomputed
+        :class:`~wrenchset.geometry.ChordGeometry`.
+    validity
+        Also require the validity criterion of Eq 13, tau_x >= k rho g L.
+    k
+        The factor of Eq 13 (1 in the paper).
+
+    Returns
+    -------
+    Bounds
+        See :func:`chord_force_bounds` for the rule of each bound.
+    """
+    kk = float(k) if validity else 0.0
+    w = np.ascontiguousarray(robot.weight_per_length, dtype=float)
+    tmin = np.ascontiguousarray(robot.tension_min, dtype=float)
+    tmax = np.ascontiguousarray(robot.tension_max, dtype=float)
+    if isinstance(poses, ChordGeometry):
+        L = np.ascontiguousarray(poses.length)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = np.ascontiguousarray(poses.cos_beta)
+            s = np.ascontiguousarray(poses.sin_beta)
+        t_lo, t_hi, code = _bounds_from_chords(L, c, s, w, tmin, tmax, kk)
+    else:
+        t_lo, t_hi, c, code = _bounds_from_poses(np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
+                                                 robot.anchors, robot.attachments, w, tmin, tmax, kk, 256)
+    return Bounds(t_lo, t_hi, t_lo * c, t_hi * c, code, kk)

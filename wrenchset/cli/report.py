@@ -1,0 +1,90 @@
+"""``wrenchset report CONFIG``: the workspace feasibility report of a robot.
+
+Sweeps the robot file's workspace region at every orientation of a set and
+writes ``report.html``, ``summary.md``/``.json``, the per-pose table, maps and
+meshes into ``--out`` (default ``reports/<robot name>/``).  Chunks are stored
+as they finish: the same command finishes an interrupted run, and
+``--resume`` continues the sweep stored in ``--out`` with its own settings.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+from ..exceptions import SweepError
+from ..progress import ProgressReporter
+
+_SETTING_OPTIONS = ("resolution", "orientations", "chunk_size", "elastic_samples")
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "report", help="workspace feasibility report (HTML, summary, tables, maps, meshes)",
+        description="Sweep the workspace of a robot file and write its feasibility report. Chunks are stored "
+                    "as they finish; running the same command again resumes an interrupted run.")
+    p.add_argument("config", help="robot file (YAML) with a workspace region")
+    p.add_argument("--out", metavar="DIR", help="report folder (default reports/<robot name>/)")
+    p.add_argument("--resolution", type=int, metavar="R",
+                   help="lattice points along each axis of the workspace's bounding box (default 21)")
+    p.add_argument("--orientations", metavar="SPEC",
+                   help="orientations in degrees: 'r,p,y[;r,p,y...]' or 'roll=A:B:N,pitch=A:B:N,yaw=A:B:N' "
+                        "(default 0,0,0)")
+    p.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core)")
+    p.add_argument("--dask", metavar="ADDRESS",
+                   help="run the chunks on the Dask scheduler at ADDRESS, or on a new LocalCluster ('local')")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the sweep stored in --out with its stored settings (options given here "
+                        "must agree with them)")
+    p.add_argument("--chunk-size", type=int, metavar="N", help="poses per stored chunk (default 20000)")
+    p.add_argument("--elastic-samples", type=int, metavar="N",
+                   help="poses given the elastic-catenary check (default 200)")
+    p.add_argument("--heights", metavar="Z[,Z...]", help="heights [m] of the section maps (default: bottom, "
+                                                         "middle, top)")
+    p.add_argument("--no-interactive", action="store_true", help="leave the 3-D views out of report.html")
+    p.set_defaults(func=run)
+
+
+def _settings(args: argparse.Namespace, out: Path):
+    from ..sweep import SweepSettings, stored_settings
+
+    given = {k: getattr(args, k) for k in _SETTING_OPTIONS if getattr(args, k) is not None}
+    if args.resume:
+        base = stored_settings(out)
+        if base is None:
+            raise SweepError(f"{out}: no sweep to resume there; run without --resume to start one")
+        return replace(base, **given)
+    return SweepSettings(**given)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..report.workspace_report import write_workspace_report
+    from ..robot import load_robot
+    from ..sweep import plan_sweep, run_sweep
+
+    robot = load_robot(args.config)
+    out = Path(args.out) if args.out else Path("reports") / robot.name
+    settings = _settings(args, out)
+    plan = plan_sweep(args.config, settings)
+    print(f"{robot.name}: {plan.total:,} poses ({len(plan.lattice.points):,} positions x "
+          f"{len(plan.orientations)} orientations) in {plan.chunks} chunks -> {out}", file=sys.stderr)
+    progress = ProgressReporter("poses")
+    try:
+        result = run_sweep(plan, out, workers=args.workers, dask=args.dask, progress=progress)
+    except KeyboardInterrupt:
+        progress.close()
+        print(f"wrenchset: interrupted; the finished chunks are stored in {out / 'sweep'}: run the same "
+              "command again to resume", file=sys.stderr)
+        return 130
+    progress.close()
+    if result.reused:
+        print(f"reused {len(result.reused)} stored chunks, computed {len(result.computed)}", file=sys.stderr)
+    heights = [float(h) for h in args.heights.split(",")] if args.heights else None
+    files = write_workspace_report(result, out, heights=heights, interactive=not args.no_interactive)
+    for note in files.notes:
+        print(f"note: {note}", file=sys.stderr)
+    print((out / "summary.md").read_text(encoding="utf-8"))
+    print(f"report: {files.html}")
+    return 0

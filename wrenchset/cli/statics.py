@@ -1,0 +1,110 @@
+"""``wrenchset statics CONFIG --model M (--position X Y Z [--rpy R P Y] | --poses FILE.csv)``:
+cable forces, tensions and lengths of a robot with as many cables as DOF."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+from ..cables import MODELS, StaticsResult
+from ..exceptions import ModelError, PoseError
+from ..poses import as_poses, read_poses_csv
+from ..robot import Robot, load_robot
+from ..statics import solve_statics
+
+__all__ = ["add_parser", "run", "payload_kg", "require_square", "statics_json", "statics_table"]
+
+
+def payload_kg(text: str) -> float:
+    """argparse type of ``--payload``: a finite mass of at least 0 kg."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a mass in kg, got {text!r}") from None
+    if not math.isfinite(value) or value < 0.0:
+        raise argparse.ArgumentTypeError(f"expected a finite mass of at least 0 kg, got {text!r}")
+    return value
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "statics", help="cable forces and tensions of a robot with as many cables as DOF",
+        description="Statics of a robot with as many cables as DOF (m = n) at one pose or at the poses "
+                    "of a CSV file: tau_x, tau_z, the tension at both ends, the maximal tension, the cable "
+                    "length and the validity ratio of every cable (SI units).")
+    p.add_argument("config", help="robot file (YAML)")
+    p.add_argument("--model", required=True, choices=list(MODELS), help="cable model")
+    p.add_argument("--payload", type=payload_kg, metavar="KG",
+                   help="payload at the centre of mass [kg] (default: the robot's minimal payload)")
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument("--position", type=float, nargs=3, metavar=("X", "Y", "Z"), help="platform position [m]")
+    where.add_argument("--poses", metavar="FILE.csv",
+                       help="CSV file with a header and columns x, y, z [m], optionally roll, pitch, yaw [rad]")
+    p.add_argument("--rpy", type=float, nargs=3, metavar=("R", "P", "Y"),
+                   help="roll, pitch, yaw [rad] with --position (default 0 0 0)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    robot = load_robot(args.config)
+    require_square(robot, args.config)
+    if args.poses is not None:
+        if args.rpy is not None:
+            raise PoseError("--rpy goes with --position; with --poses give the orientation in the CSV's "
+                            "roll, pitch, yaw columns")
+        poses = read_poses_csv(args.poses)
+    else:
+        poses = as_poses(args.position, args.rpy)
+    # A pose that fails gets its status; the floating-point warnings it raises on the way say no more.
+    with np.errstate(all="ignore"):
+        result = solve_statics(robot, poses, model=args.model, payload=args.payload)
+    payload = robot.payload_min if args.payload is None else args.payload
+    if args.json:
+        json.dump(statics_json(result, robot, payload), sys.stdout, indent=2, allow_nan=False)
+        sys.stdout.write("\n")
+    else:
+        print(statics_table(result, robot, payload))
+    return 0
+
+
+def require_square(robot: Robot, config: str) -> None:
+    """Refuse a robot whose statics is not square, saying what to use instead."""
+    if robot.m != robot.n:
+        raise ModelError(f"{config}: {robot.name} has {robot.m} cables for {robot.n} DOF; the square statics "
+                         f"needs as many cables as DOF. For a redundant robot choose a tension distribution "
+                         f"with `wrenchset distribute {config}`")
+
+
+def statics_json(result: StaticsResult, robot: Robot, payload: float) -> dict:
+    """The JSON document of ``wrenchset statics --json``."""
+    return {"robot": robot.name, "model": result.model, "payload": payload, "poses": result.to_records()}
+
+
+_COLUMNS = (("tau_x", "tau_x [N]"), ("tau_z", "tau_z [N]"), ("tension_a", "T_A [N]"), ("tension_b", "T_B [N]"),
+            ("tension_max", "T_max [N]"), ("length", "length [m]"), ("validity_ratio", "ratio (Eq 13)"))
+
+
+def statics_table(result: StaticsResult, robot: Robot, payload: float) -> str:
+    """A readable table per pose: one line per cable."""
+    c = result.cables
+    names = list(robot.cable_names)
+    name_width = max(5, *(len(n) for n in names))
+    head = f"{'cable':<{name_width}}" + "".join(f"{title:>15}" for _, title in _COLUMNS)
+    lines = [f"{robot.name}: {result.model} cables, payload {payload:g} kg"]
+    for p, label in enumerate(result.status_labels()):
+        pos = " ".join(f"{v:g}" for v in result.poses.position[p])
+        rpy = " ".join(f"{v:g}" for v in result.poses.rpy[p])
+        lines += ["", f"pose {p + 1}: position [{pos}] m, rpy [{rpy}] rad: {label}", head]
+        for i, name in enumerate(names):
+            cells = "".join(_fmt(getattr(c, key)[p, i]) for key, _ in _COLUMNS)
+            lines.append(f"{name:<{name_width}}{cells}")
+    return "\n".join(lines)
+
+
+def _fmt(x: float) -> str:
+    return f"{x:>15.6g}" if np.isfinite(x) else f"{'-':>15}"

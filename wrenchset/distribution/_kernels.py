@@ -1,0 +1,404 @@
+"""Compiled active-set solvers for small QPs and LPs with box-bounded variables.
+
+The tension distribution of one pose is
+
+    minimise    1/2 t^T diag(h) t + g^T t
+    subject to  W t = r,   lo <= t <= hi,
+
+with W of size n x m, m - n small.  Everything here works in the null space of
+W: with the least-norm solution t0 and an orthonormal basis Z (m x d,
+d = m - n) of ker W from a Householder QR of W^T, every t = t0 + Z y, and the
+problem becomes a d-dimensional one with the 2 m inequality constraints
+
+    Z_i y >= lo_i - t0_i    (lower bound of cable i, constraint 2 i)
+   -Z_i y >= t0_i - hi_i    (upper bound of cable i, constraint 2 i + 1).
+
+* The strictly convex QP is solved by the dual active-set method of Goldfarb
+  and Idnani (Math. Programming 27, 1983): it starts from the unconstrained
+  minimum, adds the most violated bound at each step and ends either at the
+  optimum or with a certificate that no t satisfies the bounds.
+* The LP (``h = 0``) first projects a far point of the descent direction onto
+  the feasible polytope with the same dual method (which settles feasibility),
+  then finishes with a primal active-set pass, the simplex method for
+  d-dimensional LPs, using Bland's rule so that degenerate vertices cannot
+  cycle.
+
+Both keep the factorisation J^T N_A = [R; 0] of the active normals N_A
+(J = L^-T for G = L L^T, orthogonal for the LP), updated by Givens rotations.
+Every routine writes into caller-owned scratch arrays and allocates nothing.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+#: Outcome codes of the solvers (the ``status`` of :mod:`wrenchset.distribution.native`).
+OPTIMAL = 0
+INFEASIBLE_BOUNDS = 1
+INFEASIBLE = 2
+SINGULAR = 3
+SOLVER_ERROR = 4
+
+# Relative size under which a vector is numerically zero against its scale.
+_TINY = 1e-13
+
+
+@nb.njit(cache=True)
+def null_space(W, r, V, beta, R, Z, t0) -> float:
+    """Least-norm solution t0 of ``W t = r`` and an orthonormal basis Z of ker W.
+
+    Householder QR of W^T (m x n): the reflectors go to ``V`` (m, n) and
+    ``beta`` (n,), the triangular factor to ``R`` (n, n).  Returns the
+    Hadamard ratio prod |R_kk| / prod ||W_k,:|| in [0, 1] (zero: W is
+    rank-deficient), the volume of the rows of W over that of orthogonal rows
+    of the same norms; ``t0`` and ``Z`` are only defined when it is positive.
+    """
+    n, m = W.shape
+    ratio = 1.0
+    for j in range(n):
+        norm2 = 0.0
+        for i in range(m):
+            V[i, j] = W[j, i]
+            norm2 += W[j, i] * W[j, i]
+        if norm2 == 0.0:
+            return 0.0
+        ratio /= np.sqrt(norm2)
+    for k in range(n):
+        sigma = 0.0
+        for i in range(k + 1, m):
+            sigma += V[i, k] * V[i, k]
+        x0 = V[k, k]
+        norm = np.sqrt(x0 * x0 + sigma)
+        if norm == 0.0:
+            return 0.0
+        alpha = -norm if x0 >= 0.0 else norm
+        R[k, k] = alpha
+        V[k, k] = x0 - alpha  # |x0 - alpha| >= norm > 0: no cancellation
+        beta[k] = 2.0 / (V[k, k] * V[k, k] + sigma)
+        for j in range(k + 1, n):
+            dot = 0.0
+            for i in range(k, m):
+                dot += V[i, k] * V[i, j]
+            f = beta[k] * dot
+            for i in range(k, m):
+                V[i, j] -= f * V[i, k]
+            R[k, j] = V[k, j]
+        ratio *= norm
+    # R^T u = r, then t0 = Q [u; 0]
+    for j in range(n):
+        acc = r[j]
+        for i in range(j):
+            acc -= R[i, j] * t0[i]
+        t0[j] = acc / R[j, j]
+    for i in range(n, m):
+        t0[i] = 0.0
+    _apply_q(V, beta, t0)
+    d = m - n
+    for j in range(d):
+        col = Z[:, j]
+        for i in range(m):
+            col[i] = 0.0
+        col[n + j] = 1.0
+        _apply_q(V, beta, col)
+    return ratio
+
+
+@nb.njit(cache=True, inline="always")
+def _apply_q(V, beta, x) -> None:
+    """x <- Q x with Q = H_0 H_1 ... H_{n-1} stored as reflectors."""
+    m, n = V.shape
+    for k in range(n - 1, -1, -1):
+        dot = 0.0
+        for i in range(k, m):
+            dot += V[i, k] * x[i]
+        f = beta[k] * dot
+        for i in range(k, m):
+            x[i] -= f * V[i, k]
+
+
+@nb.njit(cache=True)
+def reduced_objective(Z, t0, h, g, G, a) -> None:
+    """G = Z^T diag(h) Z and a = Z^T (h t0 + g): the objective in y."""
+    m, d = Z.shape
+    for k in range(d):
+        acc = 0.0
+        for i in range(m):
+            acc += Z[i, k] * (h[i] * t0[i] + g[i])
+        a[k] = acc
+        for l in range(k + 1):
+            acc = 0.0
+            for i in range(m):
+                acc += Z[i, k] * h[i] * Z[i, l]
+            G[k, l] = acc
+            G[l, k] = acc
+
+
+@nb.njit(cache=True)
+def inverse_cholesky(G, J, pivot_rtol) -> bool:
+    """J = L^-T for G = L L^T (d x d), L written into the lower triangle of G.
+
+    Returns False when a pivot is below ``pivot_rtol`` times the largest
+    diagonal entry: G is singular for the purpose of the solve.
+    """
+    d = G.shape[0]
+    big = 0.0
+    for k in range(d):
+        big = max(big, G[k, k])
+    floor = pivot_rtol * big
+    for j in range(d):
+        acc = G[j, j]
+        for k in range(j):
+            acc -= G[j, k] * G[j, k]
+        if not acc > floor:
+            return False
+        G[j, j] = np.sqrt(acc)
+        for i in range(j + 1, d):
+            acc = G[i, j]
+            for k in range(j):
+                acc -= G[i, k] * G[j, k]
+            G[i, j] = acc / G[j, j]
+    # L^T J = I column by column (J upper triangular)
+    for j in range(d):
+        for i in range(d - 1, -1, -1):
+            acc = 1.0 if i == j else 0.0
+            for k in range(i + 1, d):
+                acc -= G[k, i] * J[k, j]
+            J[i, j] = acc / G[i, i]
+    return True
+
+
+@nb.njit(cache=True, inline="always")
+def _forces(Z, t0, y, t) -> None:
+    """t = t0 + Z y."""
+    m, d = Z.shape
+    for i in range(m):
+        acc = t0[i]
+        for k in range(d):
+            acc += Z[i, k] * y[k]
+        t[i] = acc
+
+
+@nb.njit(cache=True, inline="always")
+def _normal_in_j(Z, J, j, dv) -> None:
+    """dv = J^T n_j for constraint j (n_j = +-Z_i)."""
+    d = J.shape[0]
+    i = j >> 1
+    sign = 1.0 if (j & 1) == 0 else -1.0
+    for k in range(d):
+        acc = 0.0
+        for l in range(d):
+            acc += J[l, k] * Z[i, l]
+        dv[k] = sign * acc
+
+
+@nb.njit(cache=True, inline="always")
+def _rotate_columns(J, k, cs, sn) -> None:
+    for l in range(J.shape[0]):
+        x, y = J[l, k], J[l, k + 1]
+        J[l, k] = cs * x + sn * y
+        J[l, k + 1] = cs * y - sn * x
+
+
+@nb.njit(cache=True)
+def _add_active(J, R, dv, q) -> None:
+    """Append the constraint whose J^T n is ``dv`` as active column q."""
+    d = J.shape[0]
+    for k in range(d - 1, q, -1):
+        b = dv[k]
+        if b == 0.0:
+            continue
+        a = dv[k - 1]
+        rad = np.hypot(a, b)
+        cs, sn = a / rad, b / rad
+        dv[k - 1] = rad
+        dv[k] = 0.0
+        _rotate_columns(J, k - 1, cs, sn)
+    for k in range(q + 1):
+        R[k, q] = dv[k]
+
+
+@nb.njit(cache=True)
+def _drop_active(J, R, active, u, in_set, k, q) -> None:
+    """Remove active column k of q, restoring R to triangular form."""
+    in_set[active[k]] = 0
+    for j in range(k, q - 1):
+        active[j] = active[j + 1]
+        u[j] = u[j + 1]
+        for i in range(j + 2):
+            R[i, j] = R[i, j + 1]
+    for j in range(k, q - 1):
+        a, b = R[j, j], R[j + 1, j]
+        if b == 0.0:
+            continue
+        rad = np.hypot(a, b)
+        cs, sn = a / rad, b / rad
+        for col in range(j, q - 1):
+            x, y = R[j, col], R[j + 1, col]
+            R[j, col] = cs * x + sn * y
+            R[j + 1, col] = cs * y - sn * x
+        R[j + 1, j] = 0.0
+        _rotate_columns(J, j, cs, sn)
+
+
+@nb.njit(cache=True, inline="always")
+def _slack(j, t, lo, hi) -> float:
+    i = j >> 1
+    return t[i] - lo[i] if (j & 1) == 0 else hi[i] - t[i]
+
+
+@nb.njit(cache=True)
+def dual_active_set(Z, t0, lo, hi, J, R, y, t, dv, z, r, u, active, in_set, feas_tol, max_iter):
+    """Goldfarb-Idnani from the unconstrained minimum y (with its J = L^-T).
+
+    Returns ``(status, q, iterations)``: OPTIMAL with the q active
+    constraints in ``active[:q]`` and their multipliers in ``u[:q]``,
+    INFEASIBLE when a violated bound cannot be satisfied together with the
+    active ones (no t satisfies the bounds), or SOLVER_ERROR at the iteration
+    cap.  A bound counts as violated when its slack is below ``-feas_tol``
+    [N].  ``t`` ends as t0 + Z y.
+    """
+    m, d = Z.shape
+    for j in range(2 * m):
+        in_set[j] = 0
+    q = 0
+    it = 0
+    while True:
+        _forces(Z, t0, y, t)
+        p = -1
+        worst = -feas_tol
+        for j in range(2 * m):
+            if in_set[j] == 0:
+                sl = _slack(j, t, lo, hi)
+                if sl < worst:
+                    worst, p = sl, j
+        if p < 0:
+            return OPTIMAL, q, it
+        slack_p = worst
+        u_p = 0.0
+        while True:
+            it += 1
+            if it > max_iter:
+                return SOLVER_ERROR, q, it
+            _normal_in_j(Z, J, p, dv)
+            free2 = 0.0
+            total2 = 0.0
+            for k in range(d):
+                total2 += dv[k] * dv[k]
+                if k >= q:
+                    free2 += dv[k] * dv[k]
+            for l in range(d):
+                acc = 0.0
+                for k in range(q, d):
+                    acc += J[l, k] * dv[k]
+                z[l] = acc
+            for k in range(q - 1, -1, -1):
+                acc = dv[k]
+                for j in range(k + 1, q):
+                    acc -= R[k, j] * r[j]
+                r[k] = acc / R[k, k]
+            step_dual = np.inf
+            drop = -1
+            for k in range(q):
+                if r[k] > 0.0 and u[k] / r[k] < step_dual:
+                    step_dual, drop = u[k] / r[k], k
+            full = free2 > _TINY * _TINY * total2
+            step_primal = -slack_p / free2 if full else np.inf
+            if not full and drop < 0:
+                return INFEASIBLE, q, it
+            step = min(step_dual, step_primal)
+            for k in range(q):
+                u[k] -= step * r[k]
+            u_p += step
+            if full:
+                for l in range(d):
+                    y[l] += step * z[l]
+                slack_p += step * free2
+            if full and step_primal <= step_dual:
+                _add_active(J, R, dv, q)
+                active[q] = p
+                u[q] = u_p
+                in_set[p] = 1
+                q += 1
+                break
+            _drop_active(J, R, active, u, in_set, drop, q)
+            q -= 1
+
+
+@nb.njit(cache=True)
+def primal_lp_pass(Z, t0, lo, hi, a, J, R, y, t, dv, z, r, u, active, in_set, q, max_iter):
+    """Minimise a^T y from the feasible y with active set ``active[:q]`` and
+    orthogonal J (J^T N_A = [R; 0]), moving along the projected descent
+    direction to the blocking bound and, where the projected gradient
+    vanishes, releasing the active bound of smallest index among those with a
+    negative multiplier (Bland's rule: no cycling at degenerate vertices).
+
+    Returns ``(status, q, iterations)``; SOLVER_ERROR for an unbounded
+    direction (impossible with finite lower bounds and a cost >= 0) or at the
+    iteration cap.
+    """
+    m, d = Z.shape
+    anorm2 = 0.0
+    for k in range(d):
+        anorm2 += a[k] * a[k]
+    lam_floor = -_TINY * np.sqrt(anorm2)
+    it = 0
+    while True:
+        it += 1
+        if it > max_iter:
+            return SOLVER_ERROR, q, it
+        _forces(Z, t0, y, t)
+        for k in range(d):
+            acc = 0.0
+            for l in range(d):
+                acc += J[l, k] * a[l]
+            dv[k] = acc  # J^T a
+        free2 = 0.0
+        for k in range(q, d):
+            free2 += dv[k] * dv[k]
+        if free2 > _TINY * _TINY * anorm2:
+            for l in range(d):
+                acc = 0.0
+                for k in range(q, d):
+                    acc -= J[l, k] * dv[k]
+                z[l] = acc
+            best = np.inf
+            block = -1
+            for i in range(m):
+                rate = 0.0
+                for k in range(d):
+                    rate += Z[i, k] * z[k]
+                if rate < 0.0 and in_set[2 * i] == 0:
+                    step = max(t[i] - lo[i], 0.0) / -rate
+                    if step < best:
+                        best, block = step, 2 * i
+                elif rate > 0.0 and in_set[2 * i + 1] == 0:
+                    step = max(hi[i] - t[i], 0.0) / rate
+                    if step < best:
+                        best, block = step, 2 * i + 1
+            if block < 0:
+                return SOLVER_ERROR, q, it
+            for l in range(d):
+                y[l] += best * z[l]
+            _normal_in_j(Z, J, block, dv)
+            _add_active(J, R, dv, q)
+            active[q] = block
+            u[q] = 0.0
+            in_set[block] = 1
+            q += 1
+            continue
+        for k in range(q - 1, -1, -1):
+            acc = dv[k]
+            for j in range(k + 1, q):
+                acc -= R[k, j] * r[j]
+            r[k] = acc / R[k, k]
+        drop = -1
+        for k in range(q):
+            u[k] = r[k]
+            if r[k] < lam_floor and (drop < 0 or active[k] < active[drop]):
+                drop = k
+        if drop < 0:
+            _forces(Z, t0, y, t)
+            return OPTIMAL, q, it
+        _drop_active(J, R, active, u, in_set, drop, q)
+        q -= 1

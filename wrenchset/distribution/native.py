@@ -1,0 +1,608 @@
+"""The native tension-distribution solver: exact, compiled, batched over poses.
+
+For a robot with m >= n cables, at each pose, it finds the chord forces t
+(tau_x = t cos(beta_0), Eq 17) that balance the platform, Eq 22 in the chord
+basis,
+
+    W_u t = f_e - f_cab,        W_u = W_x diag(cos beta_0),
+
+within the bounds ``t_lo <= t <= t_hi`` that the tension limits give
+(:func:`wrenchset.bounds.chord_force_bounds`), and minimise
+
+* ``min-norm``: sum_i w_i (tau_x,i - ref_i)^2 = sum_i w_i (c_i t_i - ref_i)^2,
+  with c_i = cos(beta_0,i).  Written in t, the Hessian is diag(w c^2) and
+  the gradient 2 w c (c t - ref): no division by c, so a vertical cable
+  (c = 0, where tau_x = 0 whatever t) enters with zero curvature and the
+  equilibrium fixes its t.  ``ref`` defaults to the middle of the bounds of
+  tau_x (the lower bound where the upper one is infinite);
+* ``min-sum``: sum_i tau_x,i = sum_i c_i t_i (an LP).
+
+W_u, f_cab and the bounds are computed inside the compiled kernel from the
+robot arrays (:func:`wrenchset.geometry.pose_chords`,
+:func:`wrenchset.statics._columns`, :func:`wrenchset.bounds.cable_bounds_into`),
+so that nothing of size (P, n, m) is ever stored.  The optimisation itself is
+in :mod:`wrenchset.distribution._kernels`: a null-space reduction to m - n
+unknowns, then the dual active-set method of Goldfarb and Idnani (QP) or a
+feasibility projection followed by a primal simplex pass (LP).  The result is
+the optimum that the KKT conditions define (to rounding) or the verdict
+"infeasible"; a degenerate pose gets the status ``singular``.
+
+Entry points
+------------
+:func:`solve_native`
+    A batch of poses: one call, all cores (numba ``prange`` over blocks of
+    poses, with per-block scratch arrays).
+:class:`PoseSolver`
+    One pose per call with a few microseconds of overhead, for planning code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numba as nb
+import numpy as np
+
+from ..bounds import BoundCode, cable_bounds_into
+from ..exceptions import ModelError, PoseError
+from ..geometry import pose_chords
+from ..poses import Poses, as_poses
+from ..robot import Robot
+from ..statics import _columns, external_wrench
+from ..tolerances import tol
+from . import _kernels as K
+
+__all__ = ["NATIVE_OBJECTIVES", "NativeStatus", "NativeSolution", "PoseSolver", "solve_native"]
+
+#: Objectives of the native solver and their kernel codes.
+NATIVE_OBJECTIVES: dict[str, int] = {"min-norm": 0, "min-sum": 1}
+
+_MIN_NORM = 0
+
+
+class NativeStatus(IntEnum):
+    """Outcome of the native solver at one pose."""
+
+    OPTIMAL = K.OPTIMAL
+    #: a cable has no feasible force (``code`` is its :class:`~wrenchset.bounds.BoundCode`).
+    INFEASIBLE_BOUNDS = K.INFEASIBLE_BOUNDS
+    #: every cable has feasible forces but no combination of them balances the wrench.
+    INFEASIBLE = K.INFEASIBLE
+    #: W_u is rank-deficient (code 1), or min-norm does not determine the forces of
+    #: vertical cables whose columns are dependent (code 2).
+    SINGULAR = K.SINGULAR
+    #: iteration cap reached (code 1) or an unbounded LP direction (code 2).
+    SOLVER_ERROR = K.SOLVER_ERROR
+
+    @property
+    def label(self) -> str:
+        return "infeasible" if self.name.startswith("INFEASIBLE") else self.name.lower().replace("_", "-")
+
+
+_ZERO_CHORD = int(BoundCode.ZERO_CHORD)
+_RANK_DEFICIENT = 1
+_UNDETERMINED_VERTICAL = 2
+_ITERATION_CAP = 1
+_UNBOUNDED = 2
+
+
+# --------------------------------------------------------------------------- kernel
+@nb.njit(cache=True)
+def _scratch(m, n):
+    """Per-thread work arrays of one pose solve."""
+    d = m - n
+    return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n),
+            np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.zeros(m, dtype=np.int8),
+            np.empty(m), np.empty(m), np.empty((m, n)), np.empty(n), np.empty((n, n)), np.empty((m, d)),
+            np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)), np.empty((d, d)), np.empty(d),
+            np.empty(m), np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1),
+            np.empty(d + 1, dtype=np.int64), np.zeros(2 * m, dtype=np.int8))
+
+
+@nb.njit(cache=True)
+def _solve_pose(position, rpy, fe, weight, com, anchors, attachments, w, tmin, tmax, validity_k, rows,
+                objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t_out, tau_out,
+                active_out):
+    """Distribution at one pose; writes t_out, tau_out (tau_x) and active_out (m,).
+
+    ``fe`` (n,) is the external wrench at O_B; ``weight`` [N] > 0 adds the
+    gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, to it.
+    ``ref`` (m,) is the min-norm reference of tau_x, NaN for the middle of
+    the bounds.  Returns (status, code, cable, iterations, residual); the
+    chord lengths, cos and sin of beta_0 are left in S[5], S[6], S[7].
+    """
+    (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, V, beta, Rq, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
+     active, in_set) = S
+    m = anchors.shape[0]
+    n = rows.shape[0]
+    d = m - n
+    for i in range(m):
+        t_out[i] = np.nan
+        tau_out[i] = np.nan
+        active_out[i] = 0
+    pose_chords(position, rpy, anchors, attachments, R3, arm, chord)
+    for i in range(m):
+        if chord[i, 0] == 0.0 and chord[i, 1] == 0.0 and chord[i, 2] == 0.0:
+            return K.INFEASIBLE_BOUNDS, _ZERO_CHORD, i, 0, np.nan
+    for k in range(n):
+        rhs[k] = fe[k]
+    if weight != 0.0:
+        # [0, 0, -weight] at arm Q com: moment (arm_y F_z, -arm_x F_z, 0)
+        ax = R3[0, 0] * com[0] + R3[0, 1] * com[1] + R3[0, 2] * com[2]
+        ay = R3[1, 0] * com[0] + R3[1, 1] * com[1] + R3[1, 2] * com[2]
+        for k in range(n):
+            row = rows[k]
+            if row == 2:
+                rhs[k] -= weight
+            elif row == 3:
+                rhs[k] -= ay * weight
+            elif row == 4:
+                rhs[k] += ax * weight
+    _columns(arm, chord, w, rows, W, rhs, L, c, s)
+    cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, lo, hi, bcode)
+    for i in range(m):
+        if bcode[i] != 0:
+            return K.INFEASIBLE_BOUNDS, bcode[i], i, 0, np.nan
+    if not K.null_space(W, rhs, V, beta, Rq, Z, t0) >= singular_tol:
+        return K.SINGULAR, _RANK_DEFICIENT, -1, 0, np.nan
+    scale = 0.0
+    for i in range(m):
+        scale = max(scale, abs(t0[i]), lo[i])
+        if hi[i] < np.inf:
+            scale = max(scale, hi[i])
+    feas_tol = feas_rtol * scale
+    if objective == _MIN_NORM:
+        for i in range(m):
+            target = ref[i]
+            if target != target:  # NaN: the middle of the bounds of tau_x
+                target = c[i] * (0.5 * (lo[i] + hi[i]) if hi[i] < np.inf else lo[i])
+            h[i] = weights[i] * c[i] * c[i]
+            g[i] = -weights[i] * c[i] * target
+        K.reduced_objective(Z, t0, h, g, G, a)
+        if not K.inverse_cholesky(G, J, pivot_rtol):
+            return K.SINGULAR, _UNDETERMINED_VERTICAL, -1, 0, np.nan
+        _unconstrained_minimum(J, a, y)
+        status, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set,
+                                             feas_tol, max_iter)
+    else:
+        for i in range(m):
+            h[i] = 0.0
+            g[i] = c[i]
+        K.reduced_objective(Z, t0, h, g, G, a)
+        _far_point(a, 4.0 * np.sqrt(m) * scale, J, y)
+        status, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set,
+                                             feas_tol, max_iter)
+        if status == K.OPTIMAL:
+            status, q, more = K.primal_lp_pass(Z, t0, lo, hi, a, J, Rg, y, t, dv, z, r, u, active, in_set, q,
+                                               max_iter)
+            iters += more
+    if status == K.INFEASIBLE:
+        return status, 0, -1, iters, np.nan
+    if status == K.SOLVER_ERROR:
+        return status, _ITERATION_CAP if iters > max_iter else _UNBOUNDED, -1, iters, np.nan
+    for i in range(m):
+        t_out[i] = t[i]
+        tau_out[i] = t[i] * c[i]
+    for k in range(q):
+        active_out[active[k] >> 1] = -1 if (active[k] & 1) == 0 else 1
+    return K.OPTIMAL, 0, -1, iters, _residual(W, t, rhs, fe)
+
+
+@nb.njit(cache=True, inline="always")
+def _unconstrained_minimum(J, a, y) -> None:
+    """y = -G^-1 a = -J J^T a."""
+    d = J.shape[0]
+    for l in range(d):
+        acc = 0.0
+        for k in range(d):
+            jta = 0.0
+            for i in range(d):
+                jta += J[i, k] * a[i]
+            acc += J[l, k] * jta
+        y[l] = -acc
+
+
+@nb.njit(cache=True, inline="always")
+def _far_point(a, radius, J, y) -> None:
+    """J = I and y = -radius a / |a|: a point beyond the feasible set along the
+    LP's descent direction, whose projection lies on or near the optimal face."""
+    d = a.shape[0]
+    norm = 0.0
+    for k in range(d):
+        norm += a[k] * a[k]
+    norm = np.sqrt(norm)
+    for k in range(d):
+        y[k] = -radius * a[k] / norm if norm > 0.0 else 0.0
+        for l in range(d):
+            J[k, l] = 1.0 if k == l else 0.0
+
+
+@nb.njit(cache=True, inline="always")
+def _residual(W, t, rhs, fe) -> float:
+    """|W t - rhs|_inf over the largest term of the balance."""
+    n, m = W.shape
+    scale = 1e-300
+    worst = 0.0
+    for k in range(n):
+        acc = -rhs[k]
+        scale = max(scale, abs(fe[k]), abs(fe[k] - rhs[k]))
+        for i in range(m):
+            acc += W[k, i] * t[i]
+            scale = max(scale, abs(W[k, i] * t[i]))
+        worst = max(worst, abs(acc))
+    return worst / scale
+
+
+@nb.njit(cache=True, parallel=True)
+def _batch_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, validity_k, rows, objective, weights,
+                  ref, feas_rtol, pivot_rtol, singular_tol, max_iter, block, t, tau_x, status, code, cable, active,
+                  iterations, residual, length, cos_beta, sin_beta):
+    P, m = t.shape
+    n = rows.shape[0]
+    geometry = length.shape[0] == P
+    nblocks = (P + block - 1) // block
+    com = np.zeros(3)
+    for blk in nb.prange(nblocks):
+        S = _scratch(m, n)
+        for p in range(blk * block, min(P, (blk + 1) * block)):
+            st, cd, cb, it, res = _solve_pose(position[p], rpy[p], fe[p], 0.0, com, anchors, attachments, w, tmin,
+                                              tmax, validity_k, rows, objective, weights, ref[p % ref.shape[0]],
+                                              feas_rtol, pivot_rtol, singular_tol, max_iter, S, t[p], tau_x[p],
+                                              active[p])
+            status[p] = st
+            code[p] = cd
+            cable[p] = cb
+            iterations[p] = it
+            residual[p] = res
+            if geometry:
+                for i in range(m):
+                    length[p, i] = S[5][i]
+                    cos_beta[p, i] = S[6][i]
+                    sin_beta[p, i] = S[7][i]
+
+
+@nb.njit(cache=True)
+def solve_pose_into(pose, wrench, weight, com, anchors, attachments, w, tmin, tmax, validity_k, rows, objective,
+                    weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, scratch, out, active, info):
+    """The single-pose entry point for planning code: compiled, allocation-free.
+
+    Parameters
+    ----------
+    pose : float64 (6,)
+        [m, rad] x, y, z, roll, pitch, yaw of the platform.
+    wrench : float64 (n,)
+        [N, N m] wrench applied at O_B besides gravity, the robot's rows of
+        [F; M] (:attr:`~wrenchset.robot.Robot.wrench_rows`).
+    weight : float
+        [N] weight of platform and payload, (M + m_payload) g, acting at
+        ``Q com`` (it is added to ``wrench``).
+    com : float64 (3,)
+        [m] centre of mass in the platform frame.
+    anchors, attachments, w, tmin, tmax : float64 arrays
+        The robot's (m, 3), (m, 3), rho g (m,) [N/m], tension limits (m,) [N].
+    validity_k : float
+        Factor k of Eq 13, 0 to disable.
+    rows : int64 (n,)
+        The robot's wrench rows.
+    objective : int
+        :data:`NATIVE_OBJECTIVES` code.
+    weights, ref : float64 (m,)
+        min-norm weights and reference [N] on tau_x (NaN: middle of the bounds).
+    feas_rtol, pivot_rtol, singular_tol, max_iter
+        ``tol.distribution_feasibility``, ``tol.distribution_pivot``,
+        ``tol.singular``, ``tol.distribution_max_iter``.
+    scratch : tuple
+        ``_scratch(m, n)``, allocated once and reused.
+    out : float64 (2, m)
+        Receives the chord forces t [N] (row 0) and tau_x [N] (row 1); NaN
+        unless the status is optimal.
+    active : int8 (m,)
+        Receives -1 / 0 / +1: at the lower bound / free / at the upper bound.
+    info : float64 (5,)
+        Receives status, code, cable, iterations and the relative residual.
+
+    Returns
+    -------
+    int
+        The status, a :class:`NativeStatus` code.
+    """
+    st, cd, cb, it, res = _solve_pose(pose[:3], pose[3:], wrench, weight, com, anchors, attachments, w, tmin, tmax,
+                                      validity_k, rows, objective, weights, ref, feas_rtol, pivot_rtol,
+                                      singular_tol, max_iter, scratch, out[0], out[1], active)
+    info[0] = st
+    info[1] = cd
+    info[2] = cb
+    info[3] = it
+    info[4] = res
+    return st
+
+
+# --------------------------------------------------------------------------- Python API
+@dataclass(frozen=True, eq=False)
+class NativeSolution:
+    """Tension distributions of the native solver at P poses.
+
+    Attributes
+    ----------
+    objective : str
+    chord_force : ndarray (P, m)
+        [N] t_i; NaN where the pose is not optimal.
+    tau_x : ndarray (P, m)
+        [N] horizontal cable forces, t_i cos(beta_0,i) (the paper's tau_x).
+    status : ndarray (P,) int8
+        :class:`NativeStatus` codes.
+    code : ndarray (P,) int8
+        For INFEASIBLE_BOUNDS the :class:`~wrenchset.bounds.BoundCode` of the
+        cable; for SINGULAR and SOLVER_ERROR the sub-case (see
+        :class:`NativeStatus`); else 0.
+    cable : ndarray (P,) int16
+        The cable with empty bounds (INFEASIBLE_BOUNDS), else -1.
+    active : ndarray (P, m) int8
+        -1 / 0 / +1: the cable's force is at its lower bound / strictly
+        inside / at its upper bound (the active set of the optimum).
+    iterations : ndarray (P,) int16
+        Active-set steps.
+    residual : ndarray (P,)
+        |W_u t + f_cab - f_e|_inf over the largest term of the balance.
+    length, cos_beta, sin_beta : ndarray (P, m) or None
+        Chord length L [m], cos and sin of beta_0, when asked for.
+    """
+
+    objective: str
+    chord_force: np.ndarray
+    tau_x: np.ndarray
+    status: np.ndarray
+    code: np.ndarray
+    cable: np.ndarray
+    active: np.ndarray
+    iterations: np.ndarray
+    residual: np.ndarray
+    length: np.ndarray | None = None
+    cos_beta: np.ndarray | None = None
+    sin_beta: np.ndarray | None = None
+
+    @property
+    def optimal(self) -> np.ndarray:
+        """(P,) True where the distribution was found."""
+        return self.status == NativeStatus.OPTIMAL
+
+    def reason(self, p: int) -> str:
+        """Why pose ``p`` has no distribution ("" when it has one)."""
+        st = NativeStatus(int(self.status[p]))
+        code = int(self.code[p])
+        if st == NativeStatus.INFEASIBLE_BOUNDS:
+            return f"cable {int(self.cable[p])}: {BoundCode(code).message}"
+        if st == NativeStatus.INFEASIBLE:
+            return "no cable forces within the bounds balance the wrench"
+        if st == NativeStatus.SINGULAR:
+            return ("the wrench matrix is rank-deficient at this pose" if code == _RANK_DEFICIENT else
+                    "min-norm does not determine the forces of vertical cables with dependent columns")
+        if st == NativeStatus.SOLVER_ERROR:
+            return "active-set iteration cap reached" if code == _ITERATION_CAP else "unbounded LP direction"
+        return ""
+
+
+def _objective_code(objective: str) -> int:
+    try:
+        return NATIVE_OBJECTIVES[objective]
+    except KeyError:
+        raise ModelError(f"the native solver handles objective {' or '.join(map(repr, NATIVE_OBJECTIVES))}, "
+                         f"not {objective!r}: use solver='cvxpy' or 'qpsolvers:...' for it") from None
+
+
+def _weights(robot: Robot, weights) -> np.ndarray:
+    if weights is None:
+        return np.ones(robot.m)
+    wt = np.asarray(weights, dtype=float)
+    wt = np.broadcast_to(wt, (robot.m,)).copy() if wt.ndim == 0 else wt
+    if wt.shape != (robot.m,):
+        raise PoseError(f"weights: expected a number or {robot.m} values (one per cable), got shape {wt.shape}")
+    if not np.all(np.isfinite(wt) & (wt > 0)):
+        raise PoseError("weights: every weight must be finite and > 0")
+    return np.ascontiguousarray(wt)
+
+
+def _reference(robot: Robot, reference, P: int) -> np.ndarray:
+    if reference is None:
+        return np.full((1, robot.m), np.nan)
+    ref = np.asarray(reference, dtype=float)
+    ref = ref[None, :] if ref.ndim == 1 else ref
+    if ref.ndim != 2 or ref.shape[1] != robot.m or ref.shape[0] not in (1, P):
+        raise PoseError(f"reference: expected shape ({robot.m},) or ({P}, {robot.m}) [N of tau_x], "
+                        f"got {np.shape(reference)}")
+    if not np.all(np.isfinite(ref)):
+        raise PoseError("reference: non-finite value")
+    return np.ascontiguousarray(ref)
+
+
+def _check_robot(robot: Robot) -> None:
+    if robot.m < robot.n:
+        raise ModelError(f"{robot.name} has {robot.m} cables for {robot.n} DOF: a tension distribution needs "
+                         "at least as many cables as degrees of freedom")
+
+
+def _validity_k(validity: bool | float) -> float:
+    k = 1.0 if validity is True else float(validity or 0.0)
+    if not np.isfinite(k) or k < 0:
+        raise PoseError(f"validity: expected True, False or a factor k >= 0 of Eq 13, got {validity!r}")
+    return k
+
+
+def _robot_arrays(robot: Robot):
+    return (np.ascontiguousarray(robot.anchors, dtype=float), np.ascontiguousarray(robot.attachments, dtype=float),
+            np.ascontiguousarray(robot.weight_per_length, dtype=float),
+            np.ascontiguousarray(robot.tension_min, dtype=float),
+            np.ascontiguousarray(robot.tension_max, dtype=float))
+
+
+def _tolerances():
+    return float(tol.distribution_feasibility), float(tol.distribution_pivot), float(tol.singular), \
+        int(tol.distribution_max_iter)
+
+
+def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None, *, objective: str = "min-norm",
+                 weights=None, reference=None, validity: bool | float = False, geometry: bool = False,
+                 block: int = 256) -> NativeSolution:
+    """Exact tension distributions at a batch of poses (Eq 22 with bounds).
+
+    Parameters
+    ----------
+    robot
+        A robot with m >= n cables.
+    poses
+        P poses (:class:`~wrenchset.poses.Poses`, or anything
+        :func:`~wrenchset.poses.as_poses` accepts).
+    external : array_like (P, n) or (n,), optional
+        [N, N m] the wrench f_e at O_B (:func:`wrenchset.statics.external_wrench`);
+        default the gravity of the platform with the minimal payload.
+    objective : {"min-norm", "min-sum"}
+        sum_i w_i (tau_x,i - ref_i)^2, or sum_i tau_x,i.
+    weights : float or array_like (m,), optional
+        w_i > 0 of min-norm (default 1).
+    reference : array_like (m,) or (P, m), optional
+        [N] ref_i of min-norm, on tau_x; default the middle of each cable's
+        bounds on tau_x (its lower bound where tension.max is infinite).
+    validity : bool or float
+        Also impose Eq 13, tau_x >= k rho g L (``True``: k = 1; a number: k).
+    geometry : bool
+        Also return the chord lengths and the cos and sin of beta_0 (P, m).
+    block : int
+        Poses per parallel work item.
+
+    Returns
+    -------
+    NativeSolution
+        Per pose, never raising for a bad pose: chord forces, tau_x, status,
+        active bounds, iterations and residual.
+
+    Raises
+    ------
+    ModelError
+        Fewer cables than DOF, or an objective this solver does not handle.
+    PoseError
+        Arguments of the wrong shape or with bad values.
+    """
+    _check_robot(robot)
+    code = _objective_code(objective)
+    poses = as_poses(poses)
+    P, m, n = len(poses), robot.m, robot.n
+    fe = external_wrench(robot, poses) if external is None else np.asarray(external, dtype=float)
+    if fe.shape == (n,):
+        fe = np.broadcast_to(fe, (P, n))
+    if fe.shape != (P, n):
+        raise PoseError(f"external: expected shape ({P}, {n}) or ({n},), got {np.shape(external)}")
+    if not np.all(np.isfinite(fe)):
+        raise PoseError("external: non-finite value")
+    geo = (P, m) if geometry else (0, m)
+    out = NativeSolution(objective, np.empty((P, m)), np.empty((P, m)), np.empty(P, dtype=np.int8),
+                         np.empty(P, dtype=np.int8), np.empty(P, dtype=np.int16), np.empty((P, m), dtype=np.int8),
+                         np.empty(P, dtype=np.int16), np.empty(P), np.empty(geo), np.empty(geo), np.empty(geo))
+    _batch_kernel(np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), np.ascontiguousarray(fe),
+                  *_robot_arrays(robot), _validity_k(validity), np.array(robot.wrench_rows, dtype=np.int64), code,
+                  _weights(robot, weights), _reference(robot, reference, P), *_tolerances(), int(block),
+                  out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active, out.iterations,
+                  out.residual, out.length, out.cos_beta, out.sin_beta)
+    if geometry:
+        return out
+    return NativeSolution(objective, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active,
+                          out.iterations, out.residual)
+
+
+class PoseSolver:
+    """The native distribution at one pose per call, with little overhead.
+
+    Built once for a robot and an objective; each :meth:`solve` runs the
+    compiled single-pose kernel :func:`solve_pose_into` (W_u, f_cab and the
+    bounds included) and writes into buffers owned by the object:
+    ``chord_force`` and ``tau_x`` (m,) [N], ``active`` (m,) int8 and
+    ``info`` (status, code, cable, iterations, residual).  They are
+    overwritten by the next call: copy what you keep.
+
+    Parameters
+    ----------
+    robot
+        A robot with m >= n cables.
+    objective, weights, validity
+        As in :func:`solve_native`.
+    reference : array_like (m,), optional
+        [N] min-norm reference on tau_x (default the middle of the bounds).
+    payload : float, optional
+        [kg] payload carried at the centre of mass (default the robot's
+        minimal payload); change it with :meth:`set_payload`.
+
+    Examples
+    --------
+    >>> solver = PoseSolver(robot)                        # doctest: +SKIP
+    >>> solver.solve(np.array([0., 0., 10., 0., 0., 0.]))  # doctest: +SKIP
+    0
+    >>> solver.tau_x                                       # doctest: +SKIP
+    """
+
+    def __init__(self, robot: Robot, objective: str = "min-norm", *, weights=None, reference=None,
+                 validity: bool | float = False, payload: float | None = None):
+        _check_robot(robot)
+        self.robot = robot
+        self.objective = objective
+        m, n = robot.m, robot.n
+        ref = _reference(robot, reference, 1)[0].copy()
+        self._out = np.empty((2, m))
+        self.chord_force = self._out[0]
+        self.tau_x = self._out[1]
+        self.active = np.zeros(m, dtype=np.int8)
+        self.info = np.zeros(5)
+        self._zero_wrench = np.zeros(n)
+        self._pose = np.zeros(6)
+        self._rows = list(robot.wrench_rows)
+        self._tail = (np.ascontiguousarray(robot.center_of_mass, dtype=float), *_robot_arrays(robot),
+                      _validity_k(validity), np.array(robot.wrench_rows, dtype=np.int64), _objective_code(objective),
+                      _weights(robot, weights), ref, *_tolerances(), _scratch(m, n), self._out, self.active,
+                      self.info)
+        self.set_payload(robot.payload_min if payload is None else payload)
+
+    def set_payload(self, payload: float) -> None:
+        """[kg] the payload carried from the next :meth:`solve` on."""
+        mp = float(payload)
+        if not (np.isfinite(mp) and mp >= 0):
+            raise PoseError(f"payload: expected a mass >= 0 [kg], got {payload!r}")
+        self.weight = (self.robot.mass + mp) * self.robot.gravity
+
+    def solve(self, pose: np.ndarray, wrench: np.ndarray | None = None) -> int:
+        """Distribution at one pose; returns the :class:`NativeStatus` code.
+
+        Parameters
+        ----------
+        pose : ndarray (6,) or (3,)
+            [m, rad] x, y, z and optionally roll, pitch, yaw (float64).
+        wrench : ndarray (6,) or (n,), optional
+            [N, N m] wrench applied at O_B besides gravity.
+        """
+        pose = self._as_pose(pose)
+        w = self._zero_wrench if wrench is None else self._as_wrench(wrench)
+        return solve_pose_into(pose, w, self.weight, *self._tail)
+
+    @property
+    def status(self) -> NativeStatus:
+        """Status of the last :meth:`solve`."""
+        return NativeStatus(int(self.info[0]))
+
+    def _as_pose(self, pose) -> np.ndarray:
+        if type(pose) is np.ndarray and pose.shape == (6,) and pose.dtype == np.float64:
+            if not np.isfinite(pose).all():
+                raise PoseError(f"pose: non-finite value {pose.tolist()}")
+            return pose
+        p = np.asarray(pose, dtype=float).ravel()
+        if p.shape not in ((3,), (6,)) or not np.isfinite(p).all():
+            raise PoseError(f"pose: expected 3 or 6 finite numbers (x, y, z [, roll, pitch, yaw]), got {pose!r}")
+        self._pose[:] = 0.0
+        self._pose[: p.shape[0]] = p
+        return self._pose
+
+    def _as_wrench(self, wrench) -> np.ndarray:
+        n = self.robot.n
+        w = np.asarray(wrench, dtype=float)
+        if w.shape == (6,) and n != 6:
+            w = w[self._rows]
+        if w.shape != (n,) or not np.isfinite(w).all():
+            raise PoseError(f"wrench: expected 6 or {n} finite numbers [N, N m], got {wrench!r}")
+        return np.ascontiguousarray(w)

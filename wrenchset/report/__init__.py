@@ -1,0 +1,23 @@
+"""Reports: computations over a workspace that end in figures and tables.
+
+:func:`compare_models` reproduces the model comparison of Section VI of the
+paper over a workspace section and :func:`write_comparison` writes its maps,
+per-pose CSV and ``summary.json``; :mod:`wrenchset.report.figures` holds the
+plotting helpers the reports share.
+"""
+
+from __future__ import annotations
+
+from .compare import COMPARED_MODELS, REFERENCE_MODEL, ModelComparison, compare_models, write_comparison
+from .figures import region_outline, save_figure, section_map
+
+__all__ = [
+    "COMPARED_MODELS",
+    "REFERENCE_MODEL",
+    "ModelComparison",
+    "compare_models",
+    "write_comparison",
+    "region_outline",
+    "save_figure",
+    "section_map",
+]

@@ -1,0 +1,292 @@
+"""The workspace feasibility report of a sweep: files a designer can send on.
+
+:func:`write_workspace_report` turns a finished sweep
+(:class:`wrenchset.sweep.SweepResult`) into, in one folder:
+
+=========================  ====================================================
+``report.html``            self-contained page (figures, scripts and data
+                           embedded; opens offline) with the headline figures,
+                           the maps and interactive 3-D views
+``summary.md``,            headline figures (:mod:`wrenchset.report.summary`)
+``summary.json``
+``poses.parquet``,         the per-pose table, one row per pose
+``poses.csv``
+``maps/*.png``             section maps at chosen heights: validity ratio
+                           (Eq 13, like Figs 4-6), feasibility with the
+                           massless disagreements marked, margin, tension
+``meshes/workspace.glb``,  boundary of the wrench-feasible workspace
+``meshes/workspace.stl``   (marching cubes on the feasibility lattice)
+``meshes/aws-*.glb|stl``   the AWS slices shown, at the worst and best poses
+=========================  ====================================================
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from ..poses import as_poses
+from ..sweep import SweepResult
+from ..workspace import RegionLattice, SectionGrid
+from .figures import DEFAULT_DPI, save_figure, section_map
+from .html import Section, write_html
+from .summary import position_aggregates, summarize, summary_markdown
+
+__all__ = ["write_workspace_report", "lattice_section", "feasible_boundary_mesh", "ReportFiles"]
+
+log = logging.getLogger(__name__)
+
+#: at most this many lattice points are drawn in the 3-D view of the workspace.
+_MAX_POINTS_3D = 20_000
+
+
+@dataclass(frozen=True)
+class ReportFiles:
+    """Paths of the files a report wrote (``notes``: what was left out and why)."""
+
+    html: Path
+    summary_json: Path
+    summary_md: Path
+    tables: list[Path]
+    maps: list[Path]
+    meshes: list[Path]
+    notes: list[str]
+
+    def all(self) -> list[Path]:
+        return [self.html, self.summary_json, self.summary_md, *self.tables, *self.maps, *self.meshes]
+
+
+def lattice_section(lattice: RegionLattice, layer: int) -> tuple[SectionGrid, np.ndarray]:
+    """The horizontal section of the lattice at z-layer ``layer``, and the
+    lattice point ids (into ``lattice.points``) of its poses."""
+    ids = lattice.to_volume(np.arange(len(lattice.points), dtype=float))[:, :, layer].T  # (ny, nx)
+    inside = np.isfinite(ids)
+    order = ids[inside].astype(np.int64)
+    grid = SectionGrid(lattice.axes[0], lattice.axes[1], float(lattice.axes[2][layer]), inside,
+                       as_poses(lattice.points[order]))
+    return grid, order
+
+
+def _layers(lattice: RegionLattice, heights) -> list[int]:
+    z = lattice.axes[2]
+    if heights is None:
+        return sorted({0, len(z) // 2, len(z) - 1})
+    return sorted({int(np.argmin(np.abs(z - h))) for h in heights})
+
+
+def feasible_boundary_mesh(lattice: RegionLattice, feasible: np.ndarray) -> trimesh.Trimesh | None:
+    """Closed mesh [m] of the boundary of the feasible lattice points, by
+    marching cubes on the feasibility lattice; None when it has no volume."""
+    from skimage.measure import marching_cubes
+
+    if np.any(lattice.spacing == 0) or not np.any(feasible):
+        return None
+    volume = np.zeros(np.array(lattice.inside.shape) + 2)
+    volume[1:-1, 1:-1, 1:-1] = lattice.to_volume(feasible.astype(float), fill=0.0)
+    h = lattice.spacing
+    verts, faces, _, _ = marching_cubes(volume, level=0.5, spacing=tuple(h))
+    origin = np.array([a[0] for a in lattice.axes]) - h
+    mesh = trimesh.Trimesh(verts + origin, faces[:, ::-1], process=True)
+    mesh.fix_normals()
+    mesh.metadata.update({"name": "wrench-feasible workspace", "units": "m"})
+    return mesh
+
+
+def _export(mesh: trimesh.Trimesh, folder: Path, stem: str) -> list[Path]:
+    out = []
+    for suffix in ("glb", "stl"):
+        path = folder / f"{stem}.{suffix}"
+        mesh.export(path)
+        out.append(path)
+    return out
+
+
+def _maps(result: SweepResult, per_point: dict[str, np.ndarray], folder: Path, heights, dpi: int) -> list[Path]:
+    robot, lattice = result.plan.robot, result.plan.lattice
+    folder.mkdir(parents=True, exist_ok=True)
+    orient = "" if len(result.plan.orientations) == 1 else " (worst orientation)"
+    paths = []
+    for layer in _layers(lattice, heights):
+        grid, ids = lattice_section(lattice, layer)
+        if not len(ids):
+            continue
+        z = grid.z
+        tag = f"z{z:+.2f}".replace(".", "p")
+        figures = {
+            "validity": section_map(grid, per_point["validity_min"][ids], region=robot.workspace, contours=(1.0,),
+                                    title=f"minimal validity ratio tau_x/(rho g L), z = {z:g} m{orient}",
+                                    label="ratio (Eq 13) [-]", cmap="viridis"),
+            "feasibility": section_map(grid, per_point["feasible"][ids].astype(float), region=robot.workspace,
+                                       marked=per_point["models_disagree"][ids],
+                                       marked_label="massless verdict differs", cmap="RdYlGn", vmin=0, vmax=1,
+                                       title=f"wrench feasibility, payload range, z = {z:g} m{orient}",
+                                       label="feasible (1) / not (0)"),
+            "tension": section_map(grid, per_point["tension_peak_heavy"][ids], region=robot.workspace,
+                                   title=f"largest tension at {robot.payload_max:g} kg, z = {z:g} m{orient}",
+                                   label="max tension [N]", cmap="magma"),
+        }
+        if np.any(np.isfinite(per_point["margin"][ids])):
+            figures["margin"] = section_map(grid, per_point["margin"][ids], region=robot.workspace, contours=(0.0,),
+                                            title=f"capacity margin, z = {z:g} m{orient}", label="margin [N]",
+                                            cmap="coolwarm_r")
+        for name, fig in figures.items():
+            paths.append(save_figure(fig, folder / f"{name}-{tag}.png", dpi=dpi))
+    return paths
+
+
+def _aws_meshes(result: SweepResult, summary: dict, notes: list[str]) -> list[tuple[str, trimesh.Trimesh]]:
+    """The AWS slices at the worst and the best pose (by capacity margin)."""
+    try:
+        from ..aws import aws_slice_mesh
+    except ImportError:
+        notes.append("AWS slices: wrenchset.aws.aws_slice_mesh is not available")
+        return []
+    out = []
+    for label in ("worst", "best"):
+        where = summary["margin"][label]
+        if where is None:
+            continue
+        rpy = np.radians(where["rpy_deg"])
+        try:
+            out.append((label, aws_slice_mesh(result.plan.robot, where["position"], rpy)))
+        except Exception as exc:  # noqa: BLE001 - a report without one view beats no report
+            notes.append(f"AWS slice at the {label} pose: {exc}")
+    return out
+
+
+def write_workspace_report(result: SweepResult, out: str | Path, *, heights=None, dpi: int = DEFAULT_DPI,
+                           interactive: bool = True) -> ReportFiles:
+    """Write the report of a finished sweep into the folder ``out``.
+
+    Parameters
+    ----------
+    result
+        From :func:`wrenchset.sweep.run_sweep`.
+    out
+        Report folder (created when missing).
+    heights : sequence of float, optional
+        [m] heights of the section maps (the nearest lattice layers); default
+        the bottom, middle and top layers.
+    dpi
+        Resolution of the PNG maps.
+    interactive
+        Embed the interactive 3-D views (plotly) in ``report.html``.
+
+    Returns
+    -------
+    ReportFiles
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    notes: list[str] = []
+    summary = summarize(result)
+    per_point = position_aggregates(result)
+
+    table = result.table()
+    tables = [out / "poses.parquet", out / "poses.csv"]
+    table.to_parquet(tables[0], index=False)
+    table.to_csv(tables[1], index=False, float_format="%.7g")
+
+    maps = _maps(result, per_point, out / "maps", heights, dpi)
+    mesh_dir = out / "meshes"
+    mesh_dir.mkdir(exist_ok=True)
+    meshes: list[Path] = []
+    boundary = feasible_boundary_mesh(result.plan.lattice, per_point["feasible"])
+    if boundary is None:
+        notes.append("workspace mesh: no feasible volume (a flat region, or no feasible point)")
+    else:
+        meshes += _export(boundary, mesh_dir, "workspace")
+    slices = _aws_meshes(result, summary, notes)
+    for label, mesh in slices:
+        meshes += _export(mesh, mesh_dir, f"aws-{label}")
+    summary["notes"] = notes
+
+    sections = [Section("Sections of the workspace", images=maps)]
+    if interactive:
+        sections.append(Section("Wrench-feasible workspace (3-D)", figures=[
+            workspace_figure(result, per_point, boundary, max_points=_MAX_POINTS_3D)]))
+        if slices:
+            sections.append(Section("Available wrench set at the worst and best poses (3-D)",
+                                    figures=[aws_figure(label, summary["margin"][label], mesh)
+                                             for label, mesh in slices]))
+    md = summary_markdown(summary)
+    paths = {"summary_md": out / "summary.md", "summary_json": out / "summary.json", "html": out / "report.html"}
+    paths["summary_md"].write_text(md, encoding="utf-8")
+    paths["summary_json"].write_text(json.dumps(_finite_or_none(summary), indent=1, allow_nan=False),
+                                     encoding="utf-8")
+    listing = [p.relative_to(out).as_posix() for p in tables + maps + meshes]
+    write_html(paths["html"], title=f"wrenchset workspace report: {result.plan.robot.name}", summary_md=md,
+               sections=sections, files=listing, notes=notes)
+    return ReportFiles(paths["html"], paths["summary_json"], paths["summary_md"], tables, maps, meshes, notes)
+
+
+def _finite_or_none(value):
+    """JSON has no NaN or infinity: they become null."""
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+# --------------------------------------------------------------------------- interactive views
+def workspace_figure(result: SweepResult, per_point: dict[str, np.ndarray], boundary: trimesh.Trimesh | None,
+                     max_points: int = _MAX_POINTS_3D):
+    """Plotly 3-D view: the feasible workspace's boundary and the lattice points
+    coloured by capacity margin (or by largest tension when it is unknown)."""
+    import plotly.graph_objects as go
+
+    lattice = result.plan.lattice
+    pts = lattice.points
+    stride = max(1, -(-len(pts) // max_points))
+    keep = np.arange(0, len(pts), stride)
+    margin = per_point["margin"]
+    by_margin = np.any(np.isfinite(margin))
+    color = margin if by_margin else per_point["tension_peak_heavy"]
+    feasible = per_point["feasible"]
+    fig = go.Figure()
+    if boundary is not None:
+        v, f = boundary.vertices, boundary.faces
+        fig.add_trace(go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2], i=f[:, 0], j=f[:, 1], k=f[:, 2], opacity=0.25,
+                                color="seagreen", name="feasible workspace boundary", showlegend=True,
+                                hoverinfo="skip"))
+    for mask, name, symbol in ((feasible, "feasible", "circle"), (~feasible, "not feasible", "x")):
+        sel = keep[mask[keep]]
+        if not len(sel):
+            continue
+        fig.add_trace(go.Scatter3d(
+            x=pts[sel, 0], y=pts[sel, 1], z=pts[sel, 2], mode="markers", name=name,
+            marker=dict(size=2.5, symbol=symbol, color=np.nan_to_num(color[sel]), colorscale="RdBu" if by_margin
+                        else "Magma", showscale=name == "feasible",
+                        colorbar=dict(title="margin [N]" if by_margin else "max tension [N]")),
+            hovertemplate="(%{x:.3f}, %{y:.3f}, %{z:.3f}) m<br>%{marker.color:.4g}<extra>" + name + "</extra>"))
+    fig.update_layout(scene=dict(xaxis_title="x [m]", yaxis_title="y [m]", zaxis_title="z [m]", aspectmode="data"),
+                      margin=dict(l=0, r=0, t=30, b=0), height=560, legend=dict(x=0, y=1),
+                      title="wrench-feasible workspace (every orientation of the set)")
+    return fig
+
+
+def aws_figure(label: str, where: dict, mesh: trimesh.Trimesh):
+    """Plotly 3-D view of one AWS slice mesh (axes named by its metadata)."""
+    import plotly.graph_objects as go
+
+    axes = mesh.metadata.get("axes", ("Fx", "Fy", "Fz"))
+    units = mesh.metadata.get("axis_units", ("N", "N", "N"))
+    v, f = mesh.vertices, mesh.faces
+    fig = go.Figure(go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2], i=f[:, 0], j=f[:, 1], k=f[:, 2], opacity=0.6,
+                              color="steelblue", flatshading=True, name=f"AWS at the {label} pose"))
+    x, y, z = where["position"]
+    fig.update_layout(scene=dict(xaxis_title=f"{axes[0]} [{units[0]}]", yaxis_title=f"{axes[1]} [{units[1]}]",
+                                 zaxis_title=f"{axes[2]} [{units[2]}]", aspectmode="data"),
+                      margin=dict(l=0, r=0, t=30, b=0), height=480,
+                      title=f"{label} pose ({x:g}, {y:g}, {z:g}) m, margin {where['value']:.4g} N")
+    return fig
