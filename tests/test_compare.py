@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import wrenchset as ws
 from wrenchset.cli import main
@@ -178,3 +180,35 @@ def test_negative_payload_is_refused(capsys):
     assert "at least 0 kg" in capsys.readouterr().err
     with pytest.raises(ws.PoseError, match="payload"):
         compare_models(ws.load_robot(CONFIG), payload=float("nan"))
+
+
+# --------------------------------------------------------------------------- symmetries
+def error_images(comparison) -> dict[str, np.ndarray]:
+    values = {"min_validity_ratio": comparison.min_validity_ratio, **comparison.errors}
+    return {k: comparison.grid.to_image(v) for k, v in values.items()}
+
+
+def test_rotating_the_robot_rotates_the_maps(robocrane):
+    # A quarter turn of the whole robot about z maps the square lattice and the
+    # disc onto themselves: each map turns with it.
+    quarter = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    turned = robocrane.with_changes(anchors=robocrane.anchors @ quarter.T,
+                                    attachments=robocrane.attachments @ quarter.T)
+    before = error_images(compare_models(robocrane, 1.0, payload=100.0, resolution=9))
+    after = error_images(compare_models(turned, 1.0, payload=100.0, resolution=9))
+    for key in before:
+        # image[j, i] is (x_i, y_j) and (x, y) turns to (-y, x): after[j, i] = before[N-1-i, j]
+        np.testing.assert_allclose(after[key], np.rot90(before[key], k=-1), rtol=1e-8, atol=1e-12,
+                                   equal_nan=True, err_msg=key)
+        assert not np.allclose(np.nan_to_num(after[key]), np.nan_to_num(before[key])), key
+
+
+@settings(max_examples=8)
+@given(height=st.floats(0.0, 5.0), payload=st.floats(0.0, 450.0))
+def test_mirror_symmetry_and_bound_across_sections(robocrane, height, payload):
+    # Table I is symmetric about the plane x = 0: every map is too; and the
+    # parabolic model stays within the paper's 3.3% everywhere in the workspace.
+    comparison = compare_models(robocrane, height, payload=payload, resolution=7)
+    for key, image in error_images(comparison).items():
+        np.testing.assert_allclose(image, image[:, ::-1], rtol=1e-8, atol=1e-12, equal_nan=True, err_msg=key)
+    assert comparison.summary()["max_error_parabolic"] < 0.033

@@ -551,22 +551,7 @@ def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
     dflt = spec.cable
     rho = np.array([o.linear_density or dflt.linear_density for o in overrides])
     ea = np.array([o.axial_stiffness or dflt.axial_stiffness or np.nan for o in overrides])
-    t_min = np.empty(m)
-    t_max = np.empty(m)
-    for i, o in enumerate(overrides):
-        lo = o.tension.min if o.tension is not None and o.tension.min is not None else dflt.tension.min
-        hi = o.tension.max if o.tension is not None and o.tension.max is not None else dflt.tension.max
-        key = f"{where}[{i}].tension" if (o.tension is not None) else "cable.tension"
-        if lo is None:
-            problems.append((f"{key}.min" if o.tension is not None else "cable.tension.min", "missing key"))
-            continue
-        if hi is None:
-            problems.append((f"{key}.max" if o.tension is not None else "cable.tension.max", "missing key"))
-            continue
-        if lo > hi:
-            problems.append((key, f"min ({lo:g} N) is above max ({hi:g} N)"))
-        t_min[i], t_max[i] = lo, hi
-    problems = list(dict.fromkeys(problems))  # a bad default is reported once
+    t_min, t_max = _tension_limits(dflt.tension, overrides, where, problems)
 
     motion = spec.motion
     n = len(MOTIONS[motion])
@@ -575,22 +560,7 @@ def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
     anchors_a = np.array(anchors, dtype=float).reshape(m, 3)
     attach_a = np.array(attachments, dtype=float).reshape(m, 3)
     com = np.array(spec.platform.center_of_mass, dtype=float)
-
-    if motion == "point":
-        for i in np.flatnonzero(np.any(attach_a != 0.0, axis=1)):
-            problems.append((_point_key(where, i, "attachment"),
-                             "a point-mass platform has every cable at its origin: use [0, 0, 0] or omit it"))
-        if np.any(com != 0.0):
-            problems.append(("platform.center_of_mass",
-                             "a point-mass platform carries its mass at its origin: use [0, 0, 0] or omit it"))
-    if motion == "planar":
-        for i in np.flatnonzero(anchors_a[:, 1] != 0.0):
-            problems.append((_point_key(where, i, "anchor"), "a planar robot lies in the x-z plane: y must be 0"))
-        for i in np.flatnonzero(attach_a[:, 1] != 0.0):
-            problems.append((_point_key(where, i, "attachment"), "a planar robot lies in the x-z plane: y must be 0"))
-        if com[1] != 0.0:
-            problems.append(("platform.center_of_mass", "a planar robot lies in the x-z plane: y must be 0"))
-        problems.extend(_planar_workspace_problems(spec.workspace))
+    problems.extend(_motion_problems(motion, where, anchors_a, attach_a, com, spec.workspace))
     disturbance_min, disturbance_max, required = _required(spec.required, motion, problems)
 
     region = _region(spec.workspace)
@@ -627,6 +597,47 @@ def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
         source=source,
         raw=raw,
     )
+
+
+def _tension_limits(default: _TensionSpec, overrides: list[_CableSpec], where: str,
+                    problems: list[tuple[str, str]]) -> tuple[np.ndarray, np.ndarray]:
+    """[N] tension_min, tension_max (m,): each cable's override, else the default."""
+    t_min, t_max = np.empty(len(overrides)), np.empty(len(overrides))
+    for i, o in enumerate(overrides):
+        own = o.tension
+        lo = own.min if own is not None and own.min is not None else default.min
+        hi = own.max if own is not None and own.max is not None else default.max
+        key = f"{where}[{i}].tension" if own is not None else "cable.tension"
+        if lo is None or hi is None:
+            problems.append((f"{key}.{'min' if lo is None else 'max'}", "missing key"))
+            continue
+        if lo > hi:
+            problems.append((key, f"min ({lo:g} N) is above max ({hi:g} N)"))
+        t_min[i], t_max[i] = lo, hi
+    problems[:] = list(dict.fromkeys(problems))  # a bad default is reported once, not per cable
+    return t_min, t_max
+
+
+def _motion_problems(motion: str, where: str, anchors: np.ndarray, attachments: np.ndarray, com: np.ndarray,
+                     workspace: _WorkspaceSpec | None) -> list[tuple[str, str]]:
+    """What a point-mass or planar platform forbids: off-origin attachments, points out of the plane."""
+    problems: list[tuple[str, str]] = []
+    if motion == "point":
+        for i in np.flatnonzero(np.any(attachments != 0.0, axis=1)):
+            problems.append((_point_key(where, i, "attachment"),
+                             "a point-mass platform has every cable at its origin: use [0, 0, 0] or omit it"))
+        if np.any(com != 0.0):
+            problems.append(("platform.center_of_mass",
+                             "a point-mass platform carries its mass at its origin: use [0, 0, 0] or omit it"))
+    elif motion == "planar":
+        out_of_plane = "a planar robot lies in the x-z plane: y must be 0"
+        problems += [(_point_key(where, i, "anchor"), out_of_plane) for i in np.flatnonzero(anchors[:, 1] != 0.0)]
+        problems += [(_point_key(where, i, "attachment"), out_of_plane)
+                     for i in np.flatnonzero(attachments[:, 1] != 0.0)]
+        if com[1] != 0.0:
+            problems.append(("platform.center_of_mass", out_of_plane))
+        problems += _planar_workspace_problems(workspace)
+    return problems
 
 
 def _planar_workspace_problems(ws: _WorkspaceSpec | None) -> list[tuple[str, str]]:

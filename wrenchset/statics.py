@@ -36,6 +36,7 @@ __all__ = [
     "equilibrium_residual",
     "solve_statics",
     "linear_square_solve",
+    "require_square",
 ]
 
 
@@ -165,6 +166,43 @@ def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
             rhs[r] -= fcab[rows[r]]
 
 
+@nb.njit(cache=True, inline="always")
+def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular_tol,
+                      R, arm, chord, W, A, rhs, t, L, c, s):
+    """Eq 26 at one pose, in chord forces: fills t, L, c, s (m,), returns (status, residual).
+
+    ``R`` (3, 3), ``arm``, ``chord`` (m, 3), ``W``, ``A`` (n, m) and ``rhs`` (n,)
+    are scratch.  Status 0 ok, 1 slack (some t < 0), 2 singular (t is NaN);
+    the residual is |W t + f_cab - f_e|_inf over the largest term of the balance.
+    """
+    n, m = W.shape
+    pose_chords(position, rpy, anchors, attachments, R, arm, chord)
+    for r in range(n):
+        rhs[r] = fe[r]
+    _columns(arm, chord, w, rows, W, rhs, L, c, s)
+    A[:, :] = W
+    t[:] = rhs
+    ratio = lu_solve_inplace(A, t)
+    # ``not >=`` also catches NaN: a cable of zero length has no direction.
+    if not ratio >= singular_tol:
+        t[:] = np.nan
+        return 2, np.nan
+    scale = 1e-300
+    worst = 0.0
+    for r in range(n):
+        acc = -rhs[r]
+        scale = max(scale, abs(fe[r]), abs(fe[r] - rhs[r]))
+        for i in range(m):
+            acc += W[r, i] * t[i]
+            scale = max(scale, abs(W[r, i] * t[i]))
+        worst = max(worst, abs(acc))
+    status = 0
+    for i in range(m):
+        if t[i] < 0.0:
+            status = 1
+    return status, worst / scale
+
+
 @nb.njit(cache=True, parallel=True)
 def _linear_square_kernel(position, rpy, anchors, attachments, w, fe, rows, singular_tol, block):
     P, m = position.shape[0], anchors.shape[0]
@@ -183,36 +221,17 @@ def _linear_square_kernel(position, rpy, anchors, attachments, w, fe, rows, sing
         W = np.empty((n, m))
         A = np.empty((n, m))
         rhs = np.empty(n)
-        x = np.empty(n)
         for p in range(blk * block, min(P, (blk + 1) * block)):
-            pose_chords(position[p], rpy[p], anchors, attachments, R, arm, chord)
-            for r in range(n):
-                rhs[r] = fe[p, r]
-            _columns(arm, chord, w, rows, W, rhs, L[p], c[p], s[p])
-            A[:, :] = W
-            x[:] = rhs
-            ratio = lu_solve_inplace(A, x)
-            # ``not >=`` also catches NaN: a cable of zero length has no direction.
-            if not ratio >= singular_tol:
-                status[p] = 2
-                t[p, :] = np.nan
-                residual[p] = np.nan
-                continue
-            scale = 1e-300
-            worst = 0.0
-            for r in range(n):
-                acc = -rhs[r]
-                scale = max(scale, abs(fe[p, r]), abs(fe[p, r] - rhs[r]))
-                for i in range(m):
-                    acc += W[r, i] * x[i]
-                    scale = max(scale, abs(W[r, i] * x[i]))
-                worst = max(worst, abs(acc))
-            residual[p] = worst / scale
-            for i in range(m):
-                t[p, i] = x[i]
-                if x[i] < 0.0:
-                    status[p] = 1
+            status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
+                                                       singular_tol, R, arm, chord, W, A, rhs, t[p], L[p], c[p], s[p])
     return t, L, c, s, status, residual
+
+
+def require_square(robot: Robot) -> None:
+    """Raise :class:`ModelError` unless the robot has as many cables as DOF (m = n)."""
+    if robot.m != robot.n:
+        raise ModelError(f"the square statics needs as many cables as DOF; {robot.name} has {robot.m} cables "
+                         f"for {robot.n} DOF: use the tension distribution (wrenchset.distribute)")
 
 
 def linear_square_solve(robot: Robot, poses: Poses, external: np.ndarray, weight_per_length: np.ndarray):
@@ -221,9 +240,7 @@ def linear_square_solve(robot: Robot, poses: Poses, external: np.ndarray, weight
     Returns chord forces t (P, m) [N], chord lengths L, cos and sin of beta_0
     (P, m), status codes (P,) and relative residuals (P,).
     """
-    if robot.m != robot.n:
-        raise ModelError(f"the square statics needs as many cables as DOF; {robot.name} has {robot.m} cables "
-                         f"for {robot.n} DOF: use the tension distribution (wrenchset.distribute)")
+    require_square(robot)
     with threads_for(len(poses)):
         return _linear_square_kernel(
             np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,

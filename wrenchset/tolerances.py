@@ -55,6 +55,14 @@ class Tolerances:
         diagonal entry (vertical cables whose forces it does not determine).
     distribution_max_iter : int
         Iteration cap of the native tension-distribution active-set solver.
+    distribution_active : float
+        A chord force within this times its upper bound of a bound counts as
+        at that bound in the reported active set of the general-purpose
+        (cvxpy, qpsolvers) backends, whose interior-point solvers stop just
+        inside the bounds.
+    solver_accuracy : float
+        Absolute and relative tolerance asked of those solvers (on forces
+        scaled to order one).
     """
 
     coincide: float = 1e-9
@@ -66,6 +74,8 @@ class Tolerances:
     distribution_feasibility: float = 1e-11
     distribution_pivot: float = 1e-12
     distribution_max_iter: int = 200
+    distribution_active: float = 1e-7
+    solver_accuracy: float = 1e-10
 
 
 tol = Tolerances()

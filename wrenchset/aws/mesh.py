@@ -37,9 +37,14 @@ __all__ = [
     "AXIS_UNITS",
     "chebyshev_center",
     "convex_hull_mesh",
+    "force_projection",
+    "force_slice",
     "halfspace_mesh",
     "polygon_faces",
     "slice_halfspaces",
+    "wrench_set_mesh",
+    "wrench_set_view",
+    "worst_required_wrench",
     "zonotope_mesh",
 ]
 
@@ -252,3 +257,149 @@ def zonotope_mesh(center: np.ndarray, generators: np.ndarray,
     V = Z.vertices
     faces = polygon_faces(V, Z.incidence, Z.normals)
     return trimesh.Trimesh(V, faces, process=False, metadata=dict(metadata or {}))
+
+
+# --------------------------------------------------------------------------- views of a wrench set
+def _as_zonotope(aws):
+    from .zonotope import Zonotope
+
+    if isinstance(aws, Zonotope):
+        return aws
+    zonotope = getattr(aws, "zonotope", None)
+    if isinstance(zonotope, Zonotope):
+        return zonotope
+    raise TypeError(f"expected an available wrench set or a Zonotope, got {type(aws).__name__}")
+
+
+def wrench_set_mesh(aws, rows: Sequence[int] = (0, 1, 2)) -> trimesh.Trimesh:
+    """The 3-D available wrench set of a robot with n = 3 as a closed mesh.
+
+    Parameters
+    ----------
+    aws
+        The available wrench set (a 3-D zonotope) of one pose.
+    rows
+        Which wrench components its coordinates are (the robot's
+        :attr:`~wrenchset.robot.Robot.wrench_rows`: ``(0, 1, 2)`` for a
+        point-mass robot, ``(0, 2, 4)`` = Fx, Fz, My for a planar one).
+
+    Raises
+    ------
+    FlatSetError
+        The set is flat (a rank-deficient wrench matrix).
+    """
+    Z = _as_zonotope(aws)
+    if Z.n != 3:
+        raise ValueError(f"wrench_set_mesh: the set is {Z.n}-D; mesh a 6-D set through force_slice "
+                         "or force_projection")
+    return zonotope_mesh(Z.centre, Z.generators, axis_metadata(rows, "available wrench set"))
+
+
+def force_projection(aws) -> trimesh.Trimesh:
+    """Every force [N] a 6-D available wrench set holds, whatever the moment.
+
+    The projection of ``c + G [-1, 1]^m`` onto the forces is the 3-D
+    zonotope of the force parts of the centre and generators, meshed
+    directly (:func:`zonotope_mesh`).
+
+    Raises
+    ------
+    FlatSetError
+        The force parts of the generators span less than R^3.
+    """
+    Z = _as_zonotope(aws)
+    _need_spatial(Z, "force_projection")
+    return zonotope_mesh(Z.centre[:3], Z.generators[:3], axis_metadata((0, 1, 2), "force projection"))
+
+
+def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trimesh:
+    """The forces [N] a 6-D available wrench set holds together with ``moment`` [N m].
+
+    The default moment, zero, gives the *available force set*.  The 6-D
+    facets ``n_f . f + n_m . M <= d`` (and, for a flat set, its affine hull
+    as two opposite inequalities per equation) become 3-D halfspaces
+    ``n_f . f <= d - n_m . M0``, intersected about their Chebyshev centre.
+
+    Raises
+    ------
+    EmptySetError
+        No force balances ``moment`` at this pose together with the cables.
+    FlatSetError
+        The slice has no volume (a flat available wrench set, or a moment on
+        the set's boundary).
+    """
+    Z = _as_zonotope(aws)
+    _need_spatial(Z, "force_slice")
+    M0 = np.asarray(moment, dtype=float)
+    if M0.shape != (3,) or not np.all(np.isfinite(M0)):
+        raise ValueError(f"force_slice: moment must be 3 finite numbers [N m], got {moment!r}")
+    normals, offsets = Z.normals, Z.offsets
+    E, e = Z.equalities
+    if len(E):
+        normals, offsets = np.vstack([normals, E, -E]), np.concatenate([offsets, e, -e])
+    A, d = slice_halfspaces(normals, offsets, (3, 4, 5), M0)
+    meta = axis_metadata((0, 1, 2), "force slice", moment=M0.tolist(), moment_units="N m")
+    try:
+        return halfspace_mesh(A, d, meta)
+    except EmptySetError:
+        raise EmptySetError(f"the slice of the available wrench set at moment {M0.tolist()} N m is empty: the "
+                            "cables cannot balance that moment at this pose (try a smaller moment, or the "
+                            "force projection)") from None
+
+
+def _need_spatial(Z, name: str) -> None:
+    if Z.n != 6:
+        raise ValueError(f"{name}: needs the 6-D available wrench set of a spatial robot, got a {Z.n}-D set "
+                         "(a 3-D set is meshed as it is, with wrench_set_mesh)")
+
+
+def wrench_set_view(aws, moment: Sequence[float] | None = None, project: bool = False) -> trimesh.Trimesh:
+    """The 3-D mesh of an available wrench set people look at.
+
+    A 3-D set (n = 3) as it is; a 6-D set as its force slice at ``moment``
+    [N m] (default zero) or, with ``project``, its force projection.
+    """
+    Z = _as_zonotope(aws)
+    rows = getattr(getattr(aws, "robot", None), "wrench_rows", tuple(range(Z.n)))
+    if Z.n == 3:
+        if moment is not None or project:
+            raise ValueError("a 3-D available wrench set is meshed as it is: it has no slice nor projection")
+        return wrench_set_mesh(Z, rows)
+    if project:
+        if moment is not None:
+            raise ValueError("give a slice moment or the projection, not both")
+        return force_projection(Z)
+    return force_slice(Z, (0.0, 0.0, 0.0) if moment is None else moment)
+
+
+def worst_required_wrench(aws, required=None) -> tuple[float, np.ndarray]:
+    """The capacity margin of a required set and the required wrench that sets it.
+
+    Parameters
+    ----------
+    aws : AvailableWrenchSet
+        A non-empty available wrench set of one pose.
+    required
+        As for :meth:`~wrenchset.aws.AvailableWrenchSet.margin` (None: the
+        robot's default required set).
+
+    Returns
+    -------
+    margin : float
+        [N] the capacity margin (the same as ``aws.margin(required)``).
+    wrench : ndarray (n,)
+        [N, N m] a corner of the required set on which the margin is reached:
+        the point of worst margin.  The margin is the smallest over the set of
+        each wrench's own margin, and a linear function reaches its maximum
+        over a polytope at a corner, hence a corner.
+    """
+    from .required import as_required
+
+    Z = _as_zonotope(aws)
+    R = as_required(aws.robot, required).at(aws.robot, aws.rpy)
+    margins = Z.margins(R.support)
+    E, _ = Z.equalities
+    directions = np.vstack([Z.normals, E, -E]) if len(E) else Z.normals
+    j = int(np.argmin(margins))
+    corners = R.corners()
+    return float(margins[j]), corners[int(np.argmax(corners @ directions[j]))]

@@ -21,7 +21,8 @@ from typing import TYPE_CHECKING
 
 from ..geometry import ChordGeometry
 from ..parallel import threads_for
-from ..statics import linear_square_solve
+from ..statics import require_square, solve_square_pose
+from ..tolerances import tol
 from .base import CableModel, CableState, StaticsResult
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -99,23 +100,63 @@ def parabolic_cable(t, c, s, L, w):
     return tau_x, tau_z, length, np.sqrt(tau_x * tau_x + v_a * v_a), np.sqrt(tau_x * tau_x + tau_z * tau_z)
 
 
+@nb.njit(cache=True, inline="always")
+def _store_state(out, p, i, t, c, s, L, w, validity_weight) -> None:
+    """Write the nine state fields of cable i at pose p into out (9, P, m)."""
+    tx, tz, ln, ta, tb = parabolic_cable(t, c, s, L, w)
+    out[0, p, i] = tx
+    out[1, p, i] = tz
+    out[2, p, i] = ln
+    out[3, p, i] = ta
+    out[4, p, i] = tb
+    out[5, p, i] = max(ta, tb)
+    out[6, p, i] = tx / (validity_weight * L)
+    # Eq 11 in chord-force form: d = -rho g B_x L / (8 tau_x) = -rho g L^2 / (8 t)
+    out[7, p, i] = -w * L * L / (8.0 * t) if t != 0.0 else np.nan
+    out[8, p, i] = t
+
+
 @nb.njit(cache=True, parallel=True)
-def _state_kernel(t, c, s, L, w, rho_g_true):
+def _state_kernel(t, c, s, L, w, validity_weight):
     P, m = t.shape
-    out = np.empty((8, P, m))
+    out = np.empty((9, P, m))
     for p in nb.prange(P):
         for i in range(m):
-            tx, tz, ln, ta, tb = parabolic_cable(t[p, i], c[p, i], s[p, i], L[p, i], w[i])
-            out[0, p, i] = tx
-            out[1, p, i] = tz
-            out[2, p, i] = ln
-            out[3, p, i] = ta
-            out[4, p, i] = tb
-            out[5, p, i] = max(ta, tb)
-            out[6, p, i] = tx / (rho_g_true[i] * L[p, i])
-            # Eq 11 in chord-force form: d = -rho g B_x L / (8 tau_x) = -rho g L^2 / (8 t)
-            out[7, p, i] = -w[i] * L[p, i] * L[p, i] / (8.0 * t[p, i]) if t[p, i] != 0.0 else np.nan
+            _store_state(out, p, i, t[p, i], c[p, i], s[p, i], L[p, i], w[i], validity_weight[i])
     return out
+
+
+@nb.njit(cache=True, parallel=True)
+def _square_state_kernel(position, rpy, anchors, attachments, w, validity_weight, fe, rows, singular_tol, block):
+    """Eq 26 and the cable states in one pass over the poses (no (P, m) temporaries)."""
+    P, m = position.shape[0], anchors.shape[0]
+    n = rows.shape[0]
+    out = np.empty((9, P, m))
+    status = np.zeros(P, dtype=np.int8)
+    residual = np.empty(P)
+    nblocks = (P + block - 1) // block
+    for blk in nb.prange(nblocks):
+        R = np.empty((3, 3))
+        arm = np.empty((m, 3))
+        chord = np.empty((m, 3))
+        W = np.empty((n, m))
+        A = np.empty((n, m))
+        rhs = np.empty(n)
+        t = np.empty(m)
+        L = np.empty(m)
+        c = np.empty(m)
+        s = np.empty(m)
+        for p in range(blk * block, min(P, (blk + 1) * block)):
+            status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
+                                                       singular_tol, R, arm, chord, W, A, rhs, t, L, c, s)
+            for i in range(m):
+                _store_state(out, p, i, t[i], c[i], s[i], L[i], w[i], validity_weight[i])
+    return out, status, residual
+
+
+def _state_from(out: np.ndarray) -> CableState:
+    return CableState(tau_x=out[0], tau_z=out[1], length=out[2], tension_a=out[3], tension_b=out[4],
+                      tension_max=out[5], validity_ratio=out[6], sag=out[7], chord_force=out[8])
 
 
 def parabolic_state(t: np.ndarray, length: np.ndarray, cos_beta: np.ndarray, sin_beta: np.ndarray,
@@ -141,8 +182,7 @@ def parabolic_state(t: np.ndarray, length: np.ndarray, cos_beta: np.ndarray, sin
     with threads_for(len(t)):
         out = _state_kernel(t, np.ascontiguousarray(cos_beta), np.ascontiguousarray(sin_beta),
                             np.ascontiguousarray(length), w, vw)
-    return CableState(tau_x=out[0], tau_z=out[1], length=out[2], tension_a=out[3], tension_b=out[4],
-                      tension_max=out[5], validity_ratio=out[6], sag=out[7], chord_force=t)
+    return _state_from(out)
 
 
 def parabolic_profile(geometry: ChordGeometry, t: np.ndarray, weight_per_length: np.ndarray,
@@ -175,8 +215,12 @@ class ParabolicCable(CableModel):
 
     def square_statics(self, robot: "Robot", poses: "Poses", external_wrench: np.ndarray) -> StaticsResult:
         """Eq 26, then Eq 17, Eq 11, Section V.D and Eq 27 per cable."""
-        t, L, c, s, status, residual = linear_square_solve(robot, poses, external_wrench,
-                                                           self.weight_per_length(robot))
-        state = parabolic_state(t, L, c, s, self.weight_per_length(robot), robot.weight_per_length)
-        return StaticsResult(self.name, poses, external_wrench, status, state, residual,
+        require_square(robot)
+        with threads_for(len(poses)):
+            out, status, residual = _square_state_kernel(
+                np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors,
+                robot.attachments, np.ascontiguousarray(self.weight_per_length(robot), dtype=float),
+                robot.weight_per_length, np.ascontiguousarray(external_wrench, dtype=float),
+                np.array(robot.wrench_rows, dtype=np.int64), tol.singular, 256)
+        return StaticsResult(self.name, poses, external_wrench, status, _state_from(out), residual,
                              np.zeros(len(poses), dtype=int))

@@ -238,8 +238,9 @@ _FIGURES = {
 def write_comparison(comparison: ModelComparison, out: str | Path, dpi: int = DEFAULT_DPI) -> list[Path]:
     """Write the figures, ``poses.csv`` and ``summary.json`` of a comparison into ``out``.
 
-    The tension and length errors are drawn in %; excluded poses are blank
-    and crossed.  Returns the paths written.
+    The tension and length errors are drawn in %, with the excluded poses
+    blank; on every map the excluded poses are crossed.  Returns the paths
+    written.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -247,13 +248,14 @@ def write_comparison(comparison: ModelComparison, out: str | Path, dpi: int = DE
     where = f"{c.robot.name}, z = {c.grid.z:g} m, payload {c.payload:g} kg"
     values = {"min_validity_ratio": c.min_validity_ratio, **c.errors}
     written = []
-    for filename, (key, title, label, scale, contours, vmin) in _FIGURES.items():
+    for filename, (key, title, label, scale, contours, floor) in _FIGURES.items():
         v = values[key] * scale
-        if key != "min_validity_ratio":
+        if floor is not None:
+            v = np.maximum(v, floor)
+        else:
             v = np.where(c.excluded, np.nan, v)
         fig = section_map(c.grid, v, title=f"{title}\n{where}", label=label, region=c.robot.workspace,
-                          contours=contours, marked=c.excluded, marked_label="excluded (slack / not converged)",
-                          vmin=vmin if vmin is None or np.nanmin(v, initial=np.inf) < vmin else None)
+                          contours=contours, marked=c.excluded, marked_label="excluded (slack / not converged)")
         written.append(save_figure(fig, out / filename, dpi))
     written.append(c.write_csv(out / "poses.csv"))
     summary_path = out / "summary.json"

@@ -74,7 +74,8 @@ def section_map(grid: SectionGrid, values: np.ndarray, *, title: str, label: str
         xy = grid.poses.position[np.asarray(marked, dtype=bool)]
         ax.plot(xy[:, 0], xy[:, 1], "x", color="crimson", markersize=4, label=marked_label or "marked")
     if region is not None or (marked is not None and np.any(marked)):
-        ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+        # below the axes, so that it hides no part of the map
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=7, frameon=False)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

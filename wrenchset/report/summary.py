@@ -61,9 +61,11 @@ def _where(cols: dict[str, np.ndarray], p: int) -> dict[str, Any]:
 
 def _extreme(cols: dict[str, np.ndarray], name: str, largest: bool) -> dict[str, Any] | None:
     values = np.asarray(cols[name], dtype=float)
-    if not np.any(np.isfinite(values)):
+    finite = np.isfinite(values)
+    if not np.any(finite):
         return None
-    p = int(np.nanargmax(values) if largest else np.nanargmin(values))
+    values = np.where(finite, values, -np.inf if largest else np.inf)
+    p = int(np.argmax(values) if largest else np.argmin(values))
     return {"value": float(values[p]), **_where(cols, p)}
 
 
@@ -147,7 +149,8 @@ def summarize(result: SweepResult) -> dict[str, Any]:
             "measure_unit": unit,
         },
         "margin": {"worst": _extreme(cols, "margin", largest=False), "best": _extreme(cols, "margin", largest=True),
-                   "unit": "N"},
+                   "empty_aws_poses": int(np.sum(np.isneginf(cols["margin"]))),
+                   "unit": "N (moments over the characteristic length)"},
         "tension": {"largest": largest, "median_of_pose_maxima": _stats(heavy_peak)["median"], "unit": "N",
                     "limit_N": [float(robot.tension_min.min()), float(robot.tension_max.max())]},
         "parabolic_validity": {
@@ -210,7 +213,8 @@ def summary_markdown(summary: dict[str, Any]) -> str:
         f"| wrench-feasible poses | {f['feasible_poses']:,} ({_pct(f['feasible_fraction'])}) |",
         f"| wrench-feasible {measure} (every orientation) | {f['feasible_' + measure]:.4g} {unit} of "
         f"{f['region_' + measure]:.4g} {unit} ({_pct(f['feasible_position_fraction'])} of the positions) |",
-        f"| worst capacity margin | " + (f"{worst['value']:.4g} N {_pose_text(worst)}" if worst else "n/a") + " |",
+        f"| worst capacity margin | " + (f"{worst['value']:.4g} N {_pose_text(worst)}" if worst else "n/a")
+        + (f"; the AWS is empty at {m['empty_aws_poses']:,} poses" if m["empty_aws_poses"] else "") + " |",
         f"| best capacity margin | " + (f"{best['value']:.4g} N {_pose_text(best)}" if best else "n/a") + " |",
         f"| largest tension (heaviest payload) | " + (
             f"{largest['value']:.5g} N in {largest['cable']} {_pose_text(largest)}" if largest else "n/a") + " |",

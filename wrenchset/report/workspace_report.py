@@ -140,22 +140,24 @@ def _maps(result: SweepResult, per_point: dict[str, np.ndarray], folder: Path, h
 
 
 def _aws_meshes(result: SweepResult, summary: dict, notes: list[str]) -> list[tuple[str, trimesh.Trimesh]]:
-    """The AWS slices at the worst and the best pose (by capacity margin)."""
-    try:
-        from ..aws import aws_slice_mesh
-    except ImportError:
-        notes.append("AWS slices: wrenchset.aws.aws_slice_mesh is not available")
-        return []
+    """The AWS at the worst and the best pose (by capacity margin): as it is for
+    a 3-DOF robot, its slice at zero moment (the available force set) for a
+    spatial one."""
+    from ..aws import available_wrench_set, wrench_set_view
+
     out = []
     for label in ("worst", "best"):
         where = summary["margin"][label]
         if where is None:
             continue
-        rpy = np.radians(where["rpy_deg"])
         try:
-            out.append((label, aws_slice_mesh(result.plan.robot, where["position"], rpy)))
+            aws = available_wrench_set(result.plan.robot, where["position"], np.radians(where["rpy_deg"]))
+            mesh = wrench_set_view(aws)
         except Exception as exc:  # noqa: BLE001 - a report without one view beats no report
-            notes.append(f"AWS slice at the {label} pose: {exc}")
+            notes.append(f"AWS at the {label} pose: {exc}")
+            continue
+        mesh.metadata["pose"] = where
+        out.append((label, mesh))
     return out
 
 

@@ -186,7 +186,7 @@ def _distribution(robot: Robot, poses: Poses, payload: float) -> _Distribution:
         nan = np.full((len(poses), robot.m), np.nan)
         return _Distribution(np.full(len(poses), ERROR_STATUS), np.zeros(len(poses), bool), nan, nan, nan)
     labels = _status_labels(res.status)
-    ok = np.asarray(res.ok if hasattr(res, "ok") else np.asarray(res.status) == 0, dtype=bool)
+    ok = np.asarray(res.optimal, dtype=bool)
     return _Distribution(labels, ok, np.asarray(res.tau_x, dtype=float),
                          np.asarray(res.tension_max, dtype=float), np.asarray(res.length, dtype=float))
 

@@ -37,8 +37,8 @@ def square_distribution(robot: Robot, poses: Poses, payload: float):
     c = res.cables
     within = np.all((c.tension_max >= robot.tension_min) & (c.tension_max <= robot.tension_max), axis=1)
     ok = res.ok & within
-    labels = np.array(res.status_labels(), dtype="<U16")
-    labels[res.ok & ~within] = "tension-limit"
+    # the labels of wrenchset.distribution.DistributionStatus
+    labels = np.where(ok, "optimal", np.where(res.status == StaticsStatus.SINGULAR, "singular", "infeasible"))
     return labels, ok, c.tau_x, c.tension_max, c.length
 
 

@@ -1,0 +1,160 @@
+"""The workspace report: its files agree with the per-pose table and with each other."""
+
+from __future__ import annotations
+
+import io
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import trimesh
+
+from wrenchset.cli import main
+from wrenchset.progress import ProgressReporter
+from wrenchset.report.html import markdown_to_html
+from wrenchset.report.summary import position_aggregates, summarize
+from wrenchset.report.workspace_report import feasible_boundary_mesh, lattice_section, write_workspace_report
+from wrenchset.sweep import SweepSettings, plan_sweep, run_sweep
+from wrenchset.workspace import region_lattice
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "configs" / "robocrane_6x6.yaml"
+SETTINGS = SweepSettings(resolution=7, orientations="0,0,0;0,0,15", chunk_size=200, elastic_samples=10)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    result = run_sweep(plan_sweep(CONFIG, SETTINGS), out, workers=1)
+    files = write_workspace_report(result, out, dpi=40)
+    return result, files, out
+
+
+def test_summary_agrees_with_the_table(report):
+    result, files, out = report
+    s = json.loads(files.summary_json.read_text())
+    c = result.columns
+    assert s["sweep"]["poses"] == len(c["pose"]) == result.plan.total
+    assert s["feasibility"]["feasible_fraction"] == pytest.approx(np.mean(c["feasible"]))
+    per_point = position_aggregates(result)
+    assert s["feasibility"]["feasible_positions"] == int(per_point["feasible"].sum())
+    assert s["feasibility"]["feasible_volume"] == pytest.approx(
+        per_point["feasible"].sum() * result.plan.lattice.cell_volume)
+    largest = s["tension"]["largest"]
+    assert largest["value"] == pytest.approx(np.nanmax(c["tension_peak_heavy"]))
+    p = largest["pose"]
+    assert largest["position"] == pytest.approx([c["x"][p], c["y"][p], c["z"][p]])
+    if s["margin"]["worst"] is not None:
+        assert s["margin"]["worst"]["value"] == pytest.approx(np.min(c["margin"][np.isfinite(c["margin"])]))
+    assert s["parabolic_validity"]["valid_fraction"] == pytest.approx(np.mean(c["validity_min"] >= 1.0))
+    assert s["elastic_catenary"]["tension_relative_error"]["samples"] == int(
+        np.isfinite(c["elastic_tension_error"]).sum())
+    assert s["massless"]["disagreements"] == int(np.sum(c["feasible"] != c["feasible_massless"]))
+    md = files.summary_md.read_text()
+    assert f"{s['sweep']['poses']:,}" in md and "largest tension" in md
+
+
+def test_tables_round_trip(report):
+    result, files, _ = report
+    parquet = pd.read_parquet(files.tables[0])
+    csv = pd.read_csv(files.tables[1])
+    assert list(parquet.columns) == list(result.columns) == list(csv.columns)
+    for k, v in result.columns.items():
+        np.testing.assert_array_equal(parquet[k].to_numpy(), v, err_msg=k)
+        if v.dtype.kind == "f":
+            np.testing.assert_allclose(csv[k].to_numpy(), v, rtol=1e-6, equal_nan=True, err_msg=k)
+    assert len(parquet) == result.plan.total
+
+
+def test_maps_and_meshes(report):
+    result, files, out = report
+    names = {p.name for p in files.maps}
+    for kind in ("validity", "feasibility", "tension"):
+        assert sum(n.startswith(kind) for n in names) == 3  # bottom, middle and top
+    for path in files.maps:
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    boundary = trimesh.load(out / "meshes" / "workspace.stl")
+    assert boundary.is_watertight
+    glb = trimesh.load(out / "meshes" / "workspace.glb", force="mesh")
+    assert len(glb.faces) == len(boundary.faces)
+
+
+def test_boundary_mesh_encloses_the_feasible_points(robocrane):
+    """Marching cubes at level 1/2 puts the boundary halfway between lattice points:
+    a box of k^3 feasible points gives a box of side (k - 1 + 1) h... minus the corners."""
+    lattice = region_lattice(robocrane.with_changes(), 9)
+    x, y, z = lattice.points.T
+    block = (np.abs(x) <= 1.0) & (np.abs(y) <= 1.0) & (z <= 2.5)
+    mesh = feasible_boundary_mesh(lattice, block)
+    assert mesh.is_watertight and mesh.volume > 0
+    h = lattice.spacing
+    inside = mesh.contains(lattice.points)
+    np.testing.assert_array_equal(inside, block)
+    lo, hi = mesh.bounds
+    np.testing.assert_allclose(lo, [-1.0 - h[0] / 2, -1.0 - h[1] / 2, 0.0 - h[2] / 2], atol=1e-9)
+    np.testing.assert_allclose(hi, [1.0 + h[0] / 2, 1.0 + h[1] / 2, 2.5 + h[2] / 2], atol=1e-9)
+    assert feasible_boundary_mesh(lattice, np.zeros(len(lattice.points), bool)) is None
+
+
+def test_section_of_the_lattice(robocrane):
+    lattice = region_lattice(robocrane, 9)
+    grid, ids = lattice_section(lattice, 4)
+    np.testing.assert_array_equal(lattice.points[ids], grid.poses.position)
+    assert np.all(lattice.points[ids, 2] == lattice.axes[2][4])
+    assert grid.inside.sum() == np.sum(lattice.index[:, 2] == 4)
+
+
+def test_html_is_self_contained(report):
+    _, files, _ = report
+    page = files.html.read_text()
+    assert not re.search(r"<script[^>]+src=", page)
+    assert not re.search(r"<link[^>]+href=", page)
+    assert not re.search(r"<img[^>]+src=\"(?!data:)", page)
+    assert page.count('<img alt=') == len(files.maps)
+    assert page.count('class="plotly-graph-div"') >= 1
+
+
+def test_markdown_tables_become_html():
+    html = markdown_to_html("# Title\n\ntext `code` <b>\n\n| | |\n|---|---|\n| a | 1 < 2 |\n")
+    assert "<h1>Title</h1>" in html and "<code>code</code>" in html and "&lt;b&gt;" in html
+    assert "<table><tr><td>a</td><td>1 &lt; 2</td></tr></table>" in html
+
+
+def test_progress_lines_and_bar():
+    plain = io.StringIO()
+    progress = ProgressReporter("poses", stream=plain, interval=0.0)
+    for done in (0, 500, 1000):
+        progress(done, 1000)
+    lines = plain.getvalue().splitlines()
+    assert len(lines) == 3 and lines[-1].startswith("1,000/1,000 poses (100 %)") and "poses/s" in lines[1]
+    bar = io.StringIO()
+    progress = ProgressReporter("poses", stream=bar, bar=True)
+    for done in (0, 250, 1000):
+        progress(done, 1000)
+    progress.close()
+    assert "1.00k/1.00k" in bar.getvalue() and "poses/s" in bar.getvalue()
+
+
+def test_cli_report_and_resume(tmp_path, capsys):
+    out = tmp_path / "cli"
+    args = ["report", str(CONFIG), "--out", str(out), "--resolution", "5", "--workers", "1", "--no-interactive",
+            "--elastic-samples", "4"]
+    assert main(args) == 0
+    first = json.loads((out / "summary.json").read_text())
+    assert first["sweep"]["resolution"] == 5 and (out / "report.html").is_file()
+    # --resume takes the stored settings; nothing is recomputed
+    assert main(["report", str(CONFIG), "--out", str(out), "--resume", "--workers", "1", "--no-interactive"]) == 0
+    again = json.loads((out / "summary.json").read_text())
+    assert again["run"]["chunks_computed"] == 0 and again["run"]["chunks_reused"] == first["sweep"]["chunks"]
+    assert again["sweep"]["fingerprint"] == first["sweep"]["fingerprint"]
+    capsys.readouterr()
+    assert main(["report", str(CONFIG), "--out", str(out), "--resolution", "6", "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "wrenchset: error:" in err and "resolution 5 (asked: 6)" in err
+    assert main(["report", str(CONFIG), "--out", str(tmp_path / "empty"), "--resume"]) == 2
+    assert "no sweep to resume" in capsys.readouterr().err
+    assert main(["report", str(CONFIG), "--out", str(out), "--orientations", "tilt=3"]) == 2
+    assert "orientations: cannot read" in capsys.readouterr().err

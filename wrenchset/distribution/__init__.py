@@ -1,0 +1,126 @@
+"""Tension distribution of redundant robots (m >= n cables for n DOF).
+
+The chord forces t (tau_x = t cos(beta_0)) that balance the platform,
+W_x tau_x = f_e - f_cab (Eq 22), within the bounds the tension limits give,
+chosen by an objective (min-norm, min-sum, min-max), batched over poses::
+
+    import wrenchset as ws
+    robot = ws.load_robot("configs/suspended_8x6.yaml")
+    result = ws.distribute(robot, [[0, 0, 10]], payload=200)
+    result.tau_x, result.tension_max, result.status
+
+One result type for every backend (``solver="native"`` (default),
+``"cvxpy[:SOLVER]"``, ``"qpsolvers:SOLVER"``); for planning code calling one
+pose at a time, :class:`TensionSolver`.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..bounds import Bounds, tension_bounds
+from ..statics import linear_square_solve
+from ..tolerances import tol
+from .backends import BACKENDS, get_backend, register_backend
+from .check import CHECK_MODELS, ModelCheck, check_distribution
+from .objectives import OBJECTIVES
+from .problem import DistributionProblem, distribution_problem
+from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
+
+__all__ = [
+    "BACKENDS",
+    "Bounds",
+    "CHECK_MODELS",
+    "DistributionProblem",
+    "DistributionResult",
+    "DistributionStatus",
+    "ModelCheck",
+    "OBJECTIVES",
+    "TensionSolver",
+    "check_distribution",
+    "distribute",
+    "distribution_problem",
+    "register_backend",
+    "solve_problem",
+    "tension_bounds",
+]
+
+
+def solve_problem(problem: DistributionProblem, solver: str = "native", check: str | None = None) -> DistributionResult:
+    """Solve a :class:`DistributionProblem` with a backend.
+
+    With as many cables as DOF and no user constraints the distribution is
+    unique: Eq 26 is solved directly and checked against the bounds,
+    whatever the objective and solver (whose name is still validated).
+
+    Parameters
+    ----------
+    problem
+    solver : str
+        ``"native"``, ``"cvxpy[:SOLVER]"`` or ``"qpsolvers:SOLVER"``.
+    check : {"elastic-catenary", "catenary"}, optional
+        Also check the distribution with that model (``result.check``).
+
+    Raises
+    ------
+    DistributionError
+        Unknown or unavailable solver, or one that does not handle the
+        objective or the constraints.  Bad poses never raise: they get their
+        status and reason.
+    """
+    solve, option = get_backend(solver)
+    if problem.robot.m == problem.robot.n and not problem.has_constraints:
+        result = _square(problem, solver)
+    else:
+        result = solve(problem, option)
+    if check is not None:
+        result = result.with_check(check_distribution(problem, result, check))
+    return result
+
+
+def distribute(robot, position, rpy=None, *, payload=None, wrench=None, external=None, objective: str = "min-norm",
+               solver: str = "native", weights=None, reference=None, validity: bool | float = False, A_eq=None,
+               b_eq=None, G=None, h=None, check: str | None = None) -> DistributionResult:
+    """Tension distributions of ``robot`` at one pose or a batch.
+
+    Builds the problem with :func:`~wrenchset.distribution.problem.distribution_problem`
+    (see it for every argument) and solves it with :func:`solve_problem`.
+
+    Examples
+    --------
+    >>> result = distribute(robot, [[0, 0, 10]], payload=200, objective="min-sum")   # doctest: +SKIP
+    >>> result.status, result.tau_x                                                   # doctest: +SKIP
+    """
+    problem = distribution_problem(robot, position, rpy, payload=payload, wrench=wrench, external=external,
+                                   objective=objective, weights=weights, reference=reference, validity=validity,
+                                   A_eq=A_eq, b_eq=b_eq, G=G, h=h)
+    return solve_problem(problem, solver, check)
+
+
+def _square(problem: DistributionProblem, solver: str) -> DistributionResult:
+    """m = n: the unique solution of Eq 26, then the bound check."""
+    start = time.perf_counter()
+    robot = problem.robot
+    t, L, c, s, code, _ = linear_square_solve(robot, problem.poses, problem.wrench, robot.weight_per_length)
+    elapsed = (time.perf_counter() - start) / max(len(problem), 1)
+    bounds = problem.bounds
+    status = np.full(len(problem), DistributionStatus.OPTIMAL, dtype=np.int8)
+    reason = np.full(len(problem), "", dtype=object)
+    slack = tol.distribution_feasibility * np.nanmax(np.abs(bounds.t_max), axis=1, initial=1.0)[:, None]
+    with np.errstate(invalid="ignore"):
+        outside = ((t < bounds.t_min - slack) | (t > bounds.t_max + slack)).any(axis=1)
+    status[outside] = DistributionStatus.INFEASIBLE
+    reason[outside] = OUTSIDE_AWS
+    empty = ~bounds.feasible
+    status[empty] = DistributionStatus.INFEASIBLE
+    reason[empty] = bounds.reasons[empty]
+    singular = code == 2
+    status[singular] = DistributionStatus.SINGULAR
+    reason[singular] = "the wrench matrix is singular at this pose"
+    return DistributionResult.from_chord_forces(problem, t, status, reason, elapsed, solver=f"{solver} (square)",
+                                                chords=(L, c, s))
+
+
+from .planner import TensionSolver  # noqa: E402  (the planner uses the functions above)

@@ -1,0 +1,150 @@
+"""``solver="cvxpy[:SOLVER]"``: the distribution as a DPP cvxpy problem.
+
+The problem of a pose is built once per structure (cables, DOF, number of
+user constraints, objective) with :class:`cvxpy.Parameter` for every
+pose-dependent number, so that it is DPP (disciplined parametrised
+programming): a new pose only sets parameter values and cvxpy does not
+re-canonicalise.  Clarabel is the default solver; any installed cvxpy solver
+that handles the problem class (QP for min-norm, LP otherwise) can be named.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import cvxpy as cp
+import numpy as np
+
+from ...exceptions import DistributionError
+from ...tolerances import tol
+from ..objectives import PoseProgram
+from ..solution import DistributionStatus
+from . import register_backend
+from .per_pose import solve_each_pose
+
+__all__ = ["CvxpyBackend", "DEFAULT_SOLVER"]
+
+DEFAULT_SOLVER = "CLARABEL"
+
+
+def _accuracy_options(solver: str) -> dict:
+    """Tight tolerances for the solvers whose defaults are loose (forces are scaled to order one)."""
+    eps = tol.solver_accuracy
+    return {
+        "CLARABEL": {"tol_gap_abs": eps, "tol_gap_rel": eps, "tol_feas": eps},
+        "OSQP": {"eps_abs": eps, "eps_rel": eps, "max_iter": 200000, "polish": True},
+        "ECOS": {"abstol": eps, "reltol": eps, "feastol": eps},
+        "SCS": {"eps_abs": eps, "eps_rel": eps},
+        "PIQP": {"eps_abs": eps, "eps_rel": eps},
+        "PROXQP": {"eps_abs": eps, "eps_rel": 0.0},
+    }.get(solver, {})
+
+
+class CvxpyBackend:
+    """One DPP cvxpy problem for distributions of a given structure.
+
+    Parameters
+    ----------
+    m, n : int
+        Cables and DOF.
+    n_eq, n_ineq : int
+        Number of user equalities and inequalities.
+    objective : str
+    solver : str
+        A cvxpy solver name (``cvxpy.installed_solvers()``).
+    """
+
+    def __init__(self, m: int, n: int, n_eq: int, n_ineq: int, objective: str, solver: str = DEFAULT_SOLVER):
+        self.name = f"cvxpy:{solver}"
+        self.solver = solver
+        self.options = _accuracy_options(solver)
+        u = cp.Variable(m, name="u")
+        self.W = cp.Parameter((n, m), name="W")
+        self.b = cp.Parameter(n, name="b")
+        self.lo = cp.Parameter(m, name="lo")
+        self.hi = cp.Parameter(m, name="hi")
+        cons = [self.W @ u == self.b, u >= self.lo]
+        self.sqrt_p = self.q = self.A = self.beq = self.G = self.h = None
+        if objective == "min-max":
+            r = cp.Variable(name="r")
+            cons.append(u <= self.hi * r)
+            cost = r
+        else:
+            cons.append(u <= self.hi)
+            self.q = cp.Parameter(m, name="q")
+            cost = self.q @ u
+            if objective == "min-norm":
+                self.sqrt_p = cp.Parameter(m, nonneg=True, name="sqrt_p")
+                cost = 0.5 * cp.sum_squares(cp.multiply(self.sqrt_p, u)) + cost
+        if n_eq:
+            self.A = cp.Parameter((n_eq, m), name="A")
+            self.beq = cp.Parameter(n_eq, name="beq")
+            cons.append(self.A @ u == self.beq)
+        if n_ineq:
+            self.G = cp.Parameter((n_ineq, m), name="G")
+            self.h = cp.Parameter(n_ineq, name="h")
+            cons.append(self.G @ u <= self.h)
+        self.u = u
+        self.problem = cp.Problem(cp.Minimize(cost), cons)
+        assert self.problem.is_dpp(), "the distribution problem must be DPP"
+
+    def solve(self, program: PoseProgram, initvals=None):
+        """(status, u, iterations, message) of one pose."""
+        self.W.value = program.W
+        self.b.value = program.b
+        self.lo.value = program.lo
+        self.hi.value = program.hi
+        if self.q is not None:
+            self.q.value = program.q
+        if self.sqrt_p is not None:
+            self.sqrt_p.value = np.sqrt(program.P)
+        if self.A is not None:
+            self.A.value = program.A
+            self.beq.value = program.beq
+        if self.G is not None:
+            self.G.value = program.G
+            self.h.value = program.h
+        if initvals is not None:
+            self.u.value = initvals
+        try:
+            self.problem.solve(solver=self.solver, warm_start=True, **self.options)
+        except cp.error.SolverError as exc:
+            return DistributionStatus.SOLVER_ERROR, None, -1, f"{self.name}: {exc}"
+        st = self.problem.status
+        its = self.problem.solver_stats.num_iters if self.problem.solver_stats else None
+        its = -1 if its is None else int(its)
+        if st == cp.OPTIMAL:
+            return DistributionStatus.OPTIMAL, np.array(self.u.value), its, ""
+        if st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+            return DistributionStatus.INFEASIBLE, None, its, ""
+        return DistributionStatus.SOLVER_ERROR, None, its, f"{self.name}: {st}"
+
+
+def solver_name(option: str | None) -> str:
+    """The cvxpy solver of ``option``, or a DistributionError if it is not installed."""
+    name = DEFAULT_SOLVER if option is None else option.upper()
+    installed = cp.installed_solvers()
+    if name not in installed:
+        raise DistributionError(f"solver 'cvxpy:{option}': cvxpy solver {name} is not installed; installed: "
+                                f"{', '.join(installed)} (or pip install the solver's package)")
+    return name
+
+
+@lru_cache(maxsize=32)
+def cvxpy_backend(m: int, n: int, n_eq: int, n_ineq: int, objective: str, solver: str) -> CvxpyBackend:
+    """The backend of one structure, built once and reused."""
+    return CvxpyBackend(m, n, n_eq, n_ineq, objective, solver)
+
+
+def pose_backend(robot, objective: str, n_eq: int, n_ineq: int, option: str | None) -> CvxpyBackend:
+    """The one-pose solver of a problem structure (built once, cached)."""
+    return cvxpy_backend(robot.m, robot.n, n_eq, n_ineq, objective, solver_name(option))
+
+
+def solve(problem, option: str | None):
+    """All poses of ``problem`` with cvxpy."""
+    backend = pose_backend(problem.robot, problem.objective, problem.A_eq.shape[0], problem.G.shape[0], option)
+    return solve_each_pose(problem, backend, backend.name)
+
+
+register_backend("cvxpy", solve, pose_backend)

@@ -1,0 +1,60 @@
+"""``solver="native"``: the compiled exact solver of :mod:`wrenchset.distribution.native`.
+
+It handles ``min-norm`` and ``min-sum`` without user constraints, batched
+over poses on every core; this module only turns its arrays into a
+:class:`~wrenchset.distribution.solution.DistributionResult`.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ...exceptions import DistributionError
+from ..native import NATIVE_OBJECTIVES, NativeStatus, solve_native
+from ..solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
+from . import register_backend
+
+__all__ = ["STATUS_OF_NATIVE"]
+
+#: NativeStatus -> DistributionStatus.
+STATUS_OF_NATIVE = np.zeros(max(int(s) for s in NativeStatus) + 1, dtype=np.int8)
+STATUS_OF_NATIVE[NativeStatus.OPTIMAL] = DistributionStatus.OPTIMAL
+STATUS_OF_NATIVE[NativeStatus.INFEASIBLE_BOUNDS] = DistributionStatus.INFEASIBLE
+STATUS_OF_NATIVE[NativeStatus.INFEASIBLE] = DistributionStatus.INFEASIBLE
+STATUS_OF_NATIVE[NativeStatus.SINGULAR] = DistributionStatus.SINGULAR
+STATUS_OF_NATIVE[NativeStatus.SOLVER_ERROR] = DistributionStatus.SOLVER_ERROR
+
+
+def check_native(objective: str, has_constraints: bool) -> None:
+    """Raise a DistributionError for what the native solver does not handle."""
+    if objective not in NATIVE_OBJECTIVES:
+        raise DistributionError(f"solver 'native' handles {' and '.join(NATIVE_OBJECTIVES)}, not {objective!r}: "
+                                "use solver='cvxpy' (or 'qpsolvers:highs') for it")
+    if has_constraints:
+        raise DistributionError("solver 'native' takes no user constraints (A_eq, b_eq, G, h): use solver='cvxpy' "
+                                "or 'qpsolvers:SOLVER' for them")
+
+
+def solve(problem, option: str | None) -> DistributionResult:
+    """All poses of ``problem`` with the native solver."""
+    if option:
+        raise DistributionError(f"solver 'native' takes no option, got 'native:{option}'")
+    check_native(problem.objective, problem.has_constraints)
+    start = time.perf_counter()
+    sol = solve_native(problem.robot, problem.poses, problem.wrench, objective=problem.objective,
+                       weights=problem.weights, reference=problem.reference if problem.reference_given else None,
+                       validity=problem.validity, geometry=True)
+    elapsed = time.perf_counter() - start
+    status = STATUS_OF_NATIVE[sol.status]
+    reason = np.full(len(problem), "", dtype=object)
+    for p in np.flatnonzero(sol.status != NativeStatus.OPTIMAL):
+        reason[p] = OUTSIDE_AWS if sol.status[p] == NativeStatus.INFEASIBLE else sol.reason(p)
+    return DistributionResult.from_chord_forces(problem, sol.chord_force, status, reason, elapsed / max(len(problem), 1),
+                                                solver="native", active=sol.active, residual=sol.residual,
+                                                iterations=sol.iterations,
+                                                chords=(sol.length, sol.cos_beta, sol.sin_beta))
+
+
+register_backend("native", solve)

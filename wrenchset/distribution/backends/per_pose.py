@@ -1,0 +1,79 @@
+"""The pose loop shared by the general-purpose (per-pose) backends.
+
+Poses whose bounds are empty or whose wrench matrix is rank-deficient get
+their status without calling the solver; the others are solved one by one,
+each warm-started from the previous pose's solution where the solver can use
+it.  A pose the solver fails on gets ``solver-error`` with the solver's
+message; it never stops the batch.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Protocol
+
+import numpy as np
+
+from ...tolerances import tol
+from ..objectives import PoseProgram
+from ..solution import OUTSIDE_AWS, OUTSIDE_CONSTRAINED, DistributionResult, DistributionStatus
+
+__all__ = ["PoseBackend", "solve_each_pose", "rank_ratio"]
+
+
+class PoseBackend(Protocol):
+    """A solver built once for a problem structure, called once per pose."""
+
+    name: str
+
+    def solve(self, program: PoseProgram, initvals: np.ndarray | None) -> tuple[int, np.ndarray | None, int, str]:
+        """Returns (status, u or None, iterations, message) for one pose."""
+
+
+def rank_ratio(W: np.ndarray) -> np.ndarray:
+    """Hadamard ratio of the rows of W (..., n, m): sqrt(det(W W^T)) / prod |row|, in [0, 1]."""
+    gram = W @ np.swapaxes(W, -1, -2)
+    norms = np.sqrt(np.einsum("...ii->...i", gram)).prod(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(norms > 0, np.sqrt(np.maximum(np.linalg.det(gram), 0.0)) / norms, 0.0)
+
+
+def solve_each_pose(problem, backend: PoseBackend, solver: str, warm_start: bool = True,
+                    initvals: np.ndarray | None = None) -> DistributionResult:
+    """Solve every pose of ``problem`` with ``backend``.
+
+    ``initvals`` warm-starts the first pose (a previous solution in the
+    solver's variables, ``u`` of :class:`~wrenchset.distribution.objectives.PoseProgram`);
+    the solution used last is kept in ``backend.last``.
+    """
+    P, m = len(problem), problem.robot.m
+    bounds = problem.bounds
+    t = np.full((P, m), np.nan)
+    status = np.full(P, DistributionStatus.SOLVER_ERROR, dtype=np.int8)
+    reason = np.full(P, "", dtype=object)
+    elapsed = np.zeros(P)
+    iterations = np.full(P, -1, dtype=np.int64)
+    feasible = bounds.feasible
+    reason[~feasible] = bounds.reasons[~feasible]
+    status[~feasible] = DistributionStatus.INFEASIBLE
+    with np.errstate(invalid="ignore"):
+        singular = feasible & ~(rank_ratio(problem.chord_matrix) >= tol.singular)
+    status[singular] = DistributionStatus.SINGULAR
+    reason[singular] = "the wrench matrix is rank-deficient at this pose"
+    infeasible_reason = OUTSIDE_CONSTRAINED if problem.has_constraints else OUTSIDE_AWS
+    previous = initvals
+    for p in np.flatnonzero(feasible & ~singular):
+        program = problem.program(p)
+        start = time.perf_counter()
+        st, u, its, msg = backend.solve(program, previous if warm_start else None)
+        elapsed[p] = time.perf_counter() - start
+        status[p] = st
+        iterations[p] = its
+        if st == DistributionStatus.OPTIMAL:
+            t[p] = u[:m] * program.scale
+            previous = u
+            backend.last = u
+        else:
+            reason[p] = infeasible_reason if st == DistributionStatus.INFEASIBLE else msg
+    return DistributionResult.from_chord_forces(problem, t, status, reason, elapsed, solver=solver,
+                                                iterations=iterations)

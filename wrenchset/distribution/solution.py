@@ -1,0 +1,193 @@
+"""The result of a tension distribution, the same for every backend."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+from typing import Any
+
+import numpy as np
+
+from ..cables.parabolic import parabolic_state
+from ..statics import equilibrium_residual
+from ..tolerances import tol
+
+__all__ = ["DistributionResult", "DistributionStatus", "unstrained_length"]
+
+
+class DistributionStatus(IntEnum):
+    """Outcome of the distribution at one pose."""
+
+    OPTIMAL = 0
+    #: no cable forces within the bounds (and the user's constraints) balance the wrench.
+    INFEASIBLE = 1
+    #: the wrench matrix is rank-deficient, or the objective does not determine the forces.
+    SINGULAR = 2
+    #: the solver failed (iteration cap, numerical trouble); see the reason.
+    SOLVER_ERROR = 3
+
+    @property
+    def label(self) -> str:
+        return self.name.lower().replace("_", "-")
+
+
+#: the reason of an infeasible pose whose bounds are not empty and that has no user constraints.
+OUTSIDE_AWS = "wrench outside the available set"
+OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraints balance the wrench"
+
+
+def unstrained_length(length, tau_x, tau_z, w, axial_stiffness) -> np.ndarray:
+    """[m] Unstrained length l0 of elastic cables that have the parabolic arc length.
+
+    ``l0 + (1/EA) int_0^l0 T(s) ds = l``, with T of Eq 27 along the cable
+    (V(s) = tau_z - w (l0 - s)); the integral is Simpson's rule on the end and
+    middle tensions (T is smooth and nearly constant along a taut cable), and
+    the equation is solved by fixed-point iteration (the strain is small).
+    NaN where EA is not given.
+    """
+    ea = np.asarray(axial_stiffness, dtype=float)
+    l0 = np.array(length, dtype=float)
+    for _ in range(4):
+        ta = np.hypot(tau_x, tau_z - w * l0)
+        tm = np.hypot(tau_x, tau_z - 0.5 * w * l0)
+        tb = np.hypot(tau_x, tau_z)
+        l0 = length / (1.0 + (ta + 4.0 * tm + tb) / (6.0 * ea))
+    return l0
+
+
+@dataclass(frozen=True, eq=False)
+class DistributionResult:
+    """Tension distributions at P poses (every array has the poses first).
+
+    Attributes
+    ----------
+    objective, solver : str
+    status : ndarray (P,) int8
+        :class:`DistributionStatus` codes.
+    reason : ndarray (P,) object
+        Why a pose is not optimal ("" where it is): the cable with empty
+        bounds, "wrench outside the available set", ...
+    chord_force : ndarray (P, m)
+        [N] t = tau_x / cos(beta_0).
+    tau_x, tau_z : ndarray (P, m)
+        [N] cable force at B_i in the cable plane (Eq 17).
+    tension_a, tension_b, tension_max : ndarray (P, m)
+        [N] end tensions and maximal tension (Eq 27).
+    length : ndarray (P, m)
+        [m] parabolic arc length (Section V.D).
+    unstrained_length : ndarray (P, m)
+        [m] unstrained length with EA (the length to pay out; NaN without EA).
+    active : ndarray (P, m) int8
+        -1 at the lower bound, +1 at the upper bound, 0 free.
+    residual : ndarray (P,)
+        Relative equilibrium residual of Eq 22.
+    solve_time : ndarray (P,)
+        [s] solver time per pose (a batch solve's time shared evenly).
+    iterations : ndarray (P,) int
+        Solver iterations (-1 where the solver does not say).
+    validity_ratio : ndarray (P, m)
+        tau_x / (rho g L), Eq 13.
+    """
+
+    objective: str
+    solver: str
+    status: np.ndarray
+    reason: np.ndarray
+    chord_force: np.ndarray
+    tau_x: np.ndarray
+    tau_z: np.ndarray
+    tension_a: np.ndarray
+    tension_b: np.ndarray
+    tension_max: np.ndarray
+    length: np.ndarray
+    unstrained_length: np.ndarray
+    active: np.ndarray
+    residual: np.ndarray
+    solve_time: np.ndarray
+    iterations: np.ndarray
+    validity_ratio: np.ndarray
+    check: Any = field(default=None)
+
+    def __len__(self) -> int:
+        return self.status.shape[0]
+
+    @property
+    def optimal(self) -> np.ndarray:
+        """(P,) True where a distribution was found."""
+        return self.status == DistributionStatus.OPTIMAL
+
+    @classmethod
+    def from_chord_forces(cls, problem, chord_force, status, reason, solve_time, *, solver: str, active=None,
+                          residual=None, iterations=None, chords=None) -> "DistributionResult":
+        """Complete a backend's chord forces (P, m) into a result.
+
+        ``chords`` = (L, cos beta_0, sin beta_0) (P, m) when the backend has
+        them (else the problem's geometry is used); ``active`` and
+        ``residual`` are derived from the bounds and Eq 22 when not given.
+        Non-optimal poses get NaN forces.
+        """
+        robot = problem.robot
+        P, m = len(problem), robot.m
+        status = np.asarray(status, dtype=np.int8)
+        ok = status == DistributionStatus.OPTIMAL
+        t = np.where(ok[:, None], chord_force, np.nan)
+        if chords is None:
+            g = problem.geometry
+            with np.errstate(divide="ignore", invalid="ignore"):
+                chords = (g.length, g.cos_beta, g.sin_beta)
+        L, c, s = chords
+        w = robot.weight_per_length
+        state = parabolic_state(t, L, c, s, w)
+        if active is None:
+            active = _active_bounds(t, problem.bounds)
+        active = np.where(ok[:, None], active, 0).astype(np.int8)
+        if residual is None:
+            residual = np.full(P, np.nan)
+            if ok.any():
+                residual[ok] = equilibrium_residual(problem.chord_matrix[ok], t[ok], problem.cable_wrench[ok],
+                                                    problem.wrench[ok])
+        residual = np.where(ok, residual, np.nan)
+        l0 = unstrained_length(state.length, state.tau_x, state.tau_z, w, robot.axial_stiffness)
+        its = np.full(P, -1, dtype=np.int64) if iterations is None else np.asarray(iterations, dtype=np.int64)
+        return cls(problem.objective, solver, status, np.asarray(reason, dtype=object), t, state.tau_x, state.tau_z,
+                   state.tension_a, state.tension_b, state.tension_max, state.length, l0, active, residual,
+                   np.broadcast_to(np.asarray(solve_time, dtype=float), (P,)).copy(), its, state.validity_ratio)
+
+    def with_check(self, check) -> "DistributionResult":
+        """The same result carrying an a-posteriori model check."""
+        fields = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        fields["check"] = check
+        return DistributionResult(**fields)
+
+    def to_records(self) -> list[dict[str, Any]]:
+        """One JSON-ready mapping per pose (NaN becomes None)."""
+        out = []
+        for p in range(len(self)):
+            rec: dict[str, Any] = {"status": DistributionStatus(int(self.status[p])).label}
+            if self.status[p] != DistributionStatus.OPTIMAL:
+                rec["reason"] = str(self.reason[p])
+            for key in ("tau_x", "tau_z", "tension_max", "length", "unstrained_length"):
+                rec[key] = _json(getattr(self, key)[p])
+            rec["active"] = self.active[p].tolist()
+            rec["residual"] = _json(self.residual[p])
+            rec["solve_time"] = float(self.solve_time[p])
+            if self.check is not None:
+                rec["check"] = self.check.record(p)
+            out.append(rec)
+        return out
+
+
+def _json(value):
+    a = np.asarray(value, dtype=float)
+    if a.ndim == 0:
+        return float(a) if np.isfinite(a) else None
+    return [float(x) if np.isfinite(x) else None for x in a]
+
+
+def _active_bounds(t: np.ndarray, bounds) -> np.ndarray:
+    """-1 / +1 where t is within ``tol.distribution_active`` (relative) of a bound."""
+    scale = np.maximum(np.abs(bounds.t_max), 1.0)
+    with np.errstate(invalid="ignore"):
+        lower = t - bounds.t_min <= tol.distribution_active * scale
+        upper = bounds.t_max - t <= tol.distribution_active * scale
+    return np.where(lower, -1, np.where(upper, 1, 0)).astype(np.int8)
