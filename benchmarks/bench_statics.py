@@ -24,7 +24,7 @@ import numpy as np
 import wrenchset as ws
 
 ROOT = Path(__file__).resolve().parents[1]
-TARGETS = {"parabolic": 1.0, "elastic-catenary": 1.0}  # [s] for the batch sizes of the issue
+TARGETS = {"parabolic": (10**6, 1.0), "elastic-catenary": (10**4, 1.0)}  # (poses, at most [s])
 
 
 def workspace_poses(robot: ws.Robot, count: int, seed: int = 0) -> tuple[ws.Poses, np.ndarray]:
@@ -41,12 +41,13 @@ def workspace_poses(robot: ws.Robot, count: int, seed: int = 0) -> tuple[ws.Pose
 def time_model(robot, model, poses, payload, repeat):
     ws.solve_statics(robot, poses[:8], model=model, payload=payload[:8])  # compile / load the cache
     ws.solve_statics(robot, poses[:2048], model=model, payload=payload[:2048])  # start the thread pool
-    seconds = []
+    seconds, cpu = [], []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         result = ws.solve_statics(robot, poses, model=model, payload=payload)
         seconds.append(time.perf_counter() - start)
-    return np.array(seconds), result
+        cpu.append(time.process_time() - start_cpu)
+    return np.array(seconds), float(np.median(cpu)), result
 
 
 def main(argv=None) -> None:
@@ -60,7 +61,7 @@ def main(argv=None) -> None:
     robot = ws.load_robot(args.config)
     print(f"robot {robot.name}, {numba.get_num_threads()} numba threads ({numba.threading_layer()} after the "
           f"first kernel), {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
-    header = (f"{'model':<18}{'poses':>9}{'median s':>10}{'min s':>8}{'max s':>8}{'poses/s':>12}"
+    header = (f"{'model':<18}{'poses':>9}{'median s':>10}{'min s':>8}{'max s':>8}{'cpu s':>7}{'poses/s':>12}"
               f"{'us/pose':>9}{'ok %':>7}{'Newton it':>11}{'target s':>10}{'met':>5}")
     print(header)
     print("-" * len(header))
@@ -68,18 +69,19 @@ def main(argv=None) -> None:
     for model, count in (("massless", args.linear), ("parabolic", args.linear),
                          ("catenary", args.catenary), ("elastic-catenary", args.catenary)):
         poses, payload = workspace_poses(robot, count)
-        seconds, result = time_model(robot, model, poses, payload, args.repeat)
+        seconds, cpu, result = time_model(robot, model, poses, payload, args.repeat)
         med = float(np.median(seconds))
         per_pose[model] = med / count
         iters = result.iterations
         newton = f"{iters.mean():.2f}/{iters.max()}" if iters.max() else "-"
-        target = TARGETS.get(model)
-        met = "-" if target is None or count != (args.linear if model == "parabolic" else args.catenary) else \
-            ("yes" if med <= target else "NO")
-        print(f"{model:<18}{count:>9}{med:>10.3f}{seconds.min():>8.3f}{seconds.max():>8.3f}{count / med:>12.3g}"
+        size, target = TARGETS.get(model, (None, None))
+        met = "-" if count != size else ("yes" if med <= target else "NO")
+        print(f"{model:<18}{count:>9}{med:>10.3f}{seconds.min():>8.3f}{seconds.max():>8.3f}{cpu:>7.2f}{count / med:>12.3g}"
               f"{1e6 * med / count:>9.3f}{100 * result.ok.mean():>7.1f}{newton:>11}"
-              f"{'' if target is None else f'{target:.1f}':>10}{met:>5}")
+              f"{'' if count != size else f'{target:.1f}':>10}{met:>5}")
     print(f"elastic catenary / parabolic time per pose: {per_pose['elastic-catenary'] / per_pose['parabolic']:.0f}x")
+    print("median/min/max s: wall-clock seconds per call (medians over the runs); cpu s: median process CPU "
+          "seconds (all threads; on an idle machine the wall time of a parallel run is about cpu s / threads).")
     print("Newton it: mean/max iterations from the parabolic start.")
 
 

@@ -181,3 +181,10 @@ def test_given_tau_x_respects_the_iteration_cap(robocrane):
     _, _, many = catenary_given_tau_x(geom, exact.tau_x, robocrane.weight_per_length, np.zeros(6),
                                       -exact.tau_x, geom.length)
     assert np.all(one > ws.tol.newton_rtol) and np.all(many <= ws.tol.newton_rtol)
+
+
+def test_elastic_catenary_needs_the_axial_stiffness(robocrane):
+    robot = robocrane.with_changes(axial_stiffness=[7.85e6, np.nan, 7.85e6, 7.85e6, 7.85e6, np.nan])
+    with pytest.raises(ws.ModelError, match=r"cable.axial_stiffness .* not given for cable 2, cable 6"):
+        ws.solve_statics(robot, [0.0, 0.0, 0.0], model="elastic-catenary")
+    assert ws.solve_statics(robot, [0.0, 0.0, 0.0], model="catenary").ok[0]

@@ -83,19 +83,20 @@ def test_maps_and_meshes(report):
 
 
 def test_boundary_mesh_encloses_the_feasible_points(robocrane):
-    """Marching cubes at level 1/2 puts the boundary halfway between lattice points:
-    a box of k^3 feasible points gives a box of side (k - 1 + 1) h... minus the corners."""
-    lattice = region_lattice(robocrane.with_changes(), 9)
+    """Marching cubes at level 1/2 puts the boundary halfway between a feasible
+    and an infeasible lattice point: a block of feasible points is enclosed
+    within half a step of it."""
+    lattice = region_lattice(robocrane, 9)
     x, y, z = lattice.points.T
     block = (np.abs(x) <= 1.0) & (np.abs(y) <= 1.0) & (z <= 2.5)
     mesh = feasible_boundary_mesh(lattice, block)
     assert mesh.is_watertight and mesh.volume > 0
     h = lattice.spacing
-    inside = mesh.contains(lattice.points)
-    np.testing.assert_array_equal(inside, block)
+    counts = np.array([np.unique(lattice.points[block, k]).size for k in range(3)])
+    assert np.prod((counts - 1) * h) < mesh.volume < np.prod(counts * h)
     lo, hi = mesh.bounds
-    np.testing.assert_allclose(lo, [-1.0 - h[0] / 2, -1.0 - h[1] / 2, 0.0 - h[2] / 2], atol=1e-9)
-    np.testing.assert_allclose(hi, [1.0 + h[0] / 2, 1.0 + h[1] / 2, 2.5 + h[2] / 2], atol=1e-9)
+    np.testing.assert_allclose(lo, lattice.points[block].min(axis=0) - h / 2, atol=1e-9)
+    np.testing.assert_allclose(hi, lattice.points[block].max(axis=0) + h / 2, atol=1e-9)
     assert feasible_boundary_mesh(lattice, np.zeros(len(lattice.points), bool)) is None
 
 

@@ -167,6 +167,33 @@ def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
 
 
 @nb.njit(cache=True, inline="always")
+def balance_residual(W, t, rhs, fe) -> float:
+    """|W t - rhs|_inf over the largest term of the balance, for one pose.
+
+    ``rhs = f_e - f_cab``; the terms are f_e, f_cab and each W[:, i] t_i.
+    """
+    n, m = W.shape
+    scale = 1e-300
+    worst = 0.0
+    for r in range(n):
+        acc = -rhs[r]
+        scale = max(scale, abs(fe[r]), abs(fe[r] - rhs[r]))
+        for i in range(m):
+            acc += W[r, i] * t[i]
+            scale = max(scale, abs(W[r, i] * t[i]))
+        worst = max(worst, abs(acc))
+    return worst / scale
+
+
+@nb.njit(cache=True, inline="always")
+def pose_scratch(m, n):
+    """Per-thread scratch of :func:`solve_square_pose` for m cables and n DOF:
+    R, arm, chord, W, A, rhs, t, L, c, s."""
+    return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty((n, m)),
+            np.empty(n), np.empty(m), np.empty(m), np.empty(m), np.empty(m))
+
+
+@nb.njit(cache=True, inline="always")
 def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular_tol,
                       R, arm, chord, W, A, rhs, t, L, c, s):
     """Eq 26 at one pose, in chord forces: fills t, L, c, s (m,), returns (status, residual).
@@ -187,20 +214,11 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     if not ratio >= singular_tol:
         t[:] = np.nan
         return 2, np.nan
-    scale = 1e-300
-    worst = 0.0
-    for r in range(n):
-        acc = -rhs[r]
-        scale = max(scale, abs(fe[r]), abs(fe[r] - rhs[r]))
-        for i in range(m):
-            acc += W[r, i] * t[i]
-            scale = max(scale, abs(W[r, i] * t[i]))
-        worst = max(worst, abs(acc))
     status = 0
     for i in range(m):
         if t[i] < 0.0:
             status = 1
-    return status, worst / scale
+    return status, balance_residual(W, t, rhs, fe)
 
 
 @nb.njit(cache=True, parallel=True)
@@ -215,12 +233,7 @@ def _linear_square_kernel(position, rpy, anchors, attachments, w, fe, rows, sing
     residual = np.empty(P)
     nblocks = (P + block - 1) // block
     for blk in nb.prange(nblocks):
-        R = np.empty((3, 3))
-        arm = np.empty((m, 3))
-        chord = np.empty((m, 3))
-        W = np.empty((n, m))
-        A = np.empty((n, m))
-        rhs = np.empty(n)
+        R, arm, chord, W, A, rhs, _, _, _, _ = pose_scratch(m, n)
         for p in range(blk * block, min(P, (blk + 1) * block)):
             status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
                                                        singular_tol, R, arm, chord, W, A, rhs, t[p], L[p], c[p], s[p])

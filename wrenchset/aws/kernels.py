@@ -32,7 +32,7 @@ from ..statics import _columns
 OK, EMPTY, FLAT = 0, 1, 2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
     """Gauss-Jordan elimination of X (n, m + e) with complete pivoting over the
     active columns among its first m; returns the rank found.
@@ -87,7 +87,7 @@ def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
     return n
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def subset_normal(X, subset, row_of, used, free, outside, B, perm, y, rank_tol) -> int:
     """The normal of the generators ``subset`` in basis coordinates.
 
@@ -159,7 +159,7 @@ def subset_normal(X, subset, row_of, used, free, outside, B, perm, y, rank_tol) 
     return nf
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _in_outside(j, outside, k) -> bool:
     for a in range(k):
         if outside[a] == j:

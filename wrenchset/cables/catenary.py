@@ -39,6 +39,7 @@ __all__ = [
     "catenary_jacobian",
     "catenary_state",
     "catenary_given_tau_x",
+    "equilibrium_columns",
 ]
 
 # A Newton iterate whose scaled residual is at most this is accepted as a solution.
@@ -128,8 +129,12 @@ def _start_from_parabolic(robot: "Robot", poses: "Poses", fe: np.ndarray, compli
     return para, tau, c.tau_z.copy(), l0
 
 
-def _equilibrium_columns(robot: "Robot", geom: ChordGeometry):
-    """W_1 and W_3 of Eq 5, (P, n, m): wrenches of unit tau_x and unit tau_z."""
+def equilibrium_columns(robot: "Robot", geom: ChordGeometry):
+    """W_1 and W_3 of Eq 5, (P, n, m) each: the wrenches of a unit tau_x and of a unit tau_z.
+
+    Eq 7 reads ``W_1 tau_x + W_3 tau_z = f_e``.  For a vertical cable the
+    column of tau_x uses the fixed x axis (its tau_x is zero).
+    """
     rows = list(robot.wrench_rows)
     q1 = geom.direction
     z = np.zeros_like(q1)
@@ -137,6 +142,9 @@ def _equilibrium_columns(robot: "Robot", geom: ChordGeometry):
     w1 = np.concatenate([q1, np.cross(geom.arm, q1)], axis=-1)[..., rows]
     w3 = np.concatenate([z, np.cross(geom.arm, z)], axis=-1)[..., rows]
     return np.swapaxes(w1, -1, -2), np.swapaxes(w3, -1, -2)
+
+
+_equilibrium_columns = equilibrium_columns  # the former private name, still imported elsewhere
 
 
 def _square_newton(geom: ChordGeometry, W1, W3, fe, tau, vz, l0, w, kappa):
@@ -244,7 +252,7 @@ class CatenaryCable(CableModel):
         if go.size:
             sub = poses[go]
             geom = chord_geometry(robot, sub)
-            W1, W3 = _equilibrium_columns(robot, geom)
+            W1, W3 = equilibrium_columns(robot, geom)
             t, v, l, f, it = _square_newton(geom, W1, W3, external_wrench[go], tau0[go], vz0[go], l00[go],
                                                w, kappa)
             tau[go], vz[go], l0[go], resid[go], iters[go] = t, v, l, f, it

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 
 from ..geometry import ChordGeometry
 from ..parallel import threads_for
-from ..statics import require_square, solve_square_pose
+from ..statics import pose_scratch, require_square, solve_square_pose
 from ..tolerances import tol
 from .base import CableModel, CableState, StaticsResult
 
@@ -29,7 +29,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..poses import Poses
     from ..robot import Robot
 
-__all__ = ["ParabolicCable", "parabolic_state", "parabolic_profile", "length_ratio"]
+__all__ = ["ParabolicCable", "parabolic_cable", "parabolic_state", "parabolic_profile", "length_ratio"]
 
 
 @nb.njit(cache=True, inline="always")
@@ -136,16 +136,7 @@ def _square_state_kernel(position, rpy, anchors, attachments, w, validity_weight
     residual = np.empty(P)
     nblocks = (P + block - 1) // block
     for blk in nb.prange(nblocks):
-        R = np.empty((3, 3))
-        arm = np.empty((m, 3))
-        chord = np.empty((m, 3))
-        W = np.empty((n, m))
-        A = np.empty((n, m))
-        rhs = np.empty(n)
-        t = np.empty(m)
-        L = np.empty(m)
-        c = np.empty(m)
-        s = np.empty(m)
+        R, arm, chord, W, A, rhs, t, L, c, s = pose_scratch(m, n)
         for p in range(blk * block, min(P, (blk + 1) * block)):
             status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
                                                        singular_tol, R, arm, chord, W, A, rhs, t, L, c, s)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import os
 import sys
 
 from ..exceptions import WrenchsetError
@@ -18,7 +19,7 @@ from ..exceptions import WrenchsetError
 __all__ = ["main", "build_parser"]
 
 #: sub-command modules, in the order ``--help`` lists them.
-COMMANDS = ("check", "statics", "compare", "aws", "report")
+COMMANDS = ("check", "statics", "compare", "aws", "report", "distribute")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -51,6 +52,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("wrenchset: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (``wrenchset ... | head``): stop quietly, as Unix tools do.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":  # pragma: no cover

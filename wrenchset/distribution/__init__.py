@@ -23,7 +23,7 @@ import numpy as np
 from ..bounds import Bounds, tension_bounds
 from ..statics import linear_square_solve
 from ..tolerances import tol
-from .backends import BACKENDS, get_backend, register_backend
+from .backends import BACKENDS, get_backend, load_backends, register_backend
 from .check import CHECK_MODELS, ModelCheck, check_distribution
 from .objectives import OBJECTIVES
 from .problem import DistributionProblem, distribution_problem
@@ -42,6 +42,7 @@ __all__ = [
     "check_distribution",
     "distribute",
     "distribution_problem",
+    "load_backends",
     "register_backend",
     "solve_problem",
     "tension_bounds",

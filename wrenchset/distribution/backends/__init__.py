@@ -2,7 +2,10 @@
 
 Each backend registers ``solve(problem, option) -> DistributionResult`` in
 :data:`BACKENDS` when its module imports (that is, when its solver library is
-installed); ``solver="name:option"`` selects it and passes ``option``.
+installed); ``solver="name:option"`` selects it and passes ``option``.  The
+modules are imported on first use, so that a command line that only needs the
+native solver does not pay for importing cvxpy; :func:`load_backends` imports
+them all.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from typing import Callable
 
 from ...exceptions import DistributionError
 
-__all__ = ["BACKENDS", "POSE_BACKENDS", "register_backend", "get_backend", "KNOWN_BACKENDS"]
+__all__ = ["BACKENDS", "POSE_BACKENDS", "register_backend", "get_backend", "load_backends", "KNOWN_BACKENDS"]
 
 log = logging.getLogger(__name__)
 
@@ -46,6 +49,8 @@ def register_backend(name: str, solve: Callable, pose_backend: Callable | None =
 
 
 def _load(name: str) -> None:
+    if name in BACKENDS or name in _FAILED:
+        return
     module, _ = KNOWN_BACKENDS[name]
     try:
         importlib.import_module(f"{__name__}.{module}")
@@ -54,8 +59,11 @@ def _load(name: str) -> None:
         log.debug("backend %s unavailable: %s", name, exc)
 
 
-for _name in KNOWN_BACKENDS:
-    _load(_name)
+def load_backends() -> dict[str, Callable]:
+    """Import every known backend that can be; returns :data:`BACKENDS`."""
+    for name in KNOWN_BACKENDS:
+        _load(name)
+    return BACKENDS
 
 
 def get_backend(solver: str) -> tuple[Callable, str | None]:
@@ -69,10 +77,12 @@ def get_backend(solver: str) -> tuple[Callable, str | None]:
     if not isinstance(solver, str) or not solver:
         raise DistributionError(f"solver: expected 'native', 'cvxpy[:SOLVER]' or 'qpsolvers:SOLVER', got {solver!r}")
     name, _, option = solver.partition(":")
+    if name in KNOWN_BACKENDS:
+        _load(name)
     if name in BACKENDS:
         return BACKENDS[name], option or None
     if name in KNOWN_BACKENDS:
         raise DistributionError(f"solver {solver!r} is not available ({_FAILED.get(name, 'import failed')}): "
                                 f"pip install {KNOWN_BACKENDS[name][1]}")
     raise DistributionError(f"solver: unknown backend {name!r}; choose one of "
-                            f"{', '.join(sorted(BACKENDS))} (as 'name' or 'name:SOLVER')")
+                            f"{', '.join(sorted(load_backends()))} (as 'name' or 'name:SOLVER')")

@@ -63,14 +63,13 @@ class CvxpyBackend:
         self.b = cp.Parameter(n, name="b")
         self.lo = cp.Parameter(m, name="lo")
         self.hi = cp.Parameter(m, name="hi")
-        cons = [self.W @ u == self.b, u >= self.lo]
+        cons = [self.W @ u == self.b, u >= self.lo, u <= self.hi]
         self.sqrt_p = self.q = self.A = self.beq = self.G = self.h = None
         if objective == "min-max":
             r = cp.Variable(name="r")
             cons.append(u <= self.hi * r)
             cost = r
         else:
-            cons.append(u <= self.hi)
             self.q = cp.Parameter(m, name="q")
             cost = self.q @ u
             if objective == "min-norm":

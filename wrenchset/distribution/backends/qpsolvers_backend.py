@@ -76,7 +76,7 @@ class QpsolversBackend:
             q = np.zeros(m + 1)
             q[m] = 1.0
             lb = np.append(program.lo, 0.0)
-            ub = np.append(np.full(m, np.inf), np.inf)
+            ub = np.append(program.hi, 1.0)  # r <= 1 is implied by u <= hi
         else:
             P, q, lb, ub = np.diag(program.P), program.q, program.lo, program.hi
         if G.shape[0] == 0:

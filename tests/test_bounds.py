@@ -1,0 +1,132 @@
+"""Bounds on the chord forces from the tension limits (wrenchset.bounds)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import wrenchset as ws
+from wrenchset.bounds import BoundCode, chord_force_bounds, tension_bounds
+from wrenchset.bounds import _least_tension_slope as least_tension
+from wrenchset.cables.parabolic import parabolic_cable
+
+
+def max_tension(t, c, s, L, w):
+    return max(parabolic_cable(t, c, s, L, w)[3:])
+
+
+cables = st.tuples(
+    st.floats(0.5, 80.0),                      # L [m]
+    st.floats(-np.pi / 2, np.pi / 2),          # beta_0
+    st.one_of(st.just(0.0), st.floats(1e-3, 40.0)),  # rho g [N/m]
+    st.floats(500.0, 1e5),                     # tension.max [N]
+    st.floats(0.0, 0.2),                       # tension.min / tension.max
+)
+
+
+@given(cables)
+def test_upper_bound_is_exact(cable):
+    L, beta, w, tmax, fmin = cable
+    c, s = np.cos(beta), np.sin(beta)
+    lo, hi = chord_force_bounds(L, c, s, w, fmin * tmax, tmax, 0.0)
+    if not lo <= hi:
+        return
+    assert max_tension(hi, c, s, L, w) == pytest.approx(tmax, rel=1e-9)
+    # the bound is the largest feasible force: a little more breaks the limit
+    assert max_tension(hi * (1 + 1e-6), c, s, L, w) > tmax
+
+
+@given(cables)
+def test_lower_bound_is_exact(cable):
+    L, beta, w, tmax, fmin = cable
+    c, s = np.cos(beta), np.sin(beta)
+    tmin = max(fmin * tmax, 1.0)
+    lo, hi = chord_force_bounds(L, c, s, w, tmin, tmax, 0.0)
+    if not lo <= hi:
+        return
+    least = least_tension(lo, c, s, L, w)[0]
+    if max_tension(lo, c, s, L, w) >= tmax * (1 - 1e-9):
+        return  # raised by the sag (T_A = tension.max there), checked below
+    assert least == pytest.approx(tmin, rel=1e-9)
+    assert least_tension(lo * (1 - 1e-6), c, s, L, w)[0] < tmin
+
+
+def test_least_tension_along_sampled_profile():
+    """The least tension of Eq 27 sampled along the cable matches the rule of the bound."""
+    L, c, s, w = 30.0, np.cos(1.2), np.sin(1.2), 30.0  # steep, rising to B: the lowest point is A
+    lo, hi = chord_force_bounds(L, c, s, w, 500.0, 20000.0, 0.0)
+    tau_x, tau_z, length, ta, tb = parabolic_cable(lo, c, s, L, w)
+    u = np.linspace(0.0, length, 2001)
+    tension = np.hypot(tau_x, tau_z - w * (length - u))
+    assert tension.min() == pytest.approx(500.0, rel=1e-9)
+    # the conservative rule tau_x >= tension.min would need 500 / c: far more
+    assert lo < 0.7 * 500.0 / c
+
+
+def test_massless_limit():
+    lo, hi = chord_force_bounds(10.0, 0.6, -0.8, 0.0, 100.0, 5000.0, 0.0)
+    assert (lo, hi) == pytest.approx((100.0, 5000.0), rel=1e-15)
+
+
+def test_vertical_hanging_cable():
+    # T_A = t + rho g L at the anchor above: t_hi = tension.max - rho g L / 2 ... with l = L
+    L, w = 10.0, 20.0
+    lo, hi = chord_force_bounds(L, 0.0, -1.0, w, 50.0, 1000.0, 0.0)
+    assert hi == pytest.approx(1000.0 - 0.5 * w * L, rel=1e-12)
+    assert lo == pytest.approx(50.0 + 0.5 * w * L, rel=1e-12)
+
+
+def test_sag_raises_the_lower_bound():
+    """With no minimal tension, a tiny force makes the sag (and T_A) huge: t_lo comes from T_A = tension.max."""
+    L, c, s, w, tmax = 50.0, 0.9, -np.sqrt(1 - 0.81), 30.0, 2000.0
+    lo, hi = chord_force_bounds(L, c, s, w, 0.0, tmax, 0.0)
+    assert 0.0 < lo < hi
+    assert max_tension(lo, c, s, L, w) == pytest.approx(tmax, rel=1e-9)
+    assert max_tension(0.5 * (lo + hi), c, s, L, w) < tmax
+
+
+def test_validity_bound():
+    L, c, s, w = 20.0, 0.8, -0.6, 10.0
+    lo, hi = chord_force_bounds(L, c, s, w, 1.0, 1e4, 2.0)
+    assert lo * c == pytest.approx(2.0 * w * L)
+
+
+@pytest.fixture(scope="module")
+def suspended():
+    from conftest import CONFIGS
+
+    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
+
+
+def test_batched_bounds_from_poses_and_geometry(suspended):
+    rng = np.random.default_rng(3)
+    poses = ws.as_poses(rng.uniform([-15, -10, 3], [15, 10, 20], (50, 3)), rng.uniform(-0.2, 0.2, (50, 3)))
+    b = tension_bounds(suspended, poses)
+    g = tension_bounds(suspended, ws.chord_geometry(suspended, poses))
+    np.testing.assert_allclose(b.t_max, g.t_max, rtol=1e-13)
+    np.testing.assert_allclose(b.t_min, g.t_min, rtol=1e-13)
+    geo = ws.chord_geometry(suspended, poses)
+    np.testing.assert_allclose(b.tau_x_max, b.t_max * geo.cos_beta, rtol=1e-13)
+    assert b.t_max.shape == (50, suspended.m) and b.feasible.all() and (b.reasons == "").all()
+    w = suspended.weight_per_length
+    for p in range(0, 50, 7):
+        for i in range(suspended.m):
+            c, s, L = geo.cos_beta[p, i], geo.sin_beta[p, i], geo.length[p, i]
+            assert max_tension(b.t_max[p, i], c, s, L, w[i]) == pytest.approx(suspended.tension_max[i], rel=1e-9)
+
+
+def test_empty_bounds_and_reasons(suspended):
+    pose = ws.as_poses([[0.0, 0.0, 10.0]])
+    weak = suspended.with_changes(tension_max=np.r_[20.0, np.full(7, 18000.0)])  # below the cable's weight
+    b = tension_bounds(weak, pose)
+    assert b.code[0, 0] == BoundCode.WEIGHT and b.code[0, 1:].tolist() == [0] * 7
+    assert b.reasons[0] == "cable 0: " + BoundCode.WEIGHT.message
+    crossing = suspended.with_changes(tension_min=np.full(8, 17990.0))
+    assert (tension_bounds(crossing, pose).code == BoundCode.CROSSING).any()
+    b = tension_bounds(suspended, pose, validity=True, k=1e4)
+    assert (b.code == BoundCode.VALIDITY).all() and not b.feasible[0]
+    on_anchor = ws.as_poses([suspended.anchors[0] - suspended.attachments[0]])
+    b = tension_bounds(suspended, on_anchor)
+    assert b.code[0, 0] == BoundCode.ZERO_CHORD and "zero chord" in b.reasons[0]

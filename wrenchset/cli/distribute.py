@@ -1,0 +1,119 @@
+"""``wrenchset distribute CONFIG (--position X Y Z [--rpy R P Y] | --poses FILE.csv) ...``:
+tension distribution of a robot with at least as many cables as DOF."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from ..distribution import OBJECTIVES, DistributionResult, DistributionStatus, distribute
+from ..exceptions import PoseError
+from ..poses import as_poses, read_poses_csv
+from ..robot import Robot, load_robot
+from .statics import payload_kg
+
+__all__ = ["add_parser", "run", "distribution_json", "distribution_table"]
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "distribute", help="tension distribution of a robot with m >= n cables",
+        description="Cable forces that hold the platform within the tension limits (parabolic cables, Eq 22), "
+                    "chosen by an objective, at one pose or at the poses of a CSV file (SI units).")
+    p.add_argument("config", help="robot file (YAML)")
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument("--position", type=float, nargs=3, metavar=("X", "Y", "Z"), help="platform position [m]")
+    where.add_argument("--poses", metavar="FILE.csv",
+                       help="CSV file with a header and columns x, y, z [m], optionally roll, pitch, yaw [rad]")
+    p.add_argument("--rpy", type=float, nargs=3, metavar=("R", "P", "Y"),
+                   help="roll, pitch, yaw [rad] with --position (default 0 0 0)")
+    p.add_argument("--payload", type=payload_kg, metavar="KG",
+                   help="payload at the centre of mass [kg] (default: the robot's minimal payload)")
+    p.add_argument("--wrench", type=float, nargs=6, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
+                   help="external wrench on the platform at O_B [N, N m], added to gravity")
+    p.add_argument("--objective", choices=OBJECTIVES, default="min-norm",
+                   help="min-norm: sum (tau_x - middle of its bounds)^2; min-sum: sum tau_x; min-max: the largest "
+                        "chord force over its upper bound (default min-norm)")
+    p.add_argument("--solver", default="native", metavar="SOLVER",
+                   help="native (default), cvxpy[:SOLVER] or qpsolvers:SOLVER")
+    p.add_argument("--validity", action="store_true",
+                   help="also require the validity criterion of Eq 13, tau_x >= rho g L")
+    p.add_argument("--check", action="store_true",
+                   help="check the distribution with the elastic catenary (residual wrench, tension error)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    robot = load_robot(args.config)
+    if args.poses is not None:
+        if args.rpy is not None:
+            raise PoseError("--rpy goes with --position; with --poses give the orientation in the CSV's "
+                            "roll, pitch, yaw columns")
+        poses = read_poses_csv(args.poses)
+    else:
+        poses = as_poses(args.position, args.rpy)
+    # A pose that fails gets its status; the floating-point warnings it raises on the way say no more.
+    with np.errstate(all="ignore"):
+        result = distribute(robot, poses, payload=args.payload, wrench=args.wrench, objective=args.objective,
+                            solver=args.solver, validity=args.validity,
+                            check="elastic-catenary" if args.check else None)
+    payload = robot.payload_min if args.payload is None else args.payload
+    if args.json:
+        json.dump(distribution_json(result, robot, payload, poses), sys.stdout, indent=2, allow_nan=False)
+        sys.stdout.write("\n")
+    else:
+        print(distribution_table(result, robot, payload, poses))
+    return 0
+
+
+def distribution_json(result: DistributionResult, robot: Robot, payload: float, poses) -> dict:
+    """The JSON document of ``wrenchset distribute --json``."""
+    records = result.to_records()
+    for p, rec in enumerate(records):
+        rec["position"] = poses.position[p].tolist()
+        rec["rpy"] = poses.rpy[p].tolist()
+    return {"robot": robot.name, "objective": result.objective, "solver": result.solver, "payload": payload,
+            "poses": records}
+
+
+_COLUMNS = (("tau_x", "tau_x [N]"), ("tau_z", "tau_z [N]"), ("tension_max", "T_max [N]"), ("length", "length [m]"),
+            ("unstrained_length", "payout [m]"))
+
+
+def distribution_table(result: DistributionResult, robot: Robot, payload: float, poses) -> str:
+    """A readable table per pose: one line per cable."""
+    names = list(robot.cable_names)
+    width = max(5, *(len(n) for n in names))
+    cols = list(_COLUMNS) + ([("check_t", "T_max cat [N]")] if result.check is not None else []) + [("active", "bound")]
+    head = f"{'cable':<{width}}" + "".join(f"{title:>15}" for _, title in cols)
+    lines = [f"{robot.name}: {result.objective} ({result.solver}), payload {payload:g} kg"]
+    for p in range(len(result)):
+        pos = " ".join(f"{v:g}" for v in poses.position[p])
+        rpy = " ".join(f"{v:g}" for v in poses.rpy[p])
+        label = DistributionStatus(int(result.status[p])).label
+        if result.status[p] != DistributionStatus.OPTIMAL:
+            label += f" ({result.reason[p]})"
+        lines += ["", f"pose {p + 1}: position [{pos}] m, rpy [{rpy}] rad: {label}"]
+        if result.status[p] != DistributionStatus.OPTIMAL:
+            continue
+        lines.append(head)
+        for i, name in enumerate(names):
+            cells = "".join(_fmt(getattr(result, key)[p, i]) for key, _ in _COLUMNS)
+            if result.check is not None:
+                cells += _fmt(result.check.tension_max[p, i])
+            cells += f"{ {-1: 'lower', 0: '', 1: 'upper'}[int(result.active[p, i])]:>15}"
+            lines.append(f"{name:<{width}}{cells}")
+        lines.append(f"equilibrium residual {result.residual[p]:.3g}")
+        if result.check is not None:
+            ck = result.check
+            lines.append(f"elastic catenary: residual wrench {ck.residual[p]:.3g} (relative), maximal tension "
+                         f"error {ck.max_tension_error[p]:.3g} (relative)")
+    return "\n".join(lines)
+
+
+def _fmt(x: float) -> str:
+    return f"{x:>15.6g}" if np.isfinite(x) else f"{'-':>15}"
