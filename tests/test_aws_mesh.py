@@ -7,18 +7,21 @@ import itertools
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
 from wrenchset.aws.mesh import (
     axis_metadata,
     chebyshev_center,
     convex_hull_mesh,
+    force_slice,
     halfspace_mesh,
     slice_halfspaces,
     zonotope_mesh,
 )
+from wrenchset.aws.zonotope import Zonotope
 from wrenchset.exceptions import EmptySetError, ExportError, FlatSetError
 from wrenchset.exchange import FORMATS, export_mesh, export_scene, units_line
 
@@ -258,3 +261,22 @@ def test_scene_needs_glb(force_mesh, tmp_path):
 def test_convex_hull_of_coplanar_points_is_flat():
     with pytest.raises(FlatSetError, match="less than 3 dimensions"):
         convex_hull_mesh(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]]))
+
+
+@settings(max_examples=25)
+@given(seed=st.integers(0, 2**31 - 1), m=st.integers(6, 9))
+def test_force_slice_support_matches_a_linear_programme(seed, m):
+    """Oracle: max d . f over {c_f + G_f u : G_m u = M0 - c_m, |u| <= 1}, an LP on the
+    generator coefficients, equals the slice mesh's support along d."""
+    rng = np.random.default_rng(seed)
+    G = rng.normal(size=(6, m)) * np.r_[[1e3] * 3, [1e2] * 3][:, None]
+    c = rng.normal(size=6) * 100.0
+    Z = Zonotope(c, G)
+    M0 = c[3:] + 0.3 * G[3:] @ rng.uniform(-1.0, 1.0, m)  # inside the moments available
+    mesh = force_slice(Z, M0)
+    assert_closed_outward(mesh)
+    for d in rng.normal(size=(6, 3)):
+        lp = linprog(-(d @ G[:3]), A_eq=G[3:], b_eq=M0 - c[3:], bounds=[(-1.0, 1.0)] * m, method="highs")
+        assert lp.status == 0
+        want = d @ c[:3] - lp.fun
+        assert (mesh.vertices @ d).max() == pytest.approx(want, rel=1e-7, abs=1e-7 * np.abs(G).sum())

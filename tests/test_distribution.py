@@ -81,9 +81,10 @@ def test_kkt_conditions(suspended, workspace_poses, objective, solver):
 def test_min_norm_active_bounds_shift_the_solution(suspended):
     """A reference below the bounds puts cables on their lower bounds; the KKT signs must hold there."""
     problem = distribution_problem(suspended, [[0, 0, 10]], payload=0, objective="min-norm",
-                                   reference=np.zeros(suspended.m))
+                                   reference=np.r_[-1e4, -1e4, np.zeros(suspended.m - 2)])
     result = solve_problem(problem, "native")
-    assert (result.active[0] == -1).sum() >= 2
+    np.testing.assert_allclose(result.chord_force[0, :2], problem.bounds.t_min[0, :2], rtol=1e-12)
+    assert set(np.flatnonzero(result.active[0])) <= {0, 1, 4, 5}  # 4 and 5 sit there by symmetry
     assert kkt_residual(problem, result, 0) < 1e-9
 
 
@@ -138,20 +139,27 @@ def test_min_max_minimises_the_ratio(suspended, workspace_poses):
 def test_user_constraints(suspended, workspace_poses):
     m = suspended.m
     A = np.zeros((1, m))
-    A[0, :2] = [1.0, -1.0]  # tau_x,0 = tau_x,1
+    A[0, :2] = [1.0, -1.0]  # tau_x,0 - tau_x,1 = half its free value, per pose
     free = distribute(suspended, workspace_poses, payload=200, solver="cvxpy")
-    cap = np.nanmin(free.tau_x[:, 2]) * 0.98
+    gap = 0.5 * (free.tau_x[:, 0] - free.tau_x[:, 1])[:, None]
+    cap = 0.98 * free.tau_x[:, 2:3]
     G = np.zeros((1, m))
     G[0, 2] = 1.0
+    statuses = []
     for solver in ("cvxpy", "qpsolvers:clarabel"):
-        r = distribute(suspended, workspace_poses, payload=200, solver=solver, A_eq=A, b_eq=[0.0], G=G, h=[cap])
+        r = distribute(suspended, workspace_poses, payload=200, solver=solver, A_eq=A, b_eq=gap, G=G, h=cap)
         ok = r.optimal
-        assert ok.sum() >= len(ok) - 2
-        np.testing.assert_allclose(r.tau_x[ok, 0], r.tau_x[ok, 1], rtol=1e-7)
-        assert np.all(r.tau_x[ok, 2] <= cap * (1 + 1e-8))
+        assert ok.sum() >= 10
+        assert set(r.reason[~ok]) == {"no cable forces within the bounds and the user constraints balance the wrench"}
+        np.testing.assert_allclose(r.tau_x[ok, 0] - r.tau_x[ok, 1], gap[ok, 0], rtol=1e-6, atol=1e-6)
         assert r.residual[ok].max() < 1e-8
+        assert np.all(r.tau_x[ok, 2] <= cap[ok, 0] * (1 + 1e-8))
+        # the cap binds (the free solution broke it) wherever the equality left cable 2 above it
+        assert np.isclose(r.tau_x[ok, 2], cap[ok, 0], rtol=1e-6).sum() >= ok.sum() - 2
+        statuses.append(r.status)
+    np.testing.assert_array_equal(*statuses)
     with pytest.raises(DistributionError, match="no user constraints"):
-        distribute(suspended, workspace_poses, solver="native", G=G, h=[cap])
+        distribute(suspended, workspace_poses, solver="native", G=G, h=cap)
 
 
 def test_square_robot_matches_statics(robocrane):
@@ -170,9 +178,12 @@ def test_result_quantities(suspended, workspace_poses):
     np.testing.assert_allclose(r.tau_z, 0.5 * w * g.length + r.tau_x * g.rise / g.span, rtol=1e-12)  # Eq 17
     np.testing.assert_allclose(r.tension_max, np.maximum(r.tension_a, r.tension_b))
     assert np.all(r.length > g.length) and np.all(r.unstrained_length < r.length)
-    # the stretch is T l / EA to first order
-    stretch = r.length - r.unstrained_length
-    np.testing.assert_allclose(stretch, r.tension_max * r.length / suspended.axial_stiffness, rtol=0.05)
+    # l = l0 + (1/EA) int_0^l0 T(s) ds, with T(s) of Eq 27 integrated finely here
+    l0 = r.unstrained_length
+    u = np.linspace(0.0, 1.0, 2001)
+    V = r.tau_z[..., None] - w[:, None] * l0[..., None] * (1.0 - u)
+    mean_tension = np.trapezoid(np.hypot(r.tau_x[..., None], V), u, axis=-1)
+    np.testing.assert_allclose(r.length - l0, mean_tension * l0 / suspended.axial_stiffness, rtol=1e-4)
     assert np.all(r.solve_time > 0) and np.all(r.tension_max <= suspended.tension_max * (1 + 1e-9))
     json.dumps(r.to_records(), allow_nan=False)
 
@@ -218,7 +229,7 @@ def random_robot(n_dof: int, extra: int, seed: int) -> ws.Robot:
 
 @settings(max_examples=24)
 @given(n_dof=st.sampled_from([3, 6]), extra=st.integers(1, 6), seed=st.integers(0, 2**16))
-def test_random_robots_native_agrees_with_cvxpy(n_dof, extra, seed):
+def test_random_robots_native_agrees_with_qpsolvers(n_dof, extra, seed):
     robot = random_robot(n_dof, extra, seed)
     rng = np.random.default_rng(seed)
     rpy = rng.uniform(-0.1, 0.1, (4, 3)) if n_dof == 6 else None
@@ -226,7 +237,7 @@ def test_random_robots_native_agrees_with_cvxpy(n_dof, extra, seed):
     for objective in ("min-norm", "min-sum"):
         problem = distribution_problem(robot, poses, objective=objective)
         a = solve_problem(problem, "native")
-        b = solve_problem(problem, "cvxpy")
+        b = solve_problem(problem, "qpsolvers:clarabel")
         feasible = a.optimal | b.optimal
         np.testing.assert_array_equal(a.status[feasible], b.status[feasible])
         for p in np.flatnonzero(a.optimal):

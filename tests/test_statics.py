@@ -198,3 +198,18 @@ def test_equilibrium_residual_is_relative():
     assert equilibrium_residual(W, np.array([[3.0, 4.0]]), np.zeros((1, 2)), np.array([[3.0, 8.0]]))[0] == 0.0
     r = equilibrium_residual(W, np.array([[3.0, 4.0]]), np.zeros((1, 2)), np.array([[3.0, 8.008]]))[0]
     assert r == pytest.approx(0.008 / 8.008, rel=1e-12)
+
+
+def test_small_and_large_batches_give_the_same_numbers(robocrane):
+    """Small batches run on one thread, large ones on all: the same kernels, the same results."""
+    import numba
+
+    from wrenchset.parallel import SERIAL_BATCH
+
+    threads = numba.get_num_threads()
+    poses = robocrane_poses(SERIAL_BATCH + 10)
+    for model in ("parabolic", "catenary"):
+        large = ws.solve_statics(robocrane, poses, model=model).cables
+        small = ws.solve_statics(robocrane, poses[:10], model=model).cables
+        assert np.array_equal(large.tension_max[:10], small.tension_max)
+        assert numba.get_num_threads() == threads

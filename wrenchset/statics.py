@@ -143,8 +143,6 @@ def equilibrium_residual(W: np.ndarray, x: np.ndarray, offset: np.ndarray, fe: n
 def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
     """Chord-basis columns W (n, m) and rhs -= f_cab for one pose."""
     m = arm.shape[0]
-    col = np.empty(6)
-    fcab = np.empty(6)
     for i in range(m):
         dx, dy, dz = chord[i, 0], chord[i, 1], chord[i, 2]
         span = np.sqrt(dx * dx + dy * dy)
@@ -154,13 +152,10 @@ def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
         s[i] = dz / length
         ex, ey, ez = dx / length, dy / length, dz / length
         ax, ay, az = arm[i, 0], arm[i, 1], arm[i, 2]
-        col[0], col[1], col[2] = ex, ey, ez
-        col[3] = ay * ez - az * ey
-        col[4] = az * ex - ax * ez
-        col[5] = ax * ey - ay * ex
+        # Tuples, not arrays: no allocation per pose inside the parallel loops.
+        col = (ex, ey, ez, ay * ez - az * ey, az * ex - ax * ez, ax * ey - ay * ex)
         h = 0.5 * w[i] * length
-        fcab[0], fcab[1], fcab[2] = 0.0, 0.0, h
-        fcab[3], fcab[4], fcab[5] = ay * h, -ax * h, 0.0
+        fcab = (0.0, 0.0, h, ay * h, -ax * h, 0.0)
         for r in range(rows.shape[0]):
             W[r, i] = col[rows[r]]
             rhs[r] -= fcab[rows[r]]

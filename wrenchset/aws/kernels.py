@@ -13,10 +13,12 @@ generators and rewrites everything in its coordinates, ``T = A^-1 [u_1 ...
 u_m]`` with ``A = [u_b]_{b in B}`` (so ``T[:, b]`` are unit vectors).  In
 these coordinates a normal is ``nu = A^-T y`` with y zero on the rows of the
 basis generators in S; what is left is a null vector of the small
-``k x (k + 1)`` block of T formed by the k generators of S outside B and the
-k + 1 rows of the basis generators outside S.  With m cables, k <= m - n, so
-for 8 cables in 6-D the block is at most 2 x 3.  Every dot product that the
-support functions need is then a dot product over those k + 1 rows.
+``k x (k + 1)`` block of T formed by the k generators J of S outside B and
+the k + 1 rows F of the basis generators outside S.  With m cables,
+k <= m - n, so for 8 cables in 6-D the block is at most 2 x 3 and y is a
+cross product.  Every dot product that the support functions need is then a
+dot product over those k + 1 rows.  The subsets are enumerated as the pairs
+(J, F) (:func:`wrenchset.aws.zonotope.index_sets`).
 """
 
 from __future__ import annotations
@@ -88,43 +90,43 @@ def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
 
 
 @nb.njit(cache=True, inline="always")
-def subset_normal(X, subset, row_of, used, free, outside, B, perm, y, rank_tol) -> int:
-    """The normal of the generators ``subset`` in basis coordinates.
+def null_vector(k, Jall, jq, Fall, fq, TN, ref, y, B, perm, rank_tol) -> bool:
+    """The normal of one facet hyperplane in basis coordinates.
 
-    Writes y on the rows ``free[:count]`` (the basis generators outside the
-    subset; y is zero elsewhere) and the subset's generators outside the
-    basis into ``outside[:count - 1]``.  Returns count, or -1 when the subset
-    has rank below n - 1 (a pivot of the small block below ``rank_tol``
-    times the size of its columns).
+    y (k + 1,) on the basis rows ``F = Fall[fq]`` with
+    ``sum_f y_f TN[F_f, J_a] = 0`` for the k non-basis generators
+    ``J = Jall[jq]`` (rows are indexed, not sliced: a view per subset would
+    cost more than the arithmetic).  Closed forms for k <= 2 (a 2-D and a 3-D cross
+    product), Gaussian elimination with complete pivoting above.  False when
+    the generators have rank below n - 1: the result is small next to
+    ``rank_tol`` times the product of the columns' sizes ``ref`` (>= 1, the
+    basis columns being unit vectors).
     """
-    n = X.shape[0]
-    for r in range(n):
-        used[r] = False
-    k = 0
-    for a in range(subset.shape[0]):
-        j = subset[a]
-        r = row_of[j]
-        if r >= 0:
-            used[r] = True
-        else:
-            outside[k] = j
-            k += 1
-    nf = 0
-    for r in range(n):
-        if not used[r]:
-            free[nf] = r
-            nf += 1
     if k == 0:
         y[0] = 1.0
-        return 1
-    # the block is small next to its columns when the subset is rank deficient;
-    # basis columns in the subset are unit vectors, hence the 1
+        return True
+    if k == 1:
+        j = Jall[jq, 0]
+        a0 = TN[Fall[fq, 0], j]
+        a1 = TN[Fall[fq, 1], j]
+        y[0] = a1
+        y[1] = -a0
+        return max(abs(a0), abs(a1)) > rank_tol * ref[j]
+    if k == 2:
+        j0, j1 = Jall[jq, 0], Jall[jq, 1]
+        f0, f1, f2 = Fall[fq, 0], Fall[fq, 1], Fall[fq, 2]
+        a0, a1, a2 = TN[f0, j0], TN[f1, j0], TN[f2, j0]
+        b0, b1, b2 = TN[f0, j1], TN[f1, j1], TN[f2, j1]
+        y[0] = a1 * b2 - a2 * b1
+        y[1] = a2 * b0 - a0 * b2
+        y[2] = a0 * b1 - a1 * b0
+        return max(abs(y[0]), abs(y[1]), abs(y[2])) > rank_tol * ref[j0] * ref[j1]
+    nf = k + 1
     scale = 1.0
     for a in range(k):
-        for r in range(n):
-            scale = max(scale, abs(X[r, outside[a]]))
+        scale = max(scale, ref[Jall[jq, a]])
         for f in range(nf):
-            B[a, f] = X[free[f], outside[a]]
+            B[a, f] = TN[Fall[fq, f], Jall[jq, a]]
     for f in range(nf):
         perm[f] = f
     for st in range(k):
@@ -139,7 +141,7 @@ def subset_normal(X, subset, row_of, used, free, outside, B, perm, y, rank_tol) 
                     ba = a
                     bf = f
         if best <= rank_tol * scale:
-            return -1
+            return False
         if ba != st:
             for f in range(nf):
                 B[st, f], B[ba, f] = B[ba, f], B[st, f]
@@ -156,78 +158,100 @@ def subset_normal(X, subset, row_of, used, free, outside, B, perm, y, rank_tol) 
         for f in range(st + 1, nf):
             acc += B[st, perm[f]] * y[perm[f]]
         y[perm[st]] = -acc / B[st, perm[st]]
-    return nf
+    return True
 
 
 @nb.njit(cache=True, inline="always")
-def _in_outside(j, outside, k) -> bool:
-    for a in range(k):
-        if outside[a] == j:
-            return True
-    return False
+def split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis) -> int:
+    """Copy the non-basis generator columns of the tableau X into TN (n, m - n)
+    with their sizes ``ref`` (max(1, max |entry|)), half-lengths HN and
+    activity; HB the half-lengths of the basis generators by row.  Returns
+    the number of non-basis generators."""
+    n = X.shape[0]
+    nn = 0
+    for j in range(m):
+        if row_of[j] < 0:
+            big = 1.0
+            for r in range(n):
+                TN[r, nn] = X[r, j]
+                big = max(big, abs(X[r, j]))
+            ref[nn] = big
+            HN[nn] = hlen[j]
+            activeN[nn] = active[j]
+            nonbasis[nn] = j
+            nn += 1
+    for r in range(n):
+        HB[r] = hlen[col_of_row[r]]
+    return nn
 
 
 @nb.njit(cache=True)
-def hyperplane_normals(directions, active, subsets, rank_tol):
-    """Normals (S, d) of the hyperplanes spanned by each subset of the unit
-    generator directions (d, k), and which subsets have rank d - 1.
+def hyperplane_normals(directions, rank_tol, Jall, Joff, Fall, Foff):
+    """Normals (S, d) of the facet hyperplanes of the zonotope of the unit
+    generator directions (d, g), one per index pair of
+    :func:`wrenchset.aws.zonotope.index_sets`, and which are proper (rank d - 1).
 
-    Returns ``(normals, ok, rank)``; when ``rank < d`` the generators do not
+    Returns ``(normals, ok, rank)``; when ``rank < d`` the directions do not
     span R^d and nothing else is computed.
     """
-    d, k = directions.shape
-    S = subsets.shape[0]
+    d, g = directions.shape
+    S = 0
+    for k in range(Joff.shape[0] - 1):
+        S += (Joff[k + 1] - Joff[k]) * (Foff[k + 1] - Foff[k])
     normals = np.zeros((S, d))
     ok = np.zeros(S, dtype=np.bool_)
-    X = np.zeros((d, k + d))
-    X[:, :k] = directions
+    X = np.zeros((d, g + d))
+    X[:, :g] = directions
     for r in range(d):
-        X[r, k + r] = 1.0
-    row_of = np.empty(k, dtype=np.int64)
+        X[r, g + r] = 1.0
+    active = np.ones(g, dtype=np.bool_)
+    row_of = np.empty(g, dtype=np.int64)
     col_of_row = np.empty(d, dtype=np.int64)
     done = np.empty(d, dtype=np.bool_)
-    rank = tableau_into(X, k, active, rank_tol, row_of, col_of_row, done)
+    rank = tableau_into(X, g, active, rank_tol, row_of, col_of_row, done)
     if rank < d:
         return normals, ok, rank
-    used = np.empty(d, dtype=np.bool_)
-    free = np.empty(d, dtype=np.int64)
-    outside = np.empty(d, dtype=np.int64)
+    nn = max(g - d, 1)
+    TN = np.empty((d, nn))
+    ref = np.empty(nn)
+    HB = np.empty(d)
+    HN = np.empty(nn)
+    activeN = np.empty(nn, dtype=np.bool_)
+    nonbasis = np.empty(nn, dtype=np.int64)
+    split_basis(X, g, row_of, col_of_row, np.ones(g), active, TN, ref, HB, HN, activeN, nonbasis)
     B = np.empty((d, d + 1))
     perm = np.empty(d + 1, dtype=np.int64)
     y = np.empty(d + 1)
-    for q in range(S):
-        skip = False
-        for a in range(subsets.shape[1]):
-            if not active[subsets[q, a]]:
-                skip = True
-        if skip:
-            continue
-        nf = subset_normal(X, subsets[q], row_of, used, free, outside, B, perm, y, rank_tol)
-        if nf < 0:
-            continue
-        ok[q] = True
-        for c in range(d):
-            acc = 0.0
-            for f in range(nf):
-                acc += y[f] * X[free[f], k + c]
-            normals[q, c] = acc
+    q = 0
+    for k in range(Joff.shape[0] - 1):
+        for jq in range(Joff[k], Joff[k + 1]):
+            for fq in range(Foff[k], Foff[k + 1]):
+                if null_vector(k, Jall, jq, Fall, fq, TN, ref, y, B, perm, rank_tol):
+                    ok[q] = True
+                    for c in range(d):
+                        acc = 0.0
+                        for f in range(k + 1):
+                            acc += y[f] * X[Fall[fq, f], g + c]
+                        normals[q, c] = acc
+                q += 1
     return normals, ok, rank
 
 
 @nb.njit(cache=True, parallel=True)
-def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows, dscale, subsets,
-                  req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
+def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows, dscale,
+                  Jall, Joff, Fall, Foff, req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
                   rank_tol, block):
     """Capacity margin of a required set at every pose, in the scaled wrench space.
 
     Per pose: chord geometry, W_u and f_cab (``statics._columns``), chord-force
     bounds (``bounds.cable_bounds_into``), the basis tableau of
     ``[u_i | r0 - c | required generators | required vertices | I]``, then
-    ``min_S (h_Z(nu) - h_R(nu)) / |nu|`` over both facets of every subset.
-    The required set is ``r0 + Z(req_gens) + conv(req_verts)`` plus the
-    force zonotope ``force_centre + Z(force_gens)`` applied at the platform
-    point ``force_point``; everything is scaled by ``dscale`` (moments over
-    the characteristic length) before use.
+    ``min (h_Z(nu) - h_R(nu)) / |nu|`` over both facets of every hyperplane
+    (index sets of :func:`wrenchset.aws.zonotope.index_sets`).  The required
+    set is ``r0 + Z(req_gens) + conv(req_verts)`` plus the force zonotope
+    ``force_centre + Z(force_gens)`` applied at the platform point
+    ``force_point``; everything is scaled by ``dscale`` (moments over the
+    characteristic length) before use.
 
     Returns margin (P,) [N], status (P,) int8 (OK, EMPTY, FLAT) and the size
     (P,) [N] of the AWS, ``|c| + sum_i h_i |u_i|``, that scales tolerances.
@@ -243,6 +267,7 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
     col_v = col_q + ng
     col_e = col_v + kv
     ncols = col_e + n
+    nn = max(m - n, 1)
     margin = np.empty(P)
     status = np.zeros(P, dtype=np.int8)
     size = np.empty(P)
@@ -269,10 +294,13 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
         row_of = np.empty(m, dtype=np.int64)
         col_of_row = np.empty(n, dtype=np.int64)
         done = np.empty(n, dtype=np.bool_)
-        used = np.empty(n, dtype=np.bool_)
-        free = np.empty(n, dtype=np.int64)
-        outside = np.empty(n, dtype=np.int64)
-        nonbasis = np.empty(m, dtype=np.int64)
+        TN = np.empty((n, nn))
+        ref = np.empty(nn)
+        HB = np.empty(n)
+        HN = np.empty(nn)
+        activeN = np.empty(nn, dtype=np.bool_)
+        nonbasis = np.empty(nn, dtype=np.int64)
+        inJ = np.zeros(nn, dtype=np.bool_)
         Bk = np.empty((n, n + 1))
         perm = np.empty(n + 1, dtype=np.int64)
         y = np.empty(n + 1)
@@ -343,65 +371,66 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
                 status[p] = FLAT
                 margin[p] = np.nan
                 continue
+            # |nu|^2 = y' E E' y with E = A^-1 (scaled)
             for r1 in range(n):
                 for r2 in range(n):
                     acc = 0.0
                     for e in range(n):
                         acc += X[r1, col_e + e] * X[r2, col_e + e]
                     Mx[r1, r2] = acc
-            nnb = 0
-            for j in range(m):
-                if row_of[j] < 0:
-                    nonbasis[nnb] = j
-                    nnb += 1
+            nnb = split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis)
             best = np.inf
-            for q in range(subsets.shape[0]):
-                skip = False
-                for a in range(subsets.shape[1]):
-                    if not active[subsets[q, a]]:
-                        skip = True
-                if skip:
-                    continue
-                nf = subset_normal(X, subsets[q], row_of, used, free, outside, Bk, perm, y, rank_tol)
-                if nf < 0:
-                    continue
-                k = nf - 1
-                norm2 = 0.0
-                reach = 0.0
-                for f in range(nf):
-                    acc = 0.0
-                    for g in range(nf):
-                        acc += Mx[free[f], free[g]] * y[g]
-                    norm2 += y[f] * acc
-                    reach += hlen[col_of_row[free[f]]] * abs(y[f])
-                for a in range(nnb):
-                    j = nonbasis[a]
-                    if _in_outside(j, outside, k):
+            for k in range(Joff.shape[0] - 1):
+                nf = k + 1
+                for jq in range(Joff[k], Joff[k + 1]):
+                    skip = False
+                    for a in range(k):
+                        if not activeN[Jall[jq, a]]:
+                            skip = True
+                    if skip:
                         continue
-                    acc = 0.0
-                    for f in range(nf):
-                        acc += y[f] * X[free[f], j]
-                    reach += hlen[j] * abs(acc)
-                dlt = 0.0
-                for f in range(nf):
-                    dlt += y[f] * X[free[f], col_d]
-                for g in range(ng):
-                    acc = 0.0
-                    for f in range(nf):
-                        acc += y[f] * X[free[f], col_q + g]
-                    reach -= abs(acc)
-                vmax = 0.0
-                vmin = 0.0
-                for v in range(kv):
-                    acc = 0.0
-                    for f in range(nf):
-                        acc += y[f] * X[free[f], col_v + v]
-                    if v == 0 or acc > vmax:
-                        vmax = acc
-                    if v == 0 or acc < vmin:
-                        vmin = acc
-                val = (reach - max(dlt + vmax, -dlt - vmin)) / np.sqrt(norm2)
-                if val < best:
-                    best = val
+                    for a in range(k):
+                        inJ[Jall[jq, a]] = True
+                    for fq in range(Foff[k], Foff[k + 1]):
+                        if not null_vector(k, Jall, jq, Fall, fq, TN, ref, y, Bk, perm, rank_tol):
+                            continue
+                        norm2 = 0.0
+                        reach = 0.0
+                        dlt = 0.0
+                        for f in range(nf):
+                            rf = Fall[fq, f]
+                            acc = 0.0
+                            for g in range(nf):
+                                acc += Mx[rf, Fall[fq, g]] * y[g]
+                            norm2 += y[f] * acc
+                            reach += HB[rf] * abs(y[f])
+                            dlt += y[f] * X[rf, col_d]
+                        for j in range(nnb):
+                            if inJ[j]:
+                                continue
+                            acc = 0.0
+                            for f in range(nf):
+                                acc += y[f] * TN[Fall[fq, f], j]
+                            reach += HN[j] * abs(acc)
+                        for g in range(ng):
+                            acc = 0.0
+                            for f in range(nf):
+                                acc += y[f] * X[Fall[fq, f], col_q + g]
+                            reach -= abs(acc)
+                        vmax = 0.0
+                        vmin = 0.0
+                        for v in range(kv):
+                            acc = 0.0
+                            for f in range(nf):
+                                acc += y[f] * X[Fall[fq, f], col_v + v]
+                            if v == 0 or acc > vmax:
+                                vmax = acc
+                            if v == 0 or acc < vmin:
+                                vmin = acc
+                        val = (reach - max(dlt + vmax, -dlt - vmin)) / np.sqrt(norm2)
+                        if val < best:
+                            best = val
+                    for a in range(k):
+                        inJ[Jall[jq, a]] = False
             margin[p] = best
     return margin, status, size

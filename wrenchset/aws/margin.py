@@ -32,7 +32,7 @@ from ..tolerances import tol
 from .available import available_wrench_set, characteristic_length_for, wrench_scale
 from .kernels import EMPTY, FLAT, OK, margin_kernel
 from .required import as_required
-from .zonotope import subsets
+from .zonotope import index_sets
 
 __all__ = ["MarginResult", "MarginStatus", "capacity_margin"]
 
@@ -116,7 +116,7 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
         np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,
         np.ascontiguousarray(robot.weight_per_length, dtype=float),
         np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
-        kk, rows, wrench_scale(robot, ell), subsets(m, n - 1),
+        kk, rows, wrench_scale(robot, ell), *index_sets(m, n),
         np.ascontiguousarray(R.centre), np.ascontiguousarray(R.generators.T), np.ascontiguousarray(R.vertices),
         np.ascontiguousarray(R.force_centre, dtype=float), np.ascontiguousarray(R.force_generators.T, dtype=float),
         np.ascontiguousarray(R.force_point, dtype=float), tol.flat, _BLOCK)

@@ -120,12 +120,16 @@ def convex_hull_mesh(points: np.ndarray, metadata: dict[str, Any] | None = None)
         raise FlatSetError(f"the {len(pts)} points span less than 3 dimensions: their hull has no volume, "
                            "so no closed mesh can be made (look at a lower-dimensional view)") from None
     faces = hull.simplices.copy()
-    tri = hull.points[faces]
-    outward = np.einsum("ij,ij->i", np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), hull.equations[:, :3])
-    faces[outward < 0] = faces[outward < 0][:, ::-1]
-    used, faces = np.unique(faces, return_inverse=True)
-    return trimesh.Trimesh(hull.points[used], faces.reshape(-1, 3), process=False,
-                           metadata=dict(metadata or {}))
+    a, b, c = (hull.points[faces[:, k]] for k in range(3))
+    u, v = b - a, c - a
+    normal = hull.equations[:, :3]
+    # (u x v) . normal, written out: np.cross costs more than the arithmetic here
+    turn = ((u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]) * normal[:, 0] + (u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]) * normal[:, 1]
+            + (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]) * normal[:, 2])
+    faces[turn < 0] = faces[turn < 0][:, ::-1]
+    index = np.full(len(pts), -1, dtype=np.int64)
+    index[hull.vertices] = np.arange(len(hull.vertices))
+    return trimesh.Trimesh(hull.points[hull.vertices], index[faces], process=False, metadata=dict(metadata or {}))
 
 
 def halfspace_mesh(normals: np.ndarray, offsets: np.ndarray, metadata: dict[str, Any] | None = None,
@@ -248,12 +252,16 @@ def zonotope_mesh(center: np.ndarray, generators: np.ndarray,
     """
     from .zonotope import Zonotope
 
-    Z = Zonotope(np.asarray(center, dtype=float), np.asarray(generators, dtype=float))
-    if Z.n != 3:
-        raise ValueError(f"zonotope_mesh: expected a 3-D zonotope, got n = {Z.n}")
-    if Z.flat:
-        raise FlatSetError(f"the generators span {Z.dimension} of 3 dimensions: the zonotope is flat, "
+    G = np.asarray(generators, dtype=float)
+    if G.ndim != 2 or G.shape[0] != 3:
+        raise ValueError(f"zonotope_mesh: expected generators of shape (3, k), got {G.shape}")
+    # the rank test of Zonotope, done first so that a segment or a point is refused the same way
+    sv = np.linalg.svd(G, compute_uv=False) if G.size else np.zeros(1)
+    rank = int(np.sum(sv > tol.flat * sv[0])) if sv[0] > 0 else 0
+    if rank < 3:
+        raise FlatSetError(f"the generators span {rank} of 3 dimensions: the zonotope is flat, "
                            "with no volume, so no closed mesh can be made")
+    Z = Zonotope(np.asarray(center, dtype=float), G)
     V = Z.vertices
     faces = polygon_faces(V, Z.incidence, Z.normals)
     return trimesh.Trimesh(V, faces, process=False, metadata=dict(metadata or {}))

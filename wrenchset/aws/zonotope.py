@@ -35,17 +35,34 @@ from ..exceptions import WrenchSetError
 from ..tolerances import tol
 from .kernels import hyperplane_normals
 
-__all__ = ["Zonotope", "subsets"]
+__all__ = ["Zonotope", "index_sets"]
 
 #: sign vectors are packed into int64 keys, one bit per merged generator.
 MAX_GENERATORS = 62
 
 
 @lru_cache(maxsize=64)
-def subsets(k: int, r: int) -> np.ndarray:
-    """All r-subsets of range(k), (C(k, r), r) int64, lexicographic."""
-    out = np.array(list(itertools.combinations(range(k), r)), dtype=np.int64)
-    return out.reshape(-1, r)
+def index_sets(g: int, d: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The (d - 1)-subsets of g generators, as the kernels enumerate them.
+
+    Relative to a basis of d generators, a subset S is a set J of k of the
+    g - d others and a set F of k + 1 basis rows left out (S = J and the
+    basis minus F), k = 0 .. min(g - d, d - 1): ``sum_k C(g - d, k) C(d, k + 1)
+    = C(g, d - 1)`` pairs.  Returns ``(J, J_offsets, F, F_offsets)``: rows
+    ``J[J_offsets[k]:J_offsets[k + 1], :k]`` are the k-sets of
+    ``range(g - d)``, rows ``F[F_offsets[k]:F_offsets[k + 1], :k + 1]`` the
+    (k + 1)-sets of ``range(d)`` (int64, padded).
+    """
+    kmax = min(g - d, d - 1)
+    Js = [list(itertools.combinations(range(g - d), k)) for k in range(kmax + 1)]
+    Fs = [list(itertools.combinations(range(d), k + 1)) for k in range(kmax + 1)]
+    return (*_padded(Js, max(kmax, 1)), *_padded(Fs, d))
+
+
+def _padded(groups: list[list[tuple[int, ...]]], width: int) -> tuple[np.ndarray, np.ndarray]:
+    rows = [list(t) + [0] * (width - len(t)) for grp in groups for t in grp]
+    offsets = np.cumsum([0] + [len(grp) for grp in groups]).astype(np.int64)
+    return np.array(rows, dtype=np.int64).reshape(-1, width), offsets
 
 
 @lru_cache(maxsize=16)
@@ -63,8 +80,7 @@ def _hyperplanes(D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     pairwise non-parallel directions D (d, g): unit normals (H, d) and the
     generators orthogonal to each, (H, g) bool."""
     d, g = D.shape
-    normals, ok, _ = hyperplane_normals(np.ascontiguousarray(D), np.ones(g, dtype=np.bool_),
-                                        subsets(g, d - 1), tol.flat)
+    normals, ok, _ = hyperplane_normals(np.ascontiguousarray(D), tol.flat, *index_sets(g, d))
     normals = normals[ok]
     normals /= np.linalg.norm(normals, axis=1)[:, None]
     on = np.abs(normals @ D) <= tol.flat

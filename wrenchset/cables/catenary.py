@@ -89,8 +89,9 @@ def catenary_endpoint(tau_x, tau_z, l0, w, compliance):
     """
     va = tau_z - w * l0
     g, _, ta, tb = _divided(tau_z, va, tau_x)
-    bx = tau_x * l0 * (compliance + g)
-    bz = l0 * (va + tau_z) * (0.5 * compliance + 1.0 / (ta + tb))
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN where no catenary exists (tau_x = 0, span > 0)
+        bx = tau_x * l0 * (compliance + g)
+        bz = l0 * (va + tau_z) * (0.5 * compliance + 1.0 / (ta + tb))
     return bx, bz
 
 
@@ -312,8 +313,7 @@ def catenary_given_tau_x(geometry: ChordGeometry, tau_x: np.ndarray, w: np.ndarr
     v, l = flat(tau_z0), flat(l00)
 
     def misfit(k, vk, lk):
-        with np.errstate(invalid="ignore", over="ignore"):
-            bx, bz = catenary_endpoint(tau[k], vk, lk, w[k], kappa[k])
+        bx, bz = catenary_endpoint(tau[k], vk, lk, w[k], kappa[k])
         ex, ez = bx - span[k], bz - rise[k]
         f = np.maximum(np.abs(ex), np.abs(ez)) / L[k]
         return ex, ez, np.where(np.isnan(f), np.inf, f)

@@ -6,9 +6,10 @@ The tension distribution of one pose is
     subject to  W t = r,   lo <= t <= hi,
 
 with W of size n x m, m - n small.  Everything here works in the null space of
-W: with the least-norm solution t0 and an orthonormal basis Z (m x d,
-d = m - n) of ker W from a Householder QR of W^T, every t = t0 + Z y, and the
-problem becomes a d-dimensional one with the 2 m inequality constraints
+W: with a solution t0 and a basis Z (m x d, d = m - n) of ker W from Gaussian
+elimination with column pivoting (n basic cables, the d others free), every
+t = t0 + Z y, and the problem becomes a d-dimensional one with the 2 m
+inequality constraints
 
     Z_i y >= lo_i - t0_i    (lower bound of cable i, constraint 2 i)
    -Z_i y >= t0_i - hi_i    (upper bound of cable i, constraint 2 i + 1).
@@ -44,80 +45,78 @@ SOLVER_ERROR = 4
 _TINY = 1e-13
 
 
-@nb.njit(cache=True)
-def null_space(W, r, V, beta, R, Z, t0) -> float:
-    """Least-norm solution t0 of ``W t = r`` and an orthonormal basis Z of ker W.
+@nb.njit(cache=True, error_model="numpy")
+def null_space(W, r, U, b, perm, X, Z, t0) -> float:
+    """A solution t0 of ``W t = r`` and a basis Z (m, d) of ker W.
 
-    Householder QR of W^T (m x n): the reflectors go to ``V`` (m, n) and
-    ``beta`` (n,), the triangular factor to ``R`` (n, n).  Returns the
-    Hadamard ratio prod |R_kk| / prod ||W_k,:|| in [0, 1] (zero: W is
-    rank-deficient), the volume of the rows of W over that of orthogonal rows
-    of the same norms; ``t0`` and ``Z`` are only defined when it is positive.
+    Gaussian elimination on W (n x m) with column pivoting (the LU
+    factorisation of W^T with partial pivoting) picks n basic cables B and
+    leaves the d = m - n others free: with W P = [B N], t0 = P [B^-1 r; 0]
+    and Z = P [-B^-1 N; I], so that every solution is t0 + Z y, y being the
+    forces of the free cables.  Returns the Hadamard ratio of the basis,
+    |det B| / prod_k ||W_k,:|| in [0, 1] (zero: W is rank-deficient); t0 and
+    Z are only defined when it is positive.  ``U`` (n, m), ``b`` (n,),
+    ``perm`` (m,) and ``X`` (n, d + 1) are scratch.
     """
     n, m = W.shape
+    d = m - n
     ratio = 1.0
-    for j in range(n):
+    for k in range(n):
         norm2 = 0.0
         for i in range(m):
-            V[i, j] = W[j, i]
-            norm2 += W[j, i] * W[j, i]
+            U[k, i] = W[k, i]
+            norm2 += W[k, i] * W[k, i]
         if norm2 == 0.0:
             return 0.0
         ratio /= np.sqrt(norm2)
+        b[k] = r[k]
+    for i in range(m):
+        perm[i] = i
     for k in range(n):
-        sigma = 0.0
-        for i in range(k + 1, m):
-            sigma += V[i, k] * V[i, k]
-        x0 = V[k, k]
-        norm = np.sqrt(x0 * x0 + sigma)
-        if norm == 0.0:
+        big = 0.0
+        pj = k
+        for j in range(k, m):
+            if abs(U[k, j]) > big:
+                big = abs(U[k, j])
+                pj = j
+        if big == 0.0:
             return 0.0
-        alpha = -norm if x0 >= 0.0 else norm
-        R[k, k] = alpha
-        V[k, k] = x0 - alpha  # |x0 - alpha| >= norm > 0: no cancellation
-        beta[k] = 2.0 / (V[k, k] * V[k, k] + sigma)
-        for j in range(k + 1, n):
-            dot = 0.0
-            for i in range(k, m):
-                dot += V[i, k] * V[i, j]
-            f = beta[k] * dot
-            for i in range(k, m):
-                V[i, j] -= f * V[i, k]
-            R[k, j] = V[k, j]
-        ratio *= norm
-    # R^T u = r, then t0 = Q [u; 0]
-    for j in range(n):
-        acc = r[j]
-        for i in range(j):
-            acc -= R[i, j] * t0[i]
-        t0[j] = acc / R[j, j]
-    for i in range(n, m):
-        t0[i] = 0.0
-    _apply_q(V, beta, t0)
-    d = m - n
-    for j in range(d):
-        col = Z[:, j]
-        for i in range(m):
-            col[i] = 0.0
-        col[n + j] = 1.0
-        _apply_q(V, beta, col)
+        ratio *= big
+        if pj != k:
+            for i in range(n):
+                U[i, k], U[i, pj] = U[i, pj], U[i, k]
+            perm[k], perm[pj] = perm[pj], perm[k]
+        inv = 1.0 / U[k, k]
+        for i in range(k + 1, n):
+            f = U[i, k] * inv
+            if f != 0.0:
+                for j in range(k + 1, m):
+                    U[i, j] -= f * U[k, j]
+                b[i] -= f * b[k]
+    # B^-1 [r, -N] by back substitution on the triangular U[:, :n]
+    for k in range(n):
+        X[k, 0] = b[k]
+        for j in range(d):
+            X[k, j + 1] = -U[k, n + j]
+    for k in range(n - 1, -1, -1):
+        inv = 1.0 / U[k, k]
+        for j in range(d + 1):
+            acc = X[k, j]
+            for l in range(k + 1, n):
+                acc -= U[k, l] * X[l, j]
+            X[k, j] = acc * inv
+    for k in range(n):
+        t0[perm[k]] = X[k, 0]
+        for j in range(d):
+            Z[perm[k], j] = X[k, j + 1]
+    for k in range(d):
+        t0[perm[n + k]] = 0.0
+        for j in range(d):
+            Z[perm[n + k], j] = 1.0 if j == k else 0.0
     return ratio
 
 
-@nb.njit(cache=True, inline="always")
-def _apply_q(V, beta, x) -> None:
-    """x <- Q x with Q = H_0 H_1 ... H_{n-1} stored as reflectors."""
-    m, n = V.shape
-    for k in range(n - 1, -1, -1):
-        dot = 0.0
-        for i in range(k, m):
-            dot += V[i, k] * x[i]
-        f = beta[k] * dot
-        for i in range(k, m):
-            x[i] -= f * V[i, k]
-
-
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def reduced_objective(Z, t0, h, g, G, a) -> None:
     """G = Z^T diag(h) Z and a = Z^T (h t0 + g): the objective in y."""
     m, d = Z.shape
@@ -134,7 +133,7 @@ def reduced_objective(Z, t0, h, g, G, a) -> None:
             G[l, k] = acc
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def inverse_cholesky(G, J, pivot_rtol) -> bool:
     """J = L^-T for G = L L^T (d x d), L written into the lower triangle of G.
 
@@ -168,7 +167,7 @@ def inverse_cholesky(G, J, pivot_rtol) -> bool:
     return True
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _forces(Z, t0, y, t) -> None:
     """t = t0 + Z y."""
     m, d = Z.shape
@@ -179,7 +178,7 @@ def _forces(Z, t0, y, t) -> None:
         t[i] = acc
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _normal_in_j(Z, J, j, dv) -> None:
     """dv = J^T n_j for constraint j (n_j = +-Z_i)."""
     d = J.shape[0]
@@ -192,7 +191,7 @@ def _normal_in_j(Z, J, j, dv) -> None:
         dv[k] = sign * acc
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _rotate_columns(J, k, cs, sn) -> None:
     for l in range(J.shape[0]):
         x, y = J[l, k], J[l, k + 1]
@@ -200,7 +199,7 @@ def _rotate_columns(J, k, cs, sn) -> None:
         J[l, k + 1] = cs * y - sn * x
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _add_active(J, R, dv, q) -> None:
     """Append the constraint whose J^T n is ``dv`` as active column q."""
     d = J.shape[0]
@@ -218,7 +217,7 @@ def _add_active(J, R, dv, q) -> None:
         R[k, q] = dv[k]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _drop_active(J, R, active, u, in_set, k, q) -> None:
     """Remove active column k of q, restoring R to triangular form."""
     in_set[active[k]] = 0
@@ -241,13 +240,7 @@ def _drop_active(J, R, active, u, in_set, k, q) -> None:
         _rotate_columns(J, j, cs, sn)
 
 
-@nb.njit(cache=True, inline="always")
-def _slack(j, t, lo, hi) -> float:
-    i = j >> 1
-    return t[i] - lo[i] if (j & 1) == 0 else hi[i] - t[i]
-
-
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def dual_active_set(Z, t0, lo, hi, J, R, y, t, dv, z, r, u, active, in_set, feas_tol, max_iter):
     """Goldfarb-Idnani from the unconstrained minimum y (with its J = L^-T).
 
@@ -267,11 +260,15 @@ def dual_active_set(Z, t0, lo, hi, J, R, y, t, dv, z, r, u, active, in_set, feas
         _forces(Z, t0, y, t)
         p = -1
         worst = -feas_tol
-        for j in range(2 * m):
-            if in_set[j] == 0:
-                sl = _slack(j, t, lo, hi)
-                if sl < worst:
-                    worst, p = sl, j
+        for i in range(m):
+            below = t[i] - lo[i]
+            if below < worst and in_set[2 * i] == 0:
+                worst = below
+                p = 2 * i
+            above = hi[i] - t[i]
+            if above < worst and in_set[2 * i + 1] == 0:
+                worst = above
+                p = 2 * i + 1
         if p < 0:
             return OPTIMAL, q, it
         slack_p = worst
@@ -325,7 +322,7 @@ def dual_active_set(Z, t0, lo, hi, J, R, y, t, dv, z, r, u, active, in_set, feas
             q -= 1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def primal_lp_pass(Z, t0, lo, hi, a, J, R, y, t, dv, z, r, u, active, in_set, q, max_iter):
     """Minimise a^T y from the feasible y with active set ``active[:q]`` and
     orthogonal J (J^T N_A = [R; 0]), moving along the projected descent

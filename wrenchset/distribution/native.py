@@ -45,7 +45,7 @@ import numba as nb
 import numpy as np
 
 from ..bounds import BoundCode, cable_bounds_into
-from ..exceptions import ModelError, PoseError
+from ..exceptions import DistributionError
 from ..geometry import pose_chords
 from ..poses import Poses, as_poses
 from ..robot import Robot
@@ -81,6 +81,7 @@ class NativeStatus(IntEnum):
 
 
 _ZERO_CHORD = int(BoundCode.ZERO_CHORD)
+_BAD_INPUT = -1
 _RANK_DEFICIENT = 1
 _UNDETERMINED_VERTICAL = 2
 _ITERATION_CAP = 1
@@ -94,7 +95,8 @@ def _scratch(m, n):
     d = m - n
     return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n),
             np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.zeros(m, dtype=np.int8),
-            np.empty(m), np.empty(m), np.empty((m, n)), np.empty(n), np.empty((n, n)), np.empty((m, d)),
+            np.empty(m), np.empty(m), np.empty((n, m)), np.empty(n), np.empty(m, dtype=np.int64),
+            np.empty((n, d + 1)), np.empty((m, d)),
             np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)), np.empty((d, d)), np.empty(d),
             np.empty(m), np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1),
             np.empty(d + 1, dtype=np.int64), np.zeros(2 * m, dtype=np.int8))
@@ -112,7 +114,7 @@ def _solve_pose(position, rpy, fe, weight, com, anchors, attachments, w, tmin, t
     the bounds.  Returns (status, code, cable, iterations, residual); the
     chord lengths, cos and sin of beta_0 are left in S[5], S[6], S[7].
     """
-    (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, V, beta, Rq, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
+    (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
      active, in_set) = S
     m = anchors.shape[0]
     n = rows.shape[0]
@@ -144,7 +146,7 @@ def _solve_pose(position, rpy, fe, weight, com, anchors, attachments, w, tmin, t
     for i in range(m):
         if bcode[i] != 0:
             return K.INFEASIBLE_BOUNDS, bcode[i], i, 0, np.nan
-    if not K.null_space(W, rhs, V, beta, Rq, Z, t0) >= singular_tol:
+    if not K.null_space(W, rhs, U, b, perm, X, Z, t0) >= singular_tol:
         return K.SINGULAR, _RANK_DEFICIENT, -1, 0, np.nan
     scale = 0.0
     for i in range(m):
@@ -305,8 +307,15 @@ def solve_pose_into(pose, wrench, weight, com, anchors, attachments, w, tmin, tm
     Returns
     -------
     int
-        The status, a :class:`NativeStatus` code.
+        The status, a :class:`NativeStatus` code, or -1 (nothing written)
+        when the pose or the wrench has a non-finite value.
     """
+    for k in range(6):
+        if not np.isfinite(pose[k]):
+            return _BAD_INPUT
+    for k in range(wrench.shape[0]):
+        if not np.isfinite(wrench[k]):
+            return _BAD_INPUT
     st, cd, cb, it, res = _solve_pose(pose[:3], pose[3:], wrench, weight, com, anchors, attachments, w, tmin, tmax,
                                       validity_k, rows, objective, weights, ref, feas_rtol, pivot_rtol,
                                       singular_tol, max_iter, scratch, out[0], out[1], active)
@@ -387,7 +396,7 @@ def _objective_code(objective: str) -> int:
     try:
         return NATIVE_OBJECTIVES[objective]
     except KeyError:
-        raise ModelError(f"the native solver handles objective {' or '.join(map(repr, NATIVE_OBJECTIVES))}, "
+        raise DistributionError(f"the native solver handles objective {' or '.join(map(repr, NATIVE_OBJECTIVES))}, "
                          f"not {objective!r}: use solver='cvxpy' or 'qpsolvers:...' for it") from None
 
 
@@ -397,9 +406,9 @@ def _weights(robot: Robot, weights) -> np.ndarray:
     wt = np.asarray(weights, dtype=float)
     wt = np.broadcast_to(wt, (robot.m,)).copy() if wt.ndim == 0 else wt
     if wt.shape != (robot.m,):
-        raise PoseError(f"weights: expected a number or {robot.m} values (one per cable), got shape {wt.shape}")
+        raise DistributionError(f"weights: expected a number or {robot.m} values (one per cable), got shape {wt.shape}")
     if not np.all(np.isfinite(wt) & (wt > 0)):
-        raise PoseError("weights: every weight must be finite and > 0")
+        raise DistributionError("weights: every weight must be finite and > 0")
     return np.ascontiguousarray(wt)
 
 
@@ -409,23 +418,23 @@ def _reference(robot: Robot, reference, P: int) -> np.ndarray:
     ref = np.asarray(reference, dtype=float)
     ref = ref[None, :] if ref.ndim == 1 else ref
     if ref.ndim != 2 or ref.shape[1] != robot.m or ref.shape[0] not in (1, P):
-        raise PoseError(f"reference: expected shape ({robot.m},) or ({P}, {robot.m}) [N of tau_x], "
+        raise DistributionError(f"reference: expected shape ({robot.m},) or ({P}, {robot.m}) [N of tau_x], "
                         f"got {np.shape(reference)}")
-    if not np.all(np.isfinite(ref)):
-        raise PoseError("reference: non-finite value")
+    if np.isinf(ref).any():
+        raise DistributionError("reference: infinite value (NaN stands for the middle of the bounds)")
     return np.ascontiguousarray(ref)
 
 
 def _check_robot(robot: Robot) -> None:
     if robot.m < robot.n:
-        raise ModelError(f"{robot.name} has {robot.m} cables for {robot.n} DOF: a tension distribution needs "
+        raise DistributionError(f"{robot.name} has {robot.m} cables for {robot.n} DOF: a tension distribution needs "
                          "at least as many cables as degrees of freedom")
 
 
 def _validity_k(validity: bool | float) -> float:
     k = 1.0 if validity is True else float(validity or 0.0)
     if not np.isfinite(k) or k < 0:
-        raise PoseError(f"validity: expected True, False or a factor k >= 0 of Eq 13, got {validity!r}")
+        raise DistributionError(f"validity: expected True, False or a factor k >= 0 of Eq 13, got {validity!r}")
     return k
 
 
@@ -461,8 +470,9 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     weights : float or array_like (m,), optional
         w_i > 0 of min-norm (default 1).
     reference : array_like (m,) or (P, m), optional
-        [N] ref_i of min-norm, on tau_x; default the middle of each cable's
-        bounds on tau_x (its lower bound where tension.max is infinite).
+        [N] ref_i of min-norm, on tau_x; default (or NaN) the middle of each
+        cable's bounds on tau_x (its lower bound where tension.max is
+        infinite).
     validity : bool or float
         Also impose Eq 13, tau_x >= k rho g L (``True``: k = 1; a number: k).
     geometry : bool
@@ -478,10 +488,9 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
 
     Raises
     ------
-    ModelError
-        Fewer cables than DOF, or an objective this solver does not handle.
-    PoseError
-        Arguments of the wrong shape or with bad values.
+    DistributionError
+        Fewer cables than DOF, an objective this solver does not handle, or
+        an argument of the wrong shape or with bad values.
     """
     _check_robot(robot)
     code = _objective_code(objective)
@@ -491,9 +500,9 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     if fe.shape == (n,):
         fe = np.broadcast_to(fe, (P, n))
     if fe.shape != (P, n):
-        raise PoseError(f"external: expected shape ({P}, {n}) or ({n},), got {np.shape(external)}")
+        raise DistributionError(f"external: expected shape ({P}, {n}) or ({n},), got {np.shape(external)}")
     if not np.all(np.isfinite(fe)):
-        raise PoseError("external: non-finite value")
+        raise DistributionError("external: non-finite value")
     geo = (P, m) if geometry else (0, m)
     out = NativeSolution(objective, np.empty((P, m)), np.empty((P, m)), np.empty(P, dtype=np.int8),
                          np.empty(P, dtype=np.int8), np.empty(P, dtype=np.int16), np.empty((P, m), dtype=np.int8),
@@ -564,7 +573,7 @@ class PoseSolver:
         """[kg] the payload carried from the next :meth:`solve` on."""
         mp = float(payload)
         if not (np.isfinite(mp) and mp >= 0):
-            raise PoseError(f"payload: expected a mass >= 0 [kg], got {payload!r}")
+            raise DistributionError(f"payload: expected a mass >= 0 [kg], got {payload!r}")
         self.weight = (self.robot.mass + mp) * self.robot.gravity
 
     def solve(self, pose: np.ndarray, wrench: np.ndarray | None = None) -> int:
@@ -579,7 +588,10 @@ class PoseSolver:
         """
         pose = self._as_pose(pose)
         w = self._zero_wrench if wrench is None else self._as_wrench(wrench)
-        return solve_pose_into(pose, w, self.weight, *self._tail)
+        status = solve_pose_into(pose, w, self.weight, *self._tail)
+        if status < 0:
+            raise DistributionError(f"pose {pose.tolist()} or wrench {w.tolist()}: non-finite value")
+        return status
 
     @property
     def status(self) -> NativeStatus:
@@ -588,12 +600,10 @@ class PoseSolver:
 
     def _as_pose(self, pose) -> np.ndarray:
         if type(pose) is np.ndarray and pose.shape == (6,) and pose.dtype == np.float64:
-            if not np.isfinite(pose).all():
-                raise PoseError(f"pose: non-finite value {pose.tolist()}")
-            return pose
+            return pose  # the compiled call checks that it is finite
         p = np.asarray(pose, dtype=float).ravel()
-        if p.shape not in ((3,), (6,)) or not np.isfinite(p).all():
-            raise PoseError(f"pose: expected 3 or 6 finite numbers (x, y, z [, roll, pitch, yaw]), got {pose!r}")
+        if p.shape not in ((3,), (6,)):
+            raise DistributionError(f"pose: expected 3 or 6 finite numbers (x, y, z [, roll, pitch, yaw]), got {pose!r}")
         self._pose[:] = 0.0
         self._pose[: p.shape[0]] = p
         return self._pose
@@ -603,6 +613,6 @@ class PoseSolver:
         w = np.asarray(wrench, dtype=float)
         if w.shape == (6,) and n != 6:
             w = w[self._rows]
-        if w.shape != (n,) or not np.isfinite(w).all():
-            raise PoseError(f"wrench: expected 6 or {n} finite numbers [N, N m], got {wrench!r}")
+        if w.shape != (n,):
+            raise DistributionError(f"wrench: expected 6 or {n} finite numbers [N, N m], got {wrench!r}")
         return np.ascontiguousarray(w)

@@ -32,7 +32,7 @@ def _accuracy_options(solver: str) -> dict:
     eps = tol.solver_accuracy
     return {
         "CLARABEL": {"tol_gap_abs": eps, "tol_gap_rel": eps, "tol_feas": eps},
-        "OSQP": {"eps_abs": eps, "eps_rel": eps, "max_iter": 200000, "polish": True},
+        "OSQP": {"eps_abs": eps, "eps_rel": eps, "max_iter": 200000},
         "ECOS": {"abstol": eps, "reltol": eps, "feastol": eps},
         "SCS": {"eps_abs": eps, "eps_rel": eps},
         "PIQP": {"eps_abs": eps, "eps_rel": eps},

@@ -36,7 +36,7 @@ def _accuracy_options(solver: str) -> dict:
     eps = tol.solver_accuracy
     return {
         "clarabel": {"tol_gap_abs": eps, "tol_gap_rel": eps, "tol_feas": eps},
-        "osqp": {"eps_abs": eps, "eps_rel": eps, "max_iter": 200000, "polish": True},
+        "osqp": {"eps_abs": eps, "eps_rel": eps, "max_iter": 200000},
         "proxqp": {"eps_abs": eps, "eps_rel": 0.0},
         "piqp": {"eps_abs": eps, "eps_rel": eps},
         "qpalm": {"eps_abs": eps, "eps_rel": eps},
