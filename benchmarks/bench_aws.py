@@ -61,10 +61,15 @@ def median_time(fn, repeat: int) -> float:
     return float(np.median(times))
 
 
+def polytope(robot: ws.Robot, position):
+    aws = available_wrench_set(robot, position)
+    aws.normals, aws.offsets, aws.vertices  # noqa: B018 - computed on first use
+    return aws
+
+
 def one_pose(robot: ws.Robot, position, view: str):
     def run():
-        aws = available_wrench_set(robot, position)
-        aws.normals, aws.offsets, aws.vertices  # noqa: B018 - computed on first use
+        aws = polytope(robot, position)
         return force_slice(aws) if view == "slice" else force_projection(aws)
     return run
 
@@ -92,21 +97,24 @@ def main() -> None:
     centre = [0.0, 0.0, 10.0]
     print(f"machine: {os.cpu_count()} cores, numba threads {ws.aws.kernels.nb.get_num_threads()}")
     print()
-    print("one pose at (0, 0, 10) m: AWS facets + vertices + one 3-D mesh, median of "
-          f"{args.repeat} [ms]")
-    head = (f"{'robot':16} {'m':>3} {'facets':>6} {'verts':>6} {'slice mesh':>11} {'proj. mesh':>11} "
-            f"{'pycapacity':>11} {'ratio':>6} {'target':>7}")
+    print("one pose at (0, 0, 10) m from Python, median of "
+          f"{args.repeat} [ms]: the AWS with its facets and vertices, each 3-D mesh from it, and the total")
+    head = (f"{'robot':16} {'m':>3} {'facets':>6} {'verts':>6} {'AWS':>8} {'slice':>8} {'proj.':>8} "
+            f"{'total':>8} {'pycapacity':>11} {'ratio':>6} {'target':>7}")
     print(head)
     print("-" * len(head))
     for robot, _, target, _ in robots:
-        aws = available_wrench_set(robot, centre)
-        t_slice = median_time(one_pose(robot, centre, "slice"), args.repeat)
-        t_proj = median_time(one_pose(robot, centre, "projection"), args.repeat)
+        aws = polytope(robot, centre)
+        t_aws = median_time(lambda: polytope(robot, centre), args.repeat)
+        t_slice = median_time(lambda: force_slice(aws), args.repeat)
+        t_proj = median_time(lambda: force_projection(aws), args.repeat)
+        t_total = median_time(one_pose(robot, centre, "slice"), args.repeat)
         t_pyc = median_time(pycapacity_facets(robot, centre), max(5, args.repeat // 10))
-        print(f"{robot.name:16} {robot.m:3d} {len(aws.normals):6d} {len(aws.vertices):6d} "
-              f"{1e3 * t_slice:11.3f} {1e3 * t_proj:11.3f} {1e3 * t_pyc:11.3f} {t_slice / t_pyc:6.3f} "
-              f"{1e3 * target:7.1f}")
-    print("ratio: wrenchset (facets + vertices + slice mesh) over pycapacity (facets alone)")
+        print(f"{robot.name:16} {robot.m:3d} {len(aws.normals):6d} {len(aws.vertices):6d} {1e3 * t_aws:8.3f} "
+              f"{1e3 * t_slice:8.3f} {1e3 * t_proj:8.3f} {1e3 * t_total:8.3f} {1e3 * t_pyc:11.3f} "
+              f"{t_total / t_pyc:6.3f} {1e3 * target:7.1f}")
+    print("total: AWS + facets + vertices + slice mesh, timed together; "
+          "ratio: total over pycapacity's facets alone (same W_u and bounds)")
     print()
     print("capacity margin of the default required set, random poses of the workspace box, median of 5")
     head = f"{'robot':16} {'m':>3} {'poses':>8} {'time [s]':>9} {'poses/s':>11} {'feasible':>9} {'target':>9}"

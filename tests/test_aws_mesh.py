@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
+from wrenchset.aws import available_wrench_set
 from wrenchset.aws.mesh import (
     axis_metadata,
     chebyshev_center,
@@ -19,10 +20,12 @@ from wrenchset.aws.mesh import (
     force_slice,
     halfspace_mesh,
     slice_halfspaces,
+    wrench_set_mesh,
+    wrench_set_view,
     zonotope_mesh,
 )
 from wrenchset.aws.zonotope import Zonotope
-from wrenchset.exceptions import EmptySetError, ExportError, FlatSetError
+from wrenchset.exceptions import EmptySetError, ExportError, FlatSetError, WrenchSetError
 from wrenchset.exchange import FORMATS, export_mesh, export_scene, units_line
 
 
@@ -280,3 +283,29 @@ def test_force_slice_support_matches_a_linear_programme(seed, m):
         assert lp.status == 0
         want = d @ c[:3] - lp.fun
         assert (mesh.vertices @ d).max() == pytest.approx(want, rel=1e-7, abs=1e-7 * np.abs(G).sum())
+
+
+def test_views_refuse_what_they_cannot_show():
+    rng = np.random.default_rng(2)
+    Z6, Z3 = Zonotope(np.zeros(6), rng.normal(size=(6, 8))), Zonotope(np.zeros(3), rng.normal(size=(3, 4)))
+    with pytest.raises(WrenchSetError, match="not both"):
+        wrench_set_view(Z6, moment=(0, 0, 0), project=True)
+    with pytest.raises(WrenchSetError, match="meshed as it is"):
+        wrench_set_view(Z3, project=True)
+    with pytest.raises(WrenchSetError, match="6-D set through force_slice"):
+        wrench_set_mesh(Z6)
+    with pytest.raises(WrenchSetError, match="needs the 6-D available wrench set"):
+        force_slice(Z3)
+    with pytest.raises(WrenchSetError, match="3 finite numbers"):
+        force_slice(Z6, (0.0, np.nan, 0.0))
+    assert wrench_set_view(Z6).metadata["view"] == "force slice"
+    assert wrench_set_view(Z6, project=True).metadata["view"] == "force projection"
+    assert wrench_set_view(Z3).metadata["axes"] == ["Fx", "Fy", "Fz"]
+
+
+def test_empty_available_set_has_no_mesh(robocrane):
+    weak = robocrane.with_changes(tension_min=1.0, tension_max=2.0)  # below the cables' own weight
+    aws = available_wrench_set(weak, [0.0, 0.0, 2.0])
+    assert aws.empty
+    with pytest.raises(EmptySetError, match="nothing to mesh"):
+        force_slice(aws)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -93,7 +94,8 @@ def _installed_solvers(objective):
     import qpsolvers
 
     names = ["native"] if objective != "min-max" else []
-    names += [f"cvxpy:{s}" for s in ("CLARABEL", "OSQP", "HIGHS", "PIQP", "DAQP") if s in cp.installed_solvers()]
+    names += [f"cvxpy:{s}" for s in ("CLARABEL", "OSQP", "HIGHS", "PIQP", "DAQP") if s in cp.installed_solvers()
+              and not (s == "OSQP" and objective == "min-max")]  # OSQP stalls on some of these LPs
     wanted = ("clarabel", "osqp", "daqp", "proxqp", "quadprog", "highs", "piqp")
     for s in wanted:
         if s in qpsolvers.available_solvers:
@@ -192,8 +194,12 @@ def test_elastic_catenary_check(suspended, workspace_poses):
     r = distribute(suspended, workspace_poses, payload=300, check="elastic-catenary")
     ck = r.check
     assert ck.converged.all()
-    # heavy-cable models agree closely on a taut 12 mm rope: the parabolic error is small ...
-    assert np.all(ck.max_tension_error < 5e-3) and np.all(ck.residual < 5e-3)
+    # the paper's bounds on the parabolic maximal-tension error (Section VI): 3.3 %, and 1.5 % where Eq 13 holds
+    assert np.all(ck.max_tension_error < 0.033) and np.all(ck.residual < 5e-3)
+    assert r.validity_ratio.min() < 1.0
+    valid = distribute(suspended, workspace_poses, payload=300, check="elastic-catenary", validity=True)
+    assert valid.optimal.all() and valid.validity_ratio.min() >= 1.0 - 1e-9
+    assert np.all(valid.check.max_tension_error < 0.015)
     # ... and it is the parabolic model's, not a numerical one: the residual is far above rounding
     assert np.all(ck.residual > 1e-8)
     stiff = suspended.with_changes(axial_stiffness=np.full(suspended.m, 1e15))
@@ -324,11 +330,11 @@ def test_errors(suspended):
         distribute(suspended, pose, A_eq=np.ones((1, 8)), solver="cvxpy")
     with pytest.raises(DistributionError, match=r"G: expected a finite matrix \(k, 8\)"):
         distribute(suspended, pose, G=np.ones((1, 5)), h=[1.0], solver="cvxpy")
-    few = suspended.with_changes(anchors=suspended.anchors[:5], attachments=suspended.attachments[:5],
-                                 linear_density=suspended.linear_density[:5],
-                                 axial_stiffness=suspended.axial_stiffness[:5],
-                                 tension_min=suspended.tension_min[:5], tension_max=suspended.tension_max[:5],
-                                 cable_names=suspended.cable_names[:5])
+    # a robot file cannot have fewer cables than DOF; a robot built in code can
+    few = dataclasses.replace(suspended, anchors=suspended.anchors[:5], attachments=suspended.attachments[:5],
+                              linear_density=suspended.linear_density[:5],
+                              axial_stiffness=suspended.axial_stiffness[:5], tension_min=suspended.tension_min[:5],
+                              tension_max=suspended.tension_max[:5], cable_names=suspended.cable_names[:5])
     with pytest.raises(DistributionError, match="at least as many cables"):
         distribute(few, pose)
 

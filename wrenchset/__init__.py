@@ -11,7 +11,9 @@ model -> result.
 
 from __future__ import annotations
 
+from .bounds import Bounds, tension_bounds
 from .cables import CableState, StaticsResult, StaticsStatus, get_model
+from .distribution import DistributionResult, DistributionStatus, TensionSolver, distribute
 from .exceptions import ConfigError, ModelError, PoseError, WrenchsetError
 from .geometry import ChordGeometry, chord_geometry
 from .poses import Poses, as_poses, read_poses_csv, rotation_matrices
@@ -22,6 +24,12 @@ from .tolerances import Tolerances, tol
 __version__ = "0.1.0"
 
 __all__ = [
+    "Bounds",
+    "DistributionResult",
+    "DistributionStatus",
+    "TensionSolver",
+    "distribute",
+    "tension_bounds",
     "CableState",
     "ChordGeometry",
     "ConfigError",

@@ -10,7 +10,7 @@ in R^n, with ``W_u = W_x diag(cos beta_0)`` the unit-chord wrench matrix and
 t the chord forces (finite for a vertical cable, where W_x is not).  Its
 centre is ``f_cab + W_u (t_min + t_max) / 2``; its half-generators are the
 columns of W_u times ``(t_max - t_min) / 2``.  The bounds come from the
-tension limits (:func:`wrenchset.bounds.tension_bounds`).
+tension limits (:func:`wrenchset.bounds.chord_force_bounds`).
 
 Forces [N] and moments [N m] are compared in a scaled wrench space where the
 moments are divided by a characteristic length [m]: by default the platform
@@ -24,13 +24,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..bounds import BoundCode, tension_bounds
+from ..bounds import BoundCode
 from ..exceptions import PoseError, WrenchSetError
-from ..geometry import chord_geometry
 from ..poses import as_poses
 from ..robot import Robot
-from ..statics import cable_weight_wrench, wrench_matrix
 from ..tolerances import tol
+from .kernels import pose_aws
 from .required import as_required
 from .zonotope import Zonotope
 
@@ -252,15 +251,14 @@ def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool = F
     if len(poses) != 1:
         raise PoseError(f"available_wrench_set takes one pose, got {len(poses)}: "
                         "use capacity_margin for a batch")
-    g = chord_geometry(robot, poses)
-    W = wrench_matrix(robot, geometry=g, basis="chord")[0]
-    fcab = cable_weight_wrench(robot, geometry=g)[0]
-    b = tension_bounds(robot, g, validity=validity, k=k)
+    W, fcab, cos_beta, t_lo, t_hi, codes = pose_aws(
+        poses.position[0], poses.rpy[0], robot.anchors, robot.attachments,
+        np.ascontiguousarray(robot.weight_per_length, dtype=float), np.ascontiguousarray(robot.tension_min, dtype=float),
+        np.ascontiguousarray(robot.tension_max, dtype=float), float(k) if validity else 0.0,
+        np.array(robot.wrench_rows, dtype=np.int64))
     ell = characteristic_length_for(robot, characteristic_length)
-    codes = b.code[0]
     zono = None
     if not np.any(codes):
-        t_lo, t_hi = b.t_min[0], b.t_max[0]
         zono = Zonotope(fcab + W @ (0.5 * (t_lo + t_hi)), W * (0.5 * (t_hi - t_lo)), wrench_scale(robot, ell))
-    return AvailableWrenchSet(robot, poses.position[0], poses.rpy[0], ell, W, fcab, b.t_min[0], b.t_max[0],
-                              b.tau_x_min[0], b.tau_x_max[0], codes, zono)
+    return AvailableWrenchSet(robot, poses.position[0], poses.rpy[0], ell, W, fcab, t_lo, t_hi,
+                              t_lo * cos_beta, t_hi * cos_beta, codes, zono)

@@ -90,75 +90,50 @@ def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
 
 
 @nb.njit(cache=True, inline="always")
-def null_vector(k, Jall, jq, Fall, fq, TN, ref, y, B, perm, rank_tol) -> bool:
+def column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors) -> None:
+    """Every s x s minor of the non-basis columns ``J = Jall[jq]``, s = 1..k.
+
+    ``minors[s, i] = det TN[rowsets[s, i, :s], J[:s]]``, by Laplace expansion
+    along the last column from the minors of size s - 1 (``drop[s, i, p]``
+    is the row set i of size s without its p-th row).  Rows are indexed,
+    never sliced: a view per subset would cost more than the arithmetic.
+    """
+    j = Jall[jq, 0]
+    for i in range(counts[1]):
+        minors[1, i] = TN[rowsets[1, i, 0], j]
+    for sz in range(2, k + 1):
+        j = Jall[jq, sz - 1]
+        for i in range(counts[sz]):
+            acc = 0.0
+            sign = 1.0 if sz % 2 == 1 else -1.0
+            for p in range(sz):
+                acc += sign * TN[rowsets[sz, i, p], j] * minors[sz - 1, drop[sz, i, p]]
+                sign = -sign
+            minors[sz, i] = acc
+
+
+@nb.njit(cache=True, inline="always")
+def null_vector(k, fi, minors, drop, y, bound) -> bool:
     """The normal of one facet hyperplane in basis coordinates.
 
-    y (k + 1,) on the basis rows ``F = Fall[fq]`` with
-    ``sum_f y_f TN[F_f, J_a] = 0`` for the k non-basis generators
-    ``J = Jall[jq]`` (rows are indexed, not sliced: a view per subset would
-    cost more than the arithmetic).  Closed forms for k <= 2 (a 2-D and a 3-D cross
-    product), Gaussian elimination with complete pivoting above.  False when
-    the generators have rank below n - 1: the result is small next to
-    ``rank_tol`` times the product of the columns' sizes ``ref`` (>= 1, the
-    basis columns being unit vectors).
+    y (k + 1,) on the k + 1 basis rows F (row set ``fi`` of size k + 1) with
+    ``sum_f y_f TN[F_f, J_a] = 0`` for the k non-basis generators J: the
+    generalised cross product ``y_f = (-1)^f det TN[F - F_f, J]``
+    (a 2-D and a 3-D cross product for k = 1, 2).  False when the subset
+    has rank below n - 1: every minor is below ``bound`` (the tolerance times
+    Hadamard's bound of the columns).
     """
     if k == 0:
         y[0] = 1.0
         return True
-    if k == 1:
-        j = Jall[jq, 0]
-        a0 = TN[Fall[fq, 0], j]
-        a1 = TN[Fall[fq, 1], j]
-        y[0] = a1
-        y[1] = -a0
-        return max(abs(a0), abs(a1)) > rank_tol * ref[j]
-    if k == 2:
-        j0, j1 = Jall[jq, 0], Jall[jq, 1]
-        f0, f1, f2 = Fall[fq, 0], Fall[fq, 1], Fall[fq, 2]
-        a0, a1, a2 = TN[f0, j0], TN[f1, j0], TN[f2, j0]
-        b0, b1, b2 = TN[f0, j1], TN[f1, j1], TN[f2, j1]
-        y[0] = a1 * b2 - a2 * b1
-        y[1] = a2 * b0 - a0 * b2
-        y[2] = a0 * b1 - a1 * b0
-        return max(abs(y[0]), abs(y[1]), abs(y[2])) > rank_tol * ref[j0] * ref[j1]
-    nf = k + 1
-    scale = 1.0
-    for a in range(k):
-        scale = max(scale, ref[Jall[jq, a]])
-        for f in range(nf):
-            B[a, f] = TN[Fall[fq, f], Jall[jq, a]]
-    for f in range(nf):
-        perm[f] = f
-    for st in range(k):
-        best = 0.0
-        ba = st
-        bf = st
-        for a in range(st, k):
-            for f in range(st, nf):
-                v = abs(B[a, perm[f]])
-                if v > best:
-                    best = v
-                    ba = a
-                    bf = f
-        if best <= rank_tol * scale:
-            return False
-        if ba != st:
-            for f in range(nf):
-                B[st, f], B[ba, f] = B[ba, f], B[st, f]
-        perm[st], perm[bf] = perm[bf], perm[st]
-        piv = B[st, perm[st]]
-        for a in range(st + 1, k):
-            fct = B[a, perm[st]] / piv
-            if fct != 0.0:
-                for f in range(st, nf):
-                    B[a, perm[f]] -= fct * B[st, perm[f]]
-    y[perm[k]] = 1.0
-    for st in range(k - 1, -1, -1):
-        acc = 0.0
-        for f in range(st + 1, nf):
-            acc += B[st, perm[f]] * y[perm[f]]
-        y[perm[st]] = -acc / B[st, perm[st]]
-    return True
+    big = 0.0
+    sign = 1.0
+    for f in range(k + 1):
+        v = sign * minors[k, drop[k + 1, fi, f]]
+        y[f] = v
+        big = max(big, abs(v))
+        sign = -sign
+    return big > bound
 
 
 @nb.njit(cache=True, inline="always")
@@ -186,9 +161,9 @@ def split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN
 
 
 @nb.njit(cache=True)
-def hyperplane_normals(directions, rank_tol, Jall, Joff, Fall, Foff):
+def hyperplane_normals(directions, rank_tol, Jall, Joff, rowsets, drop, counts):
     """Normals (S, d) of the facet hyperplanes of the zonotope of the unit
-    generator directions (d, g), one per index pair of
+    generator directions (d, g), one per subset in the order of
     :func:`wrenchset.aws.zonotope.index_sets`, and which are proper (rank d - 1).
 
     Returns ``(normals, ok, rank)``; when ``rank < d`` the directions do not
@@ -197,7 +172,7 @@ def hyperplane_normals(directions, rank_tol, Jall, Joff, Fall, Foff):
     d, g = directions.shape
     S = 0
     for k in range(Joff.shape[0] - 1):
-        S += (Joff[k + 1] - Joff[k]) * (Foff[k + 1] - Foff[k])
+        S += (Joff[k + 1] - Joff[k]) * counts[k + 1]
     normals = np.zeros((S, d))
     ok = np.zeros(S, dtype=np.bool_)
     X = np.zeros((d, g + d))
@@ -219,27 +194,67 @@ def hyperplane_normals(directions, rank_tol, Jall, Joff, Fall, Foff):
     activeN = np.empty(nn, dtype=np.bool_)
     nonbasis = np.empty(nn, dtype=np.int64)
     split_basis(X, g, row_of, col_of_row, np.ones(g), active, TN, ref, HB, HN, activeN, nonbasis)
-    B = np.empty((d, d + 1))
-    perm = np.empty(d + 1, dtype=np.int64)
+    minors = np.empty((d + 1, rowsets.shape[1]))
     y = np.empty(d + 1)
     q = 0
     for k in range(Joff.shape[0] - 1):
         for jq in range(Joff[k], Joff[k + 1]):
-            for fq in range(Foff[k], Foff[k + 1]):
-                if null_vector(k, Jall, jq, Fall, fq, TN, ref, y, B, perm, rank_tol):
+            bound = rank_tol
+            for a in range(k):
+                bound *= ref[Jall[jq, a]]
+            column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors)
+            for fi in range(counts[k + 1]):
+                if null_vector(k, fi, minors, drop, y, bound):
                     ok[q] = True
                     for c in range(d):
                         acc = 0.0
                         for f in range(k + 1):
-                            acc += y[f] * X[Fall[fq, f], g + c]
+                            acc += y[f] * X[rowsets[k + 1, fi, f], g + c]
                         normals[q, c] = acc
                 q += 1
     return normals, ok, rank
 
 
+@nb.njit(cache=True, inline="always")
+def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows,
+                R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code) -> bool:
+    """One pose's unit-chord wrench matrix W (n, m), f_cab (n,), chords
+    (L, cos and sin of beta_0) and chord-force bounds with their codes;
+    False when some cable has no feasible force."""
+    pose_chords(position, rpy, anchors, attachments, R, arm, chord)
+    for r in range(fcab.shape[0]):
+        fcab[r] = 0.0
+    _columns(arm, chord, w, rows, W, fcab, L, c, s)
+    for r in range(fcab.shape[0]):
+        fcab[r] = -fcab[r]  # _columns subtracts f_cab from a right-hand side
+    cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, t_lo, t_hi, code)
+    for i in range(code.shape[0]):
+        if code[i] != 0:
+            return False
+    return True
+
+
+@nb.njit(cache=True)
+def pose_aws(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows):
+    """W_u (n, m), f_cab (n,), cos(beta_0) (m,), t_lo, t_hi (m,) [N] and the
+    bound codes (m,) of one pose (a scalar path: no thread start-up)."""
+    m, n = anchors.shape[0], rows.shape[0]
+    W = np.empty((n, m))
+    fcab = np.empty(n)
+    L = np.empty(m)
+    c = np.empty(m)
+    s = np.empty(m)
+    t_lo = np.empty(m)
+    t_hi = np.empty(m)
+    code = np.zeros(m, dtype=np.int8)
+    pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows,
+                np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), W, fcab, L, c, s, t_lo, t_hi, code)
+    return W, fcab, c, t_lo, t_hi, code
+
+
 @nb.njit(cache=True, parallel=True)
 def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows, dscale,
-                  Jall, Joff, Fall, Foff, req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
+                  Jall, Joff, rowsets, drop, counts, req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
                   rank_tol, block):
     """Capacity margin of a required set at every pose, in the scaled wrench space.
 
@@ -277,7 +292,7 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
         arm = np.empty((m, 3))
         chord = np.empty((m, 3))
         W = np.empty((n, m))
-        rhs = np.empty(n)
+        fcab = np.empty(n)
         L = np.empty(m)
         c = np.empty(m)
         s = np.empty(m)
@@ -301,26 +316,18 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
         activeN = np.empty(nn, dtype=np.bool_)
         nonbasis = np.empty(nn, dtype=np.int64)
         inJ = np.zeros(nn, dtype=np.bool_)
-        Bk = np.empty((n, n + 1))
-        perm = np.empty(n + 1, dtype=np.int64)
+        minors = np.empty((n + 1, rowsets.shape[1]))
         y = np.empty(n + 1)
         for p in range(blk * block, min(P, (blk + 1) * block)):
-            pose_chords(position[p], rpy[p], anchors, attachments, R, arm, chord)
-            rhs[:] = 0.0
-            _columns(arm, chord, w, rows, W, rhs, L, c, s)
-            cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, t_lo, t_hi, code)
-            empty = False
-            for i in range(m):
-                if code[i] != 0:
-                    empty = True
-            if empty:
+            if not pose_cables(position[p], rpy[p], anchors, attachments, w, tmin, tmax, validity_k, rows,
+                               R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code):
                 status[p] = EMPTY
                 margin[p] = -np.inf
                 size[p] = np.nan
                 continue
             # centre c = f_cab + W_u t_mid, scaled; unit scaled directions and half-lengths
             for r in range(n):
-                centre[r] = -rhs[r]
+                centre[r] = fcab[r]
             total = 0.0
             for i in range(m):
                 mid = 0.5 * (t_lo[i] + t_hi[i])
@@ -389,19 +396,22 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
                             skip = True
                     if skip:
                         continue
+                    bound = rank_tol
                     for a in range(k):
                         inJ[Jall[jq, a]] = True
-                    for fq in range(Foff[k], Foff[k + 1]):
-                        if not null_vector(k, Jall, jq, Fall, fq, TN, ref, y, Bk, perm, rank_tol):
+                        bound *= ref[Jall[jq, a]]
+                    column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors)
+                    for fi in range(counts[nf]):
+                        if not null_vector(k, fi, minors, drop, y, bound):
                             continue
                         norm2 = 0.0
                         reach = 0.0
                         dlt = 0.0
                         for f in range(nf):
-                            rf = Fall[fq, f]
+                            rf = rowsets[nf, fi, f]
                             acc = 0.0
                             for g in range(nf):
-                                acc += Mx[rf, Fall[fq, g]] * y[g]
+                                acc += Mx[rf, rowsets[nf, fi, g]] * y[g]
                             norm2 += y[f] * acc
                             reach += HB[rf] * abs(y[f])
                             dlt += y[f] * X[rf, col_d]
@@ -410,19 +420,19 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
                                 continue
                             acc = 0.0
                             for f in range(nf):
-                                acc += y[f] * TN[Fall[fq, f], j]
+                                acc += y[f] * TN[rowsets[nf, fi, f], j]
                             reach += HN[j] * abs(acc)
                         for g in range(ng):
                             acc = 0.0
                             for f in range(nf):
-                                acc += y[f] * X[Fall[fq, f], col_q + g]
+                                acc += y[f] * X[rowsets[nf, fi, f], col_q + g]
                             reach -= abs(acc)
                         vmax = 0.0
                         vmin = 0.0
                         for v in range(kv):
                             acc = 0.0
                             for f in range(nf):
-                                acc += y[f] * X[Fall[fq, f], col_v + v]
+                                acc += y[f] * X[rowsets[nf, fi, f], col_v + v]
                             if v == 0 or acc > vmax:
                                 vmax = acc
                             if v == 0 or acc < vmin:

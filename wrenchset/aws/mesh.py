@@ -22,19 +22,22 @@ and, for a slice, the moment it was cut at.
 
 from __future__ import annotations
 
+from ctypes import c_int
 from typing import Any, Sequence
 
+import daqp
 import numpy as np
 import trimesh
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
-from ..exceptions import EmptySetError, FlatSetError
+from ..exceptions import EmptySetError, FlatSetError, WrenchSetError
 from ..tolerances import tol
 
 __all__ = [
     "AXES",
     "AXIS_UNITS",
+    "axis_metadata",
     "chebyshev_center",
     "convex_hull_mesh",
     "force_projection",
@@ -89,18 +92,11 @@ def chebyshev_center(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarr
     lp = np.hstack([A, np.ones((K, 1))])
     cost = np.zeros(dim + 1)
     cost[-1] = -1.0
-    try:
-        import daqp
-        from ctypes import c_int
-
-        inf = 1e30
-        x, _, flag, _ = daqp.solve(np.zeros((dim + 1, dim + 1)), cost, lp, np.r_[np.full(dim + 1, inf), d],
-                                   np.r_[np.full(dim + 1, -inf), np.full(K, -inf)],
-                                   np.zeros(dim + 1 + K, dtype=c_int))
-        if flag > 0:
-            return np.asarray(x[:dim]), float(x[dim])
-    except ImportError:  # pragma: no cover - daqp is a dependency
-        pass
+    inf = 1e30  # DAQP's "no bound"
+    x, _, flag, _ = daqp.solve(np.zeros((dim + 1, dim + 1)), cost, lp, np.r_[np.full(dim + 1, inf), d],
+                               np.r_[np.full(dim + 1, -inf), np.full(K, -inf)], np.zeros(dim + 1 + K, dtype=c_int))
+    if flag > 0:
+        return np.asarray(x[:dim]), float(x[dim])
     res = linprog(cost, A_ub=lp, b_ub=d, bounds=[(None, None)] * (dim + 1), method="highs")
     return res.x[:dim], float(res.x[dim])
 
@@ -254,7 +250,7 @@ def zonotope_mesh(center: np.ndarray, generators: np.ndarray,
 
     G = np.asarray(generators, dtype=float)
     if G.ndim != 2 or G.shape[0] != 3:
-        raise ValueError(f"zonotope_mesh: expected generators of shape (3, k), got {G.shape}")
+        raise WrenchSetError(f"zonotope_mesh: expected generators of shape (3, k), got {G.shape}")
     # the rank test of Zonotope, done first so that a segment or a point is refused the same way
     sv = np.linalg.svd(G, compute_uv=False) if G.size else np.zeros(1)
     rank = int(np.sum(sv > tol.flat * sv[0])) if sv[0] > 0 else 0
@@ -276,7 +272,10 @@ def _as_zonotope(aws):
     zonotope = getattr(aws, "zonotope", None)
     if isinstance(zonotope, Zonotope):
         return zonotope
-    raise TypeError(f"expected an available wrench set or a Zonotope, got {type(aws).__name__}")
+    if getattr(aws, "empty", False):
+        raise EmptySetError(f"the available wrench set is empty at this pose ({aws.reason}): there is nothing "
+                            "to mesh")
+    raise WrenchSetError(f"expected an available wrench set or a Zonotope, got {type(aws).__name__}")
 
 
 def wrench_set_mesh(aws, rows: Sequence[int] = (0, 1, 2)) -> trimesh.Trimesh:
@@ -298,7 +297,7 @@ def wrench_set_mesh(aws, rows: Sequence[int] = (0, 1, 2)) -> trimesh.Trimesh:
     """
     Z = _as_zonotope(aws)
     if Z.n != 3:
-        raise ValueError(f"wrench_set_mesh: the set is {Z.n}-D; mesh a 6-D set through force_slice "
+        raise WrenchSetError(f"wrench_set_mesh: the set is {Z.n}-D; mesh a 6-D set through force_slice "
                          "or force_projection")
     return zonotope_mesh(Z.centre, Z.generators, axis_metadata(rows, "available wrench set"))
 
@@ -340,7 +339,7 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
     _need_spatial(Z, "force_slice")
     M0 = np.asarray(moment, dtype=float)
     if M0.shape != (3,) or not np.all(np.isfinite(M0)):
-        raise ValueError(f"force_slice: moment must be 3 finite numbers [N m], got {moment!r}")
+        raise WrenchSetError(f"force_slice: moment must be 3 finite numbers [N m], got {moment!r}")
     normals, offsets = Z.normals, Z.offsets
     E, e = Z.equalities
     if len(E):
@@ -357,7 +356,7 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
 
 def _need_spatial(Z, name: str) -> None:
     if Z.n != 6:
-        raise ValueError(f"{name}: needs the 6-D available wrench set of a spatial robot, got a {Z.n}-D set "
+        raise WrenchSetError(f"{name}: needs the 6-D available wrench set of a spatial robot, got a {Z.n}-D set "
                          "(a 3-D set is meshed as it is, with wrench_set_mesh)")
 
 
@@ -371,11 +370,11 @@ def wrench_set_view(aws, moment: Sequence[float] | None = None, project: bool = 
     rows = getattr(getattr(aws, "robot", None), "wrench_rows", tuple(range(Z.n)))
     if Z.n == 3:
         if moment is not None or project:
-            raise ValueError("a 3-D available wrench set is meshed as it is: it has no slice nor projection")
+            raise WrenchSetError("a 3-D available wrench set is meshed as it is: it has no slice nor projection")
         return wrench_set_mesh(Z, rows)
     if project:
         if moment is not None:
-            raise ValueError("give a slice moment or the projection, not both")
+            raise WrenchSetError("give a slice moment or the projection, not both")
         return force_projection(Z)
     return force_slice(Z, (0.0, 0.0, 0.0) if moment is None else moment)
 

@@ -42,27 +42,42 @@ MAX_GENERATORS = 62
 
 
 @lru_cache(maxsize=64)
-def index_sets(g: int, d: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def index_sets(g: int, d: int) -> tuple[np.ndarray, ...]:
     """The (d - 1)-subsets of g generators, as the kernels enumerate them.
 
     Relative to a basis of d generators, a subset S is a set J of k of the
-    g - d others and a set F of k + 1 basis rows left out (S = J and the
-    basis minus F), k = 0 .. min(g - d, d - 1): ``sum_k C(g - d, k) C(d, k + 1)
-    = C(g, d - 1)`` pairs.  Returns ``(J, J_offsets, F, F_offsets)``: rows
-    ``J[J_offsets[k]:J_offsets[k + 1], :k]`` are the k-sets of
-    ``range(g - d)``, rows ``F[F_offsets[k]:F_offsets[k + 1], :k + 1]`` the
-    (k + 1)-sets of ``range(d)`` (int64, padded).
+    g - d others together with the basis minus a set F of k + 1 of its rows,
+    k = 0 .. min(g - d, d - 1): ``sum_k C(g - d, k) C(d, k + 1) = C(g, d - 1)``
+    pairs (J, F), J outer, F inner.
+
+    Returns
+    -------
+    J, J_offsets : int64 arrays
+        Rows ``J[J_offsets[k]:J_offsets[k + 1], :k]`` are the k-sets of
+        ``range(g - d)``, lexicographic (padded).
+    rowsets : int64 (d + 1, C_max, d)
+        ``rowsets[s, i, :s]``: the i-th s-set of ``range(d)``, lexicographic.
+    drop : int64 (d + 1, C_max, d)
+        ``drop[s, i, p]``: the index of row set (s, i) without its p-th row.
+    counts : int64 (d + 1,)
+        ``C(d, s)``.
     """
     kmax = min(g - d, d - 1)
     Js = [list(itertools.combinations(range(g - d), k)) for k in range(kmax + 1)]
-    Fs = [list(itertools.combinations(range(d), k + 1)) for k in range(kmax + 1)]
-    return (*_padded(Js, max(kmax, 1)), *_padded(Fs, d))
-
-
-def _padded(groups: list[list[tuple[int, ...]]], width: int) -> tuple[np.ndarray, np.ndarray]:
-    rows = [list(t) + [0] * (width - len(t)) for grp in groups for t in grp]
-    offsets = np.cumsum([0] + [len(grp) for grp in groups]).astype(np.int64)
-    return np.array(rows, dtype=np.int64).reshape(-1, width), offsets
+    width = max(kmax, 1)
+    J = np.array([list(t) + [0] * (width - len(t)) for grp in Js for t in grp], dtype=np.int64).reshape(-1, width)
+    J_offsets = np.cumsum([0] + [len(grp) for grp in Js]).astype(np.int64)
+    sets = [list(itertools.combinations(range(d), sz)) for sz in range(d + 1)]
+    cmax = max(len(x) for x in sets)
+    rowsets = np.zeros((d + 1, cmax, max(d, 1)), dtype=np.int64)
+    drop = np.zeros((d + 1, cmax, max(d, 1)), dtype=np.int64)
+    for sz in range(1, d + 1):
+        where = {t: i for i, t in enumerate(sets[sz - 1])}
+        for i, t in enumerate(sets[sz]):
+            rowsets[sz, i, :sz] = t
+            drop[sz, i, :sz] = [where[t[:p] + t[p + 1:]] for p in range(sz)]
+    counts = np.array([len(x) for x in sets], dtype=np.int64)
+    return J, J_offsets, rowsets, drop, counts
 
 
 @lru_cache(maxsize=16)
@@ -89,31 +104,42 @@ def _hyperplanes(D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return normals[first], on[first]
 
 
-def _keys(signs: np.ndarray) -> np.ndarray:
-    """int64 key of each sign row (bit i set where sign_i > 0)."""
-    return (signs > 0).astype(np.int64) @ (np.int64(1) << np.arange(signs.shape[-1], dtype=np.int64))
-
-
-def _facet_keys(D: np.ndarray, normals: np.ndarray, on: np.ndarray) -> list[np.ndarray]:
-    """Vertex keys of the facets of normal +normals[h], one array per hyperplane."""
+def _facet_keys(D: np.ndarray, normals: np.ndarray, on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex keys of the facets ``+normals[h]`` and ``-normals[h]``, interleaved
+    (facet 2h, then 2h + 1), concatenated; and the number of vertices of each."""
     d, g = D.shape
+    H = len(normals)
     side = normals @ D > 0  # signs off the facet generators (entries on F are ignored)
     bits = np.int64(1) << np.arange(g, dtype=np.int64)
+    full = (np.int64(1) << g) - 1
     base = np.where(on, 0, side.astype(np.int64)) @ bits
     count = on.sum(axis=1)
-    out: list[np.ndarray | None] = [None] * len(normals)
-    simple = np.flatnonzero(count == d - 1)
-    if len(simple):
-        F = np.nonzero(on[simple])[1].reshape(len(simple), d - 1)
-        keys = base[simple][None, :] + _corner_bits(d - 1) @ bits[F].T  # (2^(d-1), H_s)
-        for a, h in enumerate(simple):
-            out[h] = keys[:, a]
-    for h in np.flatnonzero(count != d - 1):
+    if np.all(count == d - 1):  # every facet a parallelotope: all 2^(d-1) corners
+        F = np.nonzero(on)[1].reshape(H, d - 1)
+        plus = base[:, None] + bits[F] @ _corner_bits(d - 1).T  # (H, 2^(d-1))
+        keys = np.stack([plus, full ^ plus], axis=1)
+        return keys.ravel(), np.full(2 * H, plus.shape[1])
+    out = []
+    for h in range(H):
         F = np.flatnonzero(on[h])
-        basis = null_space(normals[h][None, :])  # (d, d - 1), spans the facet's hyperplane
-        sub = _vertex_signs(_unit_columns(basis.T @ D[:, F]))
-        out[h] = base[h] + (sub > 0).astype(np.int64) @ bits[F]
-    return out  # type: ignore[return-value]
+        if len(F) == d - 1:
+            plus = base[h] + _corner_bits(d - 1) @ bits[F]
+        else:  # the facet is the (d-1)-zonotope of its generators, in its hyperplane
+            basis = null_space(normals[h][None, :])
+            sub = _vertex_signs(_unit_columns(basis.T @ D[:, F]))
+            plus = base[h] + (sub > 0).astype(np.int64) @ bits[F]
+        out += [plus, full ^ plus]
+    return np.concatenate(out), np.array([len(k) for k in out])
+
+
+def _unique_keys(keys: np.ndarray, g: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sorted distinct keys and the index of each key among them."""
+    if g <= 22:  # a table over every possible key beats sorting
+        present = np.zeros(1 << g, dtype=np.bool_)
+        present[keys] = True
+        index = np.cumsum(present) - 1
+        return np.flatnonzero(present).astype(np.int64), index[keys]
+    return np.unique(keys, return_inverse=True)
 
 
 def _vertex_signs(D: np.ndarray) -> np.ndarray:
@@ -123,10 +149,8 @@ def _vertex_signs(D: np.ndarray) -> np.ndarray:
     if d == 0:
         return np.ones((1, g), dtype=np.int8)
     normals, on = _hyperplanes(D)
-    keys = _facet_keys(D, normals, on)
-    full = (np.int64(1) << g) - 1
-    allkeys = np.unique(np.concatenate(keys + [full ^ k for k in keys]))
-    return _signs_of(allkeys, g)
+    keys, _ = _facet_keys(D, normals, on)
+    return _signs_of(_unique_keys(keys, g)[0], g)
 
 
 def _signs_of(keys: np.ndarray, g: int) -> np.ndarray:
@@ -143,7 +167,8 @@ class _Structure:
     normals: np.ndarray  # (F, n) unit facet normals, scaled
     offsets: np.ndarray  # (F,) scaled offsets
     vertex_keys: np.ndarray  # (V,) sign keys over the merged generators
-    incidence: tuple[np.ndarray, ...]  # vertex indices of each facet
+    facet_vertices: np.ndarray  # vertex indices of every facet, concatenated
+    facet_counts: np.ndarray  # (F,) how many for each facet
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,20 +232,16 @@ class Zonotope:
         hull, normal_space = U[:, :d], U[:, d:]
         if d == 0:
             return _Structure(group, orient, merged, hull, normal_space, np.zeros((0, n)), np.zeros(0),
-                              np.zeros(1, dtype=np.int64), ())
+                              np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
         D = _unit_columns(hull.T @ merged)
         normals_d, on = _hyperplanes(D)
-        plus = _facet_keys(D, normals_d, on)
-        full = (np.int64(1) << g) - 1
-        facet_keys = [k for pair in zip(plus, [full ^ k for k in plus]) for k in pair]
-        vkeys, inverse = np.unique(np.concatenate(facet_keys), return_inverse=True)
-        bounds = np.cumsum([0] + [len(k) for k in facet_keys])
-        incidence = tuple(inverse[a:b] for a, b in zip(bounds[:-1], bounds[1:]))
+        keys, counts = _facet_keys(D, normals_d, on)
+        vkeys, inverse = _unique_keys(keys, g)
         normals = np.repeat(normals_d @ hull.T, 2, axis=0)
         normals[1::2] *= -1.0
         c = self.scale * self.centre
         offsets = normals @ c + np.abs(normals @ merged).sum(axis=1)
-        return _Structure(group, orient, merged, hull, normal_space, normals, offsets, vkeys, incidence)
+        return _Structure(group, orient, merged, hull, normal_space, normals, offsets, vkeys, inverse, counts)
 
     @property
     def dimension(self) -> int:
@@ -281,10 +302,11 @@ class Zonotope:
         """(V, n) the vertices."""
         return self.centre + self.sign_vectors @ self.generators.T
 
-    @property
+    @cached_property
     def incidence(self) -> tuple[np.ndarray, ...]:
         """Indices into :attr:`vertices` of the vertices of each facet."""
-        return self._s.incidence
+        s = self._s
+        return tuple(np.split(s.facet_vertices, np.cumsum(s.facet_counts)[:-1])) if len(s.facet_counts) else ()
 
     # ----------------------------------------------------------------- queries
     def support(self, directions: np.ndarray) -> np.ndarray:
@@ -329,24 +351,25 @@ class Zonotope:
 
 def _merge_parallel(G: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Group parallel columns of G (n, k): group index per column (-1 when
-    zero), orientation, and the merged generators (n, g)."""
+    zero), orientation, and the merged generators (n, g).
+
+    Columns i and j are parallel when their unit vectors differ, up to sign,
+    by at most ``tol.flat``; each joins the group of the first column it is
+    parallel to.
+    """
     n, k = G.shape
     norm = np.linalg.norm(G, axis=0)
+    live = np.flatnonzero(norm > 0)
+    U = G[:, live] / norm[live]
+    dot = U.T @ U
+    orient_ij = np.where(dot < 0, -1.0, 1.0)
+    gap = np.linalg.norm(U.T[:, None, :] - orient_ij[:, :, None] * U.T[None, :, :], axis=-1)
+    first = np.argmax(gap <= tol.flat, axis=1) if len(live) else np.zeros(0, dtype=np.int64)  # the diagonal matches
+    reps, group_live = np.unique(first, return_inverse=True)
     group = np.full(k, -1, dtype=np.int64)
     orient = np.zeros(k, dtype=np.int8)
-    merged: list[np.ndarray] = []
-    units: list[np.ndarray] = []
-    for i in np.flatnonzero(norm > 0):
-        u = G[:, i] / norm[i]
-        for j, v in enumerate(units):
-            dot = float(u @ v)
-            if np.linalg.norm(u - np.sign(dot) * v) <= tol.flat:
-                group[i], orient[i] = j, 1 if dot > 0 else -1
-                merged[j] = merged[j] + orient[i] * G[:, i]
-                break
-        else:
-            group[i], orient[i] = len(units), 1
-            units.append(u)
-            merged.append(G[:, i].copy())
-    M = np.column_stack(merged) if merged else np.zeros((n, 0))
-    return group, orient, M
+    group[live] = group_live
+    orient[live] = orient_ij[np.arange(len(live)), first].astype(np.int8)
+    merged = np.zeros((n, len(reps)))
+    np.add.at(merged.T, group_live, (orient[live] * G[:, live]).T)
+    return group, orient, merged

@@ -91,15 +91,57 @@ _UNBOUNDED = 2
 # --------------------------------------------------------------------------- kernel
 @nb.njit(cache=True)
 def _scratch(m, n):
-    """Per-thread work arrays of one pose solve."""
+    """Work buffers of one pose solve (float64, int64, int8), allocated once per thread."""
     d = m - n
-    return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n),
-            np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.zeros(m, dtype=np.int8),
-            np.empty(m), np.empty(m), np.empty((n, m)), np.empty(n), np.empty(m, dtype=np.int64),
-            np.empty((n, d + 1)), np.empty((m, d)),
-            np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)), np.empty((d, d)), np.empty(d),
-            np.empty(m), np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1),
-            np.empty(d + 1, dtype=np.int64), np.zeros(2 * m, dtype=np.int8))
+    floats = 9 + 15 * m + 2 * n * m + 2 * n + n * (d + 1) + m * d + 3 * d * d + 6 * d + 1
+    return np.empty(floats), np.empty(m + d + 1, dtype=np.int64), np.zeros(3 * m, dtype=np.int8)
+
+
+@nb.njit(cache=True, inline="always")
+def _take(buf, start, size):
+    return buf[start:start + size], start + size
+
+
+@nb.njit(cache=True)
+def _views(work, m, n):
+    """The named work arrays of :func:`_solve_pose`, as views of the buffers of :func:`_scratch`."""
+    fbuf, ibuf, bbuf = work
+    d = m - n
+    o = 0
+    R3, o = _take(fbuf, o, 9)
+    arm, o = _take(fbuf, o, 3 * m)
+    chord, o = _take(fbuf, o, 3 * m)
+    W, o = _take(fbuf, o, n * m)
+    rhs, o = _take(fbuf, o, n)
+    L, o = _take(fbuf, o, m)
+    c, o = _take(fbuf, o, m)
+    s, o = _take(fbuf, o, m)
+    lo, o = _take(fbuf, o, m)
+    hi, o = _take(fbuf, o, m)
+    h, o = _take(fbuf, o, m)
+    g, o = _take(fbuf, o, m)
+    U, o = _take(fbuf, o, n * m)
+    b, o = _take(fbuf, o, n)
+    X, o = _take(fbuf, o, n * (d + 1))
+    Z, o = _take(fbuf, o, m * d)
+    t0, o = _take(fbuf, o, m)
+    G, o = _take(fbuf, o, d * d)
+    a, o = _take(fbuf, o, d)
+    J, o = _take(fbuf, o, d * d)
+    Rg, o = _take(fbuf, o, d * d)
+    y, o = _take(fbuf, o, d)
+    t, o = _take(fbuf, o, m)
+    dv, o = _take(fbuf, o, d)
+    z, o = _take(fbuf, o, d)
+    r, o = _take(fbuf, o, d)
+    u, o = _take(fbuf, o, d + 1)
+    perm, o = _take(ibuf, 0, m)
+    active, o = _take(ibuf, m, d + 1)
+    bcode, o = _take(bbuf, 0, m)
+    in_set, o = _take(bbuf, m, 2 * m)
+    return (R3.reshape((3, 3)), arm.reshape((m, 3)), chord.reshape((m, 3)), W.reshape((n, m)), rhs, L, c, s, lo,
+            hi, bcode, h, g, U.reshape((n, m)), b, perm, X.reshape((n, d + 1)), Z.reshape((m, d)), t0,
+            G.reshape((d, d)), a, J.reshape((d, d)), Rg.reshape((d, d)), y, t, dv, z, r, u, active, in_set)
 
 
 @nb.njit(cache=True)
@@ -246,7 +288,7 @@ def _batch_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, validi
     nblocks = (P + block - 1) // block
     com = np.zeros(3)
     for blk in nb.prange(nblocks):
-        S = _scratch(m, n)
+        S = _views(_scratch(m, n), m, n)
         for p in range(blk * block, min(P, (blk + 1) * block)):
             st, cd, cb, it, res = _solve_pose(position[p], rpy[p], fe[p], 0.0, com, anchors, attachments, w, tmin,
                                               tmax, validity_k, rows, objective, weights, ref[p % ref.shape[0]],
@@ -264,9 +306,28 @@ def _batch_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, validi
                     sin_beta[p, i] = S[7][i]
 
 
+_WEIGHT = -7  # index in the packed model of the weight [N], the one entry that changes after packing
+
+
+def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.ndarray, validity_k: float,
+               weight: float) -> np.ndarray:
+    """Everything :func:`solve_pose_into` needs of a robot, in one float64 array.
+
+    Layout: anchors (3m), attachments (3m), rho g (m), tension_min (m),
+    tension_max (m), min-norm weights (m) and reference (m) [N, NaN: middle
+    of the bounds], centre of mass (3), then weight [N], validity k,
+    objective code and the tolerances feasibility, pivot, singular, iteration
+    cap.
+    """
+    anchors, attachments, w, tmin, tmax = _robot_arrays(robot)
+    feas, pivot, singular, max_iter = _tolerances()
+    return np.concatenate([anchors.ravel(), attachments.ravel(), w, tmin, tmax, weights, reference,
+                           np.asarray(robot.center_of_mass, dtype=float),
+                           [weight, validity_k, objective, feas, pivot, singular, max_iter]])
+
+
 @nb.njit(cache=True)
-def solve_pose_into(pose, wrench, weight, com, anchors, attachments, w, tmin, tmax, validity_k, rows, objective,
-                    weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, scratch, out, active, info):
+def solve_pose_into(pose, wrench, model, rows, fwork, iwork, bwork, out, active, info):
     """The single-pose entry point for planning code: compiled, allocation-free.
 
     Parameters
@@ -276,26 +337,14 @@ def solve_pose_into(pose, wrench, weight, com, anchors, attachments, w, tmin, tm
     wrench : float64 (n,)
         [N, N m] wrench applied at O_B besides gravity, the robot's rows of
         [F; M] (:attr:`~wrenchset.robot.Robot.wrench_rows`).
-    weight : float
-        [N] weight of platform and payload, (M + m_payload) g, acting at
-        ``Q com`` (it is added to ``wrench``).
-    com : float64 (3,)
-        [m] centre of mass in the platform frame.
-    anchors, attachments, w, tmin, tmax : float64 arrays
-        The robot's (m, 3), (m, 3), rho g (m,) [N/m], tension limits (m,) [N].
-    validity_k : float
-        Factor k of Eq 13, 0 to disable.
+    model : float64 (11 m + 10,)
+        The robot, objective and tolerances, from :func:`pack_model`; the
+        gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, is
+        added to ``wrench``.
     rows : int64 (n,)
         The robot's wrench rows.
-    objective : int
-        :data:`NATIVE_OBJECTIVES` code.
-    weights, ref : float64 (m,)
-        min-norm weights and reference [N] on tau_x (NaN: middle of the bounds).
-    feas_rtol, pivot_rtol, singular_tol, max_iter
-        ``tol.distribution_feasibility``, ``tol.distribution_pivot``,
-        ``tol.singular``, ``tol.distribution_max_iter``.
-    scratch : tuple
-        ``_scratch(m, n)``, allocated once and reused.
+    fwork, iwork, bwork
+        Work buffers from ``_scratch(m, n)``, allocated once and reused.
     out : float64 (2, m)
         Receives the chord forces t [N] (row 0) and tau_x [N] (row 1); NaN
         unless the status is optimal.
@@ -316,9 +365,24 @@ def solve_pose_into(pose, wrench, weight, com, anchors, attachments, w, tmin, tm
     for k in range(wrench.shape[0]):
         if not np.isfinite(wrench[k]):
             return _BAD_INPUT
-    st, cd, cb, it, res = _solve_pose(pose[:3], pose[3:], wrench, weight, com, anchors, attachments, w, tmin, tmax,
-                                      validity_k, rows, objective, weights, ref, feas_rtol, pivot_rtol,
-                                      singular_tol, max_iter, scratch, out[0], out[1], active)
+    m = out.shape[1]
+    n = rows.shape[0]
+    o = 0
+    anchors, o = _take(model, o, 3 * m)
+    attachments, o = _take(model, o, 3 * m)
+    w, o = _take(model, o, m)
+    tmin, o = _take(model, o, m)
+    tmax, o = _take(model, o, m)
+    weights, o = _take(model, o, m)
+    ref, o = _take(model, o, m)
+    com, o = _take(model, o, 3)
+    weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
+                                                                      model[o + 3], model[o + 4], model[o + 5],
+                                                                      model[o + 6])
+    st, cd, cb, it, res = _solve_pose(pose[:3], pose[3:], wrench, weight, com, anchors.reshape((m, 3)),
+                                      attachments.reshape((m, 3)), w, tmin, tmax, validity_k, rows, int(objective),
+                                      weights, ref, feas, pivot, singular, int(max_iter),
+                                      _views((fwork, iwork, bwork), m, n), out[0], out[1], active)
     info[0] = st
     info[1] = cd
     info[2] = cb
@@ -563,10 +627,10 @@ class PoseSolver:
         self._zero_wrench = np.zeros(n)
         self._pose = np.zeros(6)
         self._rows = list(robot.wrench_rows)
-        self._tail = (np.ascontiguousarray(robot.center_of_mass, dtype=float), *_robot_arrays(robot),
-                      _validity_k(validity), np.array(robot.wrench_rows, dtype=np.int64), _objective_code(objective),
-                      _weights(robot, weights), ref, *_tolerances(), _scratch(m, n), self._out, self.active,
-                      self.info)
+        self._model = pack_model(robot, _objective_code(objective), _weights(robot, weights), ref,
+                                 _validity_k(validity), 0.0)
+        self._args = (self._model, np.array(robot.wrench_rows, dtype=np.int64), *_scratch(m, n), self._out,
+                      self.active, self.info)
         self.set_payload(robot.payload_min if payload is None else payload)
 
     def set_payload(self, payload: float) -> None:
@@ -574,7 +638,7 @@ class PoseSolver:
         mp = float(payload)
         if not (np.isfinite(mp) and mp >= 0):
             raise DistributionError(f"payload: expected a mass >= 0 [kg], got {payload!r}")
-        self.weight = (self.robot.mass + mp) * self.robot.gravity
+        self._model[_WEIGHT] = (self.robot.mass + mp) * self.robot.gravity
 
     def solve(self, pose: np.ndarray, wrench: np.ndarray | None = None) -> int:
         """Distribution at one pose; returns the :class:`NativeStatus` code.
@@ -588,7 +652,7 @@ class PoseSolver:
         """
         pose = self._as_pose(pose)
         w = self._zero_wrench if wrench is None else self._as_wrench(wrench)
-        status = solve_pose_into(pose, w, self.weight, *self._tail)
+        status = solve_pose_into(pose, w, *self._args)
         if status < 0:
             raise DistributionError(f"pose {pose.tolist()} or wrench {w.tolist()}: non-finite value")
         return status

@@ -110,20 +110,18 @@ class DistributionProblem:
         """(P, n) f_cab (Eqs 21, 25)."""
         return cable_weight_wrench(self.robot, geometry=self.geometry)
 
-    @cached_property
-    def scale(self) -> float:
-        """[N] force unit of the solvers' variables: the largest tension limit."""
-        return float(np.max(self.robot.tension_max[np.isfinite(self.robot.tension_max)], initial=1.0))
-
     def program(self, p: int) -> PoseProgram:
         """Pose ``p`` as a QP/LP for the general-purpose backends."""
         g = self.geometry
         with np.errstate(divide="ignore", invalid="ignore"):
             c = g.span[p] / g.length[p]
         b = self.bounds
-        return PoseProgram.build(self.objective, self.scale, self.chord_matrix[p], self.wrench[p] - self.cable_wrench[p],
-                                 b.t_min[p], b.t_max[p], c, self.weights, self.reference[p], self.A_eq,
-                                 self.b_eq[p], self.G, self.h[p])
+        rhs = self.wrench[p] - self.cable_wrench[p]
+        # the force unit of the solver's variables: the size of the wrench to balance (or of the forces the
+        # lower bounds impose), so that interior-point tolerances are relative to the forces that matter
+        scale = float(max(np.abs(rhs).max(initial=0.0), b.t_min[p].max(initial=0.0), 1.0))
+        return PoseProgram.build(self.objective, scale, self.chord_matrix[p], rhs, b.t_min[p], b.t_max[p], c,
+                                 self.weights, self.reference[p], self.A_eq, self.b_eq[p], self.G, self.h[p])
 
 
 def distribution_problem(robot: Robot, position, rpy=None, *, payload=None, wrench=None, external=None,

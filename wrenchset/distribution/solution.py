@@ -36,22 +36,39 @@ OUTSIDE_AWS = "wrench outside the available set"
 OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraints balance the wrench"
 
 
+def _mean_tension(tau_x, v_a, v_b):
+    """Mean of T = sqrt(tau_x^2 + V^2) over V from v_a to v_b (V is linear along the cable).
+
+    int sqrt(a^2 + V^2) dV = (V sqrt(a^2 + V^2) + a^2 asinh(V / a)) / 2; where
+    the range is tiny against the tension (a nearly weightless cable) the
+    mean is the end tension.
+    """
+    a = np.abs(tau_x)
+
+    def primitive(v):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            log_part = np.where(a > 0.0, a * a * np.arcsinh(v / np.where(a > 0.0, a, 1.0)), 0.0)
+        return 0.5 * (v * np.hypot(a, v) + log_part)
+
+    span = v_b - v_a
+    tb = np.hypot(a, v_b)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = (primitive(v_b) - primitive(v_a)) / span
+    return np.where(np.abs(span) > 1e-6 * tb, mean, tb)
+
+
 def unstrained_length(length, tau_x, tau_z, w, axial_stiffness) -> np.ndarray:
     """[m] Unstrained length l0 of elastic cables that have the parabolic arc length.
 
     ``l0 + (1/EA) int_0^l0 T(s) ds = l``, with T of Eq 27 along the cable
-    (V(s) = tau_z - w (l0 - s)); the integral is Simpson's rule on the end and
-    middle tensions (T is smooth and nearly constant along a taut cable), and
-    the equation is solved by fixed-point iteration (the strain is small).
+    (V(s) = tau_z - w (l0 - s)), integrated in closed form; solved by
+    fixed-point iteration, which converges at the rate T / EA (the strain).
     NaN where EA is not given.
     """
     ea = np.asarray(axial_stiffness, dtype=float)
     l0 = np.array(length, dtype=float)
     for _ in range(4):
-        ta = np.hypot(tau_x, tau_z - w * l0)
-        tm = np.hypot(tau_x, tau_z - 0.5 * w * l0)
-        tb = np.hypot(tau_x, tau_z)
-        l0 = length / (1.0 + (ta + 4.0 * tm + tb) / (6.0 * ea))
+        l0 = length / (1.0 + _mean_tension(tau_x, tau_z - w * l0, tau_z) / ea)
     return l0
 
 

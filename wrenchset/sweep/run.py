@@ -274,7 +274,7 @@ def _run_dask(plan: SweepPlan, todo: list[int], address: str, workers: int) -> I
 
 # --------------------------------------------------------------------------- driver
 def run_sweep(plan: SweepPlan, out: str | Path, *, workers: int | None = None, dask: str | None = None,
-              progress: Progress | None = None) -> SweepResult:
+              progress: Progress | None = None, gather: bool = True) -> SweepResult:
     """Run (or finish) a sweep into the report folder ``out``.
 
     Parameters
@@ -292,6 +292,10 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, workers: int | None = None, d
         on, or ``"local"`` to start a LocalCluster.
     progress : callable, optional
         Called as ``progress(done, total)`` [poses] when chunks are stored.
+    gather : bool
+        Read the stored chunks back into ``result.columns`` (memory grows
+        with the number of poses); False leaves ``columns`` empty, so that a
+        sweep's memory is bounded by the chunk size.
 
     Raises
     ------
@@ -320,15 +324,18 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, workers: int | None = None, d
         done += len(cols["pose"])
         if progress is not None:
             progress(int(done), plan.total)
-    columns, compute_seconds = _gather(store, plan.chunks)
+    columns, compute_seconds = _gather(store, plan.chunks, gather)
     return SweepResult(plan, columns, sorted(computed), reused, time.perf_counter() - t0, compute_seconds)
 
 
-def _gather(store: ChunkStore, chunks: int) -> tuple[dict[str, np.ndarray], float]:
+def _gather(store: ChunkStore, chunks: int, load: bool) -> tuple[dict[str, np.ndarray], float]:
     parts, seconds = [], 0.0
     for c in range(chunks):
         cols, s = store.read_chunk(c)
-        parts.append(cols)
+        if load:
+            parts.append(cols)
         seconds += s
+    if not parts:
+        return {}, seconds
     keys = list(parts[0])
     return {k: np.concatenate([p[k] for p in parts]) for k in keys}, seconds

@@ -1,0 +1,266 @@
+"""Speed and memory of the tension distribution on the shipped 8-cable robot.
+
+Poses are drawn uniformly in the workspace box of ``configs/suspended_8x6.yaml``
+(orientation uniform in +-0.05 rad, the minimal payload); the objective is
+``min-norm`` with its default reference (the middle of the bounds).  Measured
+side by side in one run, medians over ``--repeat`` runs:
+
+* the native batch (W_u, f_cab and the bounds built inside the compiled
+  kernel), its CPU time per pose, and the bounds alone for comparison;
+* a cvxpy (DPP) and a qpsolvers/daqp per-pose loop on the first ``--subset``
+  poses (their problem data prepared in batch beforehand and not timed), with
+  their ratio to native and their largest difference from it, then the same
+  solvers behind ``TensionSolver.solve``;
+* one planning ``TensionSolver.solve()`` call from Python;
+* the peak memory of the 10^6-pose batch, in a fresh subprocess;
+* the import and first call of two fresh processes (numba's cache: the
+  second must not recompile), and of two ``wrenchset distribute`` commands.
+
+    .venv/bin/python benchmarks/bench_distribution.py [--poses 1000000] [--subset 300] [--repeat 5]
+
+Targets: native >= 2,000,000 poses/s on 2 cores; planning solve() <= 10 us;
+peak memory of the 10^6 batch <= 1 GB.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+import timeit
+from pathlib import Path
+
+import numba
+import numpy as np
+
+import wrenchset as ws
+from wrenchset.bounds import tension_bounds
+from wrenchset.distribution import TensionSolver
+from wrenchset.distribution.native import solve_native
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "configs" / "suspended_8x6.yaml"
+TARGETS = {"native": 2_000_000, "planning_us": 10.0, "memory_mb": 1024.0}
+
+
+def workspace_poses(robot: ws.Robot, count: int, seed: int = 0) -> ws.Poses:
+    rng = np.random.default_rng(seed)
+    lo, hi = robot.workspace.bounds
+    return ws.as_poses(rng.uniform(lo, hi, (count, 3)), rng.uniform(-0.05, 0.05, (count, 3)))
+
+
+def time_batch(fn, repeat: int):
+    """Median wall and CPU seconds of ``fn()`` over ``repeat`` runs, and its last value."""
+    wall, cpu = [], []
+    for _ in range(repeat):
+        start, start_cpu = time.perf_counter(), time.process_time()
+        value = fn()
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    return float(np.median(wall)), float(np.median(cpu)), value
+
+
+def pose_programs(robot, poses, fe):
+    """Per-pose data of the QP in the chord forces t, built in batch by the numpy paths:
+    W_u (P, n, m), f_e - f_cab (P, n), bounds (P, m) x 2, Hessian diagonal and linear term (P, m)."""
+    g = ws.chord_geometry(robot, poses)
+    W = ws.wrench_matrix(robot, geometry=g, basis="chord")
+    rhs = fe - ws.cable_weight_wrench(robot, geometry=g)
+    b = tension_bounds(robot, g)
+    c = g.cos_beta
+    ref = c * 0.5 * (b.t_min + b.t_max)
+    return W, rhs, b.t_min, b.t_max, 2.0 * c * c, -2.0 * c * ref, c
+
+
+def cvxpy_loop(programs, count: int):
+    """A DPP cvxpy problem built once, a new pose = new parameter values (Clarabel)."""
+    import cvxpy as cp
+
+    W, rhs, lo, hi, hdiag, q, c = (x[:count] for x in programs)
+    n, m = W.shape[1:]
+    t = cp.Variable(m)
+    pW, pb, plo, phi = cp.Parameter((n, m)), cp.Parameter(n), cp.Parameter(m), cp.Parameter(m)
+    psq, pq = cp.Parameter(m, nonneg=True), cp.Parameter(m)
+    prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(cp.multiply(psq, t)) + pq @ t),
+                      [pW @ t == pb, t >= plo, t <= phi])
+    assert prob.is_dpp()
+    out = np.full((count, m), np.nan)
+
+    def solve(p):
+        pW.value, pb.value, plo.value, phi.value = W[p], rhs[p], lo[p], hi[p]
+        psq.value, pq.value = np.sqrt(hdiag[p]), q[p]
+        prob.solve(solver=cp.CLARABEL)
+        return t.value if prob.status == "optimal" else None
+
+    solve(0)  # canonicalisation, not timed
+    start = time.perf_counter()
+    for p in range(count):
+        x = solve(p)
+        if x is not None:
+            out[p] = c[p] * x
+    return (time.perf_counter() - start) / count, out
+
+
+def qpsolvers_loop(programs, count: int, solver: str = "daqp"):
+    """``qpsolvers.solve_qp`` per pose on the prepared dense matrices."""
+    import qpsolvers
+
+    W, rhs, lo, hi, hdiag, q, c = (x[:count] for x in programs)
+    out = np.full((count, W.shape[2]), np.nan)
+    H = [np.diag(h) for h in hdiag]
+    start = time.perf_counter()
+    for p in range(count):
+        x = qpsolvers.solve_qp(H[p], q[p], A=W[p], b=rhs[p], lb=lo[p], ub=hi[p], solver=solver)
+        if x is not None:
+            out[p] = c[p] * x
+    return (time.perf_counter() - start) / count, out
+
+
+def api_loop(robot, solver: str, pose6: np.ndarray):
+    """Seconds per pose of ``TensionSolver(solver).solve`` called pose after pose."""
+    ts = TensionSolver(robot, "min-norm", solver)
+    ts.solve(pose6[0])
+    start = time.perf_counter()
+    for pose in pose6:
+        ts.solve(pose)
+    return (time.perf_counter() - start) / len(pose6)
+
+
+def planning_call_us(robot, pose6: np.ndarray, repeat: int) -> float:
+    ts = TensionSolver(robot)
+    pose = np.ascontiguousarray(pose6[0])
+    ts.solve(pose)
+    number = 5000
+    runs = timeit.repeat(lambda: ts.solve(pose), number=number, repeat=max(repeat, 5))
+    return float(np.median(runs)) / number * 1e6
+
+
+_MEMORY_SCRIPT = """
+import tracemalloc
+import numpy as np, wrenchset as ws
+from wrenchset.distribution.native import solve_native
+
+def peak_rss_mb():  # VmHWM: this process's peak resident set (ru_maxrss would include the parent's)
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith("VmHWM")) / 1024
+
+robot = ws.load_robot({config!r})
+rng = np.random.default_rng(0)
+lo, hi = robot.workspace.bounds
+poses = ws.as_poses(rng.uniform(lo, hi, ({count}, 3)), rng.uniform(-0.05, 0.05, ({count}, 3)))
+fe = ws.external_wrench(robot, poses)
+solve_native(robot, poses[:64], fe[:64])
+base = peak_rss_mb()
+tracemalloc.start()
+sol = solve_native(robot, poses, fe, objective="min-norm")
+peak = tracemalloc.get_traced_memory()[1]
+print({{"tracemalloc_mb": peak / 2**20, "rss_mb": peak_rss_mb(), "rss_before_mb": base,
+        "inputs_mb": (poses.position.nbytes + poses.rpy.nbytes + fe.nbytes) / 2**20}})
+"""
+
+_FIRST_CALL_SCRIPT = """
+import time
+start = time.perf_counter()
+import numpy as np, wrenchset as ws
+from wrenchset.distribution.native import _batch_kernel, solve_pose_into, solve_native, PoseSolver
+robot = ws.load_robot({config!r})
+solve_native(robot, ws.as_poses([[0.0, 0.0, 10.0]]))
+PoseSolver(robot).solve(np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.0]))
+elapsed = time.perf_counter() - start
+misses = sum(_batch_kernel.stats.cache_misses.values()) + sum(solve_pose_into.stats.cache_misses.values())
+print({{"seconds": elapsed, "cache_misses": misses}})
+"""
+
+
+def subprocess_dict(code: str) -> dict:
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    return eval(out.stdout.strip().splitlines()[-1])  # noqa: S307 - our own script's dict
+
+
+def cli_seconds() -> float:
+    exe = Path(sys.executable).with_name("wrenchset")
+    start = time.perf_counter()
+    subprocess.run([str(exe), "distribute", str(CONFIG), "--position", "0", "0", "10", "--json"],
+                   capture_output=True, check=True, cwd=ROOT)
+    return time.perf_counter() - start
+
+
+def row(name: str, value: str, note: str = "") -> None:
+    print(f"  {name:<46s} {value:>16s}  {note}")
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--poses", type=int, default=10**6)
+    parser.add_argument("--subset", type=int, default=300, help="poses of the cvxpy and daqp per-pose loops")
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--config", default=str(CONFIG))
+    args = parser.parse_args(argv)
+
+    robot = ws.load_robot(args.config)
+    poses = workspace_poses(robot, args.poses)
+    fe = ws.external_wrench(robot, poses)
+    pose6 = np.column_stack([poses.position, poses.rpy])
+    threads = numba.get_num_threads()
+    print(f"robot {robot.name} ({robot.m} cables, {robot.n} DOF), {args.poses:,} poses, min-norm, "
+          f"{threads} numba threads, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}")
+
+    solve_native(robot, poses[:4096], fe[:4096])  # load the cache, start the thread pool
+    tension_bounds(robot, poses[:4096])
+    wall, cpu, sol = time_batch(lambda: solve_native(robot, poses, fe, objective="min-norm"), args.repeat)
+    b_wall, b_cpu, _ = time_batch(lambda: tension_bounds(robot, poses), args.repeat)
+    status = np.bincount(sol.status, minlength=5)
+    native_rate = args.poses / wall
+    print("\nnative batch (median of %d runs)" % args.repeat)
+    row("native solve_native, W_x and bounds included", f"{native_rate:,.0f} /s",
+        f"target >= {TARGETS['native']:,} /s: {'met' if native_rate >= TARGETS['native'] else 'NOT met'}")
+    row("  CPU time per pose (all threads)", f"{cpu / args.poses * 1e9:,.0f} ns")
+    row("  poses optimal / infeasible / singular", f"{status[0]} / {status[1] + status[2]} / {status[3]}")
+    row("  active-set iterations: mean / max", f"{sol.iterations.mean():.2f} / {sol.iterations.max()}")
+    row("  worst equilibrium residual (relative)", f"{np.nanmax(sol.residual):.1e}")
+    row("bounds alone (tension_bounds), for comparison", f"{args.poses / b_wall:,.0f} /s",
+        f"CPU {b_cpu / args.poses * 1e9:,.0f} ns per pose")
+
+    count = min(args.subset, args.poses)
+    native_per_pose = wall / args.poses
+    programs = pose_programs(robot, poses[:count], fe[:count])
+    native_tau = sol.tau_x[:count]
+    print(f"\nper-pose loops on the first {count} poses (problem data prepared in batch beforehand, not timed)")
+    for name, loop in (("cvxpy (DPP, Clarabel) loop", cvxpy_loop), ("qpsolvers daqp loop", qpsolvers_loop)):
+        per_pose, tau = loop(programs, count)
+        both = sol.optimal[:count] & np.isfinite(tau).all(axis=1)
+        diff = np.abs(tau[both] - native_tau[both]).max() / np.abs(native_tau[both]).max()
+        row(name, f"{1 / per_pose:,.0f} /s",
+            f"native batch {per_pose / native_per_pose:,.0f}x faster; max |dtau_x| / max tau_x = {diff:.1e}")
+    api = min(count, 100)
+    for solver in ("cvxpy", "qpsolvers:daqp"):
+        per_pose = api_loop(robot, solver, pose6[:api])
+        row(f"TensionSolver('{solver}').solve loop ({api} poses)", f"{1 / per_pose:,.0f} /s",
+            f"native batch {per_pose / native_per_pose:,.0f}x faster")
+
+    us = planning_call_us(robot, pose6, args.repeat)
+    print("\nplanning")
+    row("TensionSolver.solve(pose), one call from Python", f"{us:.2f} us",
+        f"target <= {TARGETS['planning_us']:g} us: {'met' if us <= TARGETS['planning_us'] else 'NOT met'}")
+
+    mem = subprocess_dict(_MEMORY_SCRIPT.format(config=args.config, count=args.poses))
+    print(f"\nmemory of the {args.poses:,}-pose batch (fresh subprocess)")
+    row("tracemalloc peak during solve_native", f"{mem['tracemalloc_mb']:,.0f} MB")
+    row("peak RSS of the whole process (VmHWM)", f"{mem['rss_mb']:,.0f} MB",
+        f"target <= {TARGETS['memory_mb']:g} MB: {'met' if mem['rss_mb'] <= TARGETS['memory_mb'] else 'NOT met'}"
+        f" (before the batch {mem['rss_before_mb']:,.0f} MB; poses and f_e {mem['inputs_mb']:,.0f} MB)")
+
+    print("\nstart-up: import + first call in fresh processes (numba cache)")
+    for k in (1, 2):
+        first = subprocess_dict(_FIRST_CALL_SCRIPT.format(config=args.config))
+        row(f"process {k}: import, load robot, batch + planning call", f"{first['seconds']:.2f} s",
+            f"compiled (cache misses): {first['cache_misses']}")
+    for k in (1, 2):
+        row(f"`wrenchset distribute ... --json`, run {k}", f"{cli_seconds():.2f} s")
+
+
+if __name__ == "__main__":
+    main()

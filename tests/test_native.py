@@ -1,0 +1,415 @@
+"""The compiled native tension-distribution solver against independent solvers.
+
+Optimality is checked directly on the KKT conditions (stationarity, primal
+feasibility, complementarity, dual signs, to 1e-9) and against HiGHS
+(``scipy.optimize.linprog``) for min-sum and quadprog / Clarabel for
+min-norm (to 1e-6 relative); infeasible poses must agree with HiGHS's verdict.
+The problem data of the references (W_u, f_cab, bounds) come from the numpy
+paths of wrenchset, not from the compiled kernel.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import qpsolvers
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import sparse
+from scipy.optimize import linprog
+
+import wrenchset as ws
+from conftest import CONFIGS
+from wrenchset.bounds import BoundCode, tension_bounds
+from wrenchset.distribution.native import NativeStatus, PoseSolver, solve_native
+from wrenchset.exceptions import DistributionError
+
+OPTIMAL = NativeStatus.OPTIMAL
+
+
+@pytest.fixture(scope="module")
+def suspended() -> ws.Robot:
+    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
+
+
+# ------------------------------------------------------------------ independent problem data and checks
+def pose_data(robot, poses, fe, validity=0.0):
+    """W_u (P, n, m), rhs = f_e - f_cab (P, n), bounds (P, m) x 2 and cos beta_0 (P, m)."""
+    g = ws.chord_geometry(robot, poses)
+    W = ws.wrench_matrix(robot, geometry=g, basis="chord")
+    rhs = fe - ws.cable_weight_wrench(robot, geometry=g)
+    b = tension_bounds(robot, g, validity=validity > 0, k=validity)
+    return W, rhs, b.t_min, b.t_max, g.cos_beta, b.code
+
+
+def gradient(objective, t, c, weights, ref):
+    """d/dt of sum w (c t - ref)^2, or of sum c t."""
+    return 2.0 * weights * c * (c * t - ref) if objective == "min-norm" else c.copy()
+
+
+def kkt_errors(t, active, W, rhs, lo, hi, grad):
+    """Relative violations of the KKT conditions of min f(t), W t = rhs, lo <= t <= hi.
+
+    grad f = W^T lam + nu with nu_i >= 0 where t_i is at its lower bound,
+    nu_i <= 0 at its upper bound and nu_i = 0 elsewhere; the multipliers of
+    the active set the solver reports are found by least squares.
+    """
+    n, m = W.shape
+    on = np.flatnonzero(active)
+    A = np.hstack([W.T, np.eye(m)[:, on]])
+    x, *_ = np.linalg.lstsq(A, grad, rcond=None)
+    term = max(np.abs(grad).max(), np.abs(A * x).max(), 1e-300)
+    nu = x[n:]
+    tscale = max(np.abs(lo).max(), np.abs(hi[np.isfinite(hi)]).max(initial=0.0))
+    at = np.where(active[on] < 0, lo[on], hi[on])
+    return {
+        "stationarity": np.abs(A @ x - grad).max() / term,
+        "dual sign": max(0.0, (active[on] * nu).max(initial=0.0)) / term,
+        "complementarity": np.abs(t[on] - at).max(initial=0.0) / tscale,
+        "bounds": max(0.0, (lo - t).max(), (t - hi).max()) / tscale,
+        "equilibrium": np.abs(W @ t - rhs).max() / max(np.abs(rhs).max(), np.abs(W * t).max()),
+    }
+
+
+def assert_kkt(sol, p, W, rhs, lo, hi, c, weights, ref, tol=1e-9):
+    grad = gradient(sol.objective, sol.chord_force[p], c, weights, ref)
+    errors = kkt_errors(sol.chord_force[p], sol.active[p], W, rhs, lo, hi, grad)
+    bad = {k: v for k, v in errors.items() if not v <= tol}
+    assert not bad, f"pose {p}: KKT violated {bad}"
+
+
+def highs(W, rhs, lo, hi, cost):
+    """(feasible, objective value) of min cost^T t by HiGHS."""
+    res = linprog(cost, A_eq=W, b_eq=rhs, bounds=list(zip(lo, np.where(np.isfinite(hi), hi, None))),
+                  method="highs")
+    assert res.status in (0, 2), res.message
+    return res.status == 0, res.fun
+
+
+def reference_min_norm(W, rhs, lo, hi, c, weights, ref, solver="quadprog"):
+    """The min-norm optimum by an independent QP solver (None: infeasible)."""
+    H = np.diag(2.0 * weights * c * c)
+    q = -2.0 * weights * c * ref
+    if solver == "clarabel":  # an interior-point method, asked for a tight gap
+        return qpsolvers.solve_qp(sparse.csc_matrix(H), q, A=sparse.csc_matrix(W), b=rhs, lb=lo, ub=hi,
+                                  solver=solver, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+    return qpsolvers.solve_qp(H, q, A=W, b=rhs, lb=lo, ub=hi, solver=solver)
+
+
+def middle(lo, hi, c):
+    return c * 0.5 * (lo + hi)
+
+
+def check_against_references(robot, poses, fe, validity=0.0):
+    """Both objectives at every pose: KKT, the reference optimum, the verdict."""
+    W, rhs, lo, hi, c, code = pose_data(robot, poses, fe, validity)
+    weights = np.ones(robot.m)
+    for objective in ("min-norm", "min-sum"):
+        sol = solve_native(robot, poses, fe, objective=objective, validity=validity)
+        for p in range(len(poses)):
+            if code[p].any():
+                assert sol.status[p] == NativeStatus.INFEASIBLE_BOUNDS
+                assert sol.cable[p] == np.flatnonzero(code[p])[0] and sol.code[p] == code[p][sol.cable[p]]
+                continue
+            feasible, best = highs(W[p], rhs[p], lo[p], hi[p], c[p])
+            assert (sol.status[p] == OPTIMAL) == feasible, f"pose {p}: {NativeStatus(sol.status[p])!r}, HiGHS {feasible}"
+            if not feasible:
+                assert sol.status[p] == NativeStatus.INFEASIBLE and np.isnan(sol.tau_x[p]).all()
+                continue
+            ref = middle(lo[p], hi[p], c[p])
+            assert_kkt(sol, p, W[p], rhs[p], lo[p], hi[p], c[p], weights, ref)
+            np.testing.assert_allclose(sol.tau_x[p], c[p] * sol.chord_force[p], rtol=1e-15)
+            if objective == "min-sum":
+                assert c[p] @ sol.chord_force[p] == pytest.approx(best, rel=1e-6, abs=1e-6)
+            else:
+                t_ref = reference_min_norm(W[p], rhs[p], lo[p], hi[p], c[p], weights, ref)
+                assert t_ref is not None
+                assert np.abs(sol.chord_force[p] - t_ref).max() <= 1e-6 * np.abs(t_ref).max()
+    return sol
+
+
+# ------------------------------------------------------------------ random robots, m = n+1 ... n+6
+def random_robot(motion: str, extra: int, rng: np.random.Generator) -> ws.Robot:
+    """Anchors on a ring overhead (some low for the spatial robots), attachments on a small platform."""
+    n = 6 if motion == "spatial" else 3
+    m = n + extra
+    radius = rng.uniform(5.0, 12.0)
+    height = rng.uniform(6.0, 12.0)
+    angle = np.sort(rng.uniform(0, 2 * np.pi, m))
+    anchors = np.column_stack([radius * np.cos(angle), radius * np.sin(angle), height + rng.uniform(-1, 1, m)])
+    if motion == "spatial":
+        anchors[rng.random(m) < 0.2, 2] = rng.uniform(-2.0, 0.0)
+    size = rng.uniform(0.3, 1.0)
+    attach = np.column_stack([size * rng.uniform(-1, 1, (m, 2)), 0.3 * rng.uniform(-1, 1, m)])
+    if motion == "planar":
+        anchors[:, 1] = 0.0
+        attach[:, 1] = 0.0
+    cables = [{"anchor": a.tolist()} | ({} if motion == "point" else {"attachment": b.tolist()})
+              for a, b in zip(anchors, attach)]
+    return ws.robot_from_mapping({
+        "name": f"random-{motion}-{m}", "motion": motion,
+        "platform": {"mass": float(rng.uniform(20, 400)), "center_of_mass": [0.0, 0.0, -0.2]
+                     if motion == "spatial" else [0.0, 0.0, 0.0]},
+        "cable": {"linear_density": float(rng.uniform(0.05, 1.0)),
+                  "tension": {"min": float(rng.uniform(0, 200)), "max": float(rng.uniform(5e3, 5e4))}},
+        "cables": cables})
+
+
+def random_poses(robot: ws.Robot, rng: np.random.Generator, P: int):
+    spread = 0.3 * np.abs(robot.anchors[:, :2]).max()
+    pos = np.column_stack([rng.uniform(-spread, spread, (P, 2)), rng.uniform(0.0, 4.0, P)])
+    if robot.motion == "planar":
+        pos[:, 1] = 0.0
+        rpy = np.column_stack([np.zeros(P), rng.uniform(-0.2, 0.2, P), np.zeros(P)])
+    elif robot.motion == "point":
+        rpy = np.zeros((P, 3))
+    else:
+        rpy = rng.uniform(-0.15, 0.15, (P, 3))
+    poses = ws.as_poses(pos, rpy)
+    wrench = rng.normal(0.0, 100.0, (P, 6))
+    return poses, ws.external_wrench(robot, poses, rng.uniform(0, 300, P), wrench)
+
+
+@settings(max_examples=60)
+@given(motion=st.sampled_from(["spatial", "point", "planar"]), extra=st.integers(1, 6),
+       seed=st.integers(0, 2**32 - 1))
+def test_random_robots_agree_with_independent_solvers(motion, extra, seed):
+    rng = np.random.default_rng(seed)
+    robot = random_robot(motion, extra, rng)
+    poses, fe = random_poses(robot, rng, 6)
+    check_against_references(robot, poses, fe)
+
+
+def test_random_robots_cover_both_verdicts():
+    """The random family above is not trivially feasible (or infeasible)."""
+    rng = np.random.default_rng(3)
+    counts = np.zeros(5, dtype=int)
+    for motion in ("spatial", "point", "planar"):
+        for extra in (1, 3, 6):
+            robot = random_robot(motion, extra, rng)
+            poses, fe = random_poses(robot, rng, 20)
+            counts += np.bincount(solve_native(robot, poses, fe).status, minlength=5)
+    assert counts[OPTIMAL] > 40 and counts[NativeStatus.INFEASIBLE] > 10
+
+
+def test_suspended_robot_workspace(suspended):
+    rng = np.random.default_rng(11)
+    lo, hi = suspended.workspace.bounds
+    poses = ws.as_poses(rng.uniform(lo, hi, (40, 3)), rng.uniform(-0.1, 0.1, (40, 3)))
+    fe = ws.external_wrench(suspended, poses, rng.uniform(0, 3000, 40), rng.normal(0, 300, (40, 6)))
+    check_against_references(suspended, poses, fe)
+    check_against_references(suspended, poses, fe, validity=1.0)
+
+
+def test_weights_and_reference(suspended):
+    rng = np.random.default_rng(5)
+    poses = ws.as_poses(rng.uniform([-10, -6, 5], [10, 6, 18], (10, 3)))
+    fe = ws.external_wrench(suspended, poses, 400.0)
+    W, rhs, lo, hi, c, _ = pose_data(suspended, poses, fe)
+    weights = rng.uniform(0.2, 5.0, suspended.m)
+    ref = rng.uniform(0, 6000, suspended.m)
+    sol = solve_native(suspended, poses, fe, weights=weights, reference=ref)
+    assert sol.optimal.all()
+    for p in range(len(poses)):
+        assert_kkt(sol, p, W[p], rhs[p], lo[p], hi[p], c[p], weights, ref)
+        t_ref = reference_min_norm(W[p], rhs[p], lo[p], hi[p], c[p], weights, ref)
+        assert np.abs(sol.chord_force[p] - t_ref).max() <= 1e-6 * np.abs(t_ref).max()
+    assert (sol.active != 0).any()  # the reference pulls some cables onto their bounds
+
+
+# ------------------------------------------------------------------ limits, invariances, the square case
+def test_square_robot_is_eq26_with_the_bound_check(robocrane):
+    rng = np.random.default_rng(2)
+    poses = ws.as_poses(np.column_stack([rng.uniform(-6, 6, (30, 2)), rng.uniform(0, 5, 30)]))
+    fe = ws.external_wrench(robocrane, poses, rng.uniform(0, 4000, 30))
+    t, *_ = ws.statics.linear_square_solve(robocrane, poses, fe, robocrane.weight_per_length)
+    check_against_references(robocrane, poses, fe)
+    for objective in ("min-norm", "min-sum"):  # d = 0: one solution, whatever the objective
+        sol = solve_native(robocrane, poses, fe, objective=objective)
+        ok = sol.optimal
+        assert ok.sum() > 10 and (~ok).sum() > 0
+        np.testing.assert_allclose(sol.chord_force[ok], t[ok], rtol=1e-11)
+
+
+def test_cable_order_does_not_matter(suspended):
+    rng = np.random.default_rng(8)
+    poses = ws.as_poses(rng.uniform([-12, -8, 4], [12, 8, 19], (20, 3)), rng.uniform(-0.1, 0.1, (20, 3)))
+    fe = ws.external_wrench(suspended, poses, 250.0)
+    order = rng.permutation(suspended.m)
+    shuffled = suspended.with_changes(anchors=suspended.anchors[order], attachments=suspended.attachments[order])
+    for objective in ("min-norm", "min-sum"):
+        a = solve_native(suspended, poses, fe, objective=objective)
+        b = solve_native(shuffled, poses, fe, objective=objective)
+        np.testing.assert_array_equal(a.status, b.status)
+        assert np.nanmax(np.abs(a.tau_x[:, order] - b.tau_x)) <= 1e-8 * np.nanmax(a.tau_x)
+
+
+def point_robot(anchors, *, tension_min=1.0, tension_max=1e4, density=0.2, mass=20.0):
+    return ws.robot_from_mapping({
+        "name": "point", "motion": "point", "platform": {"mass": mass},
+        "cable": {"linear_density": density, "tension": {"min": tension_min, "max": tension_max}},
+        "anchors": [list(map(float, a)) for a in anchors]})
+
+
+def test_vertical_cable():
+    """c = 0: tau_x = 0 whatever t, the objective has no curvature in t, the equilibrium fixes it."""
+    robot = point_robot([[0, 0, 10], [-6, -5, 10], [6, -5, 10], [0, 7, 10]])
+    poses = ws.as_poses([[0.0, 0.0, 4.0], [0.0, 0.0, 6.0]])
+    fe = ws.external_wrench(robot, poses)
+    W, rhs, lo, hi, c, _ = pose_data(robot, poses, fe)
+    assert (c[:, 0] == 0).all()
+    for objective in ("min-norm", "min-sum"):
+        sol = solve_native(robot, poses, fe, objective=objective)
+        assert sol.optimal.all() and (sol.tau_x[:, 0] == 0).all() and (sol.chord_force[:, 0] > 0).all()
+        for p in range(2):
+            ref = middle(lo[p], hi[p], c[p])
+            assert_kkt(sol, p, W[p], rhs[p], lo[p], hi[p], c[p], np.ones(4), ref)
+            if objective == "min-norm":  # H is singular: quadprog cannot, Clarabel can
+                t_ref = reference_min_norm(W[p], rhs[p], lo[p], hi[p], c[p], np.ones(4), ref, solver="clarabel")
+                assert np.abs(sol.chord_force[p] - t_ref).max() <= 1e-6 * np.abs(t_ref).max()
+            else:
+                assert c[p] @ sol.chord_force[p] == pytest.approx(highs(W[p], rhs[p], lo[p], hi[p], c[p])[1],
+                                                                   rel=1e-9)
+
+
+def test_identical_vertical_cables_are_singular_for_min_norm():
+    """Two identical vertical cables: min-norm does not fix how they share the load."""
+    robot = point_robot([[0, 0, 10], [0, 0, 10], [-6, -5, 10], [6, -5, 10], [0, 7, 10]])
+    poses = ws.as_poses([[0.0, 0.0, 5.0]])
+    sol = solve_native(robot, poses)
+    assert sol.status[0] == NativeStatus.SINGULAR and np.isnan(sol.tau_x[0]).all()
+    assert "vertical" in sol.reason(0)
+    lp = solve_native(robot, poses, objective="min-sum")  # the LP has a (non-unique) optimum
+    W, rhs, lo, hi, c, _ = pose_data(robot, poses, ws.external_wrench(robot, poses))
+    assert lp.status[0] == OPTIMAL
+    assert c[0] @ lp.chord_force[0] == pytest.approx(highs(W[0], rhs[0], lo[0], hi[0], c[0])[1], rel=1e-9)
+
+
+def test_parallel_cables_from_coincident_anchors(suspended):
+    """Two cables from one anchor to one attachment: equal columns, the QP still has one optimum."""
+    anchors = suspended.anchors.copy()
+    attach = suspended.attachments.copy()
+    anchors[1], attach[1] = anchors[0], attach[0]
+    twin = suspended.with_changes(anchors=anchors, attachments=attach)
+    rng = np.random.default_rng(4)
+    poses = ws.as_poses(rng.uniform([-10, -6, 5], [10, 6, 18], (12, 3)))
+    fe = ws.external_wrench(twin, poses, 100.0)
+    sol = check_against_references(twin, poses, fe)
+    qp = solve_native(twin, poses, fe)
+    ok = qp.optimal
+    assert ok.sum() > 3
+    np.testing.assert_allclose(qp.chord_force[ok, 0], qp.chord_force[ok, 1], rtol=1e-9)
+    assert sol.optimal[ok].all()
+
+
+def test_rank_deficient_wrench_matrix(robocrane):
+    flat = robocrane.with_changes(attachments=np.zeros((6, 3)))
+    coplanar = point_robot([[-5, 0, 10], [5, 0, 10], [0, 0, 12], [-2, 0, 11]])
+    for robot, pose in ((flat, [0, 0, 2]), (coplanar, [0, 0, 5])):
+        for objective in ("min-norm", "min-sum"):
+            sol = solve_native(robot, ws.as_poses([pose]), objective=objective)
+            assert sol.status[0] == NativeStatus.SINGULAR and sol.code[0] == 1
+            assert sol.reason(0) == "the wrench matrix is rank-deficient at this pose"
+
+
+# ------------------------------------------------------------------ infeasible poses
+def test_infeasible_poses_and_their_reasons(suspended):
+    poses = ws.as_poses([[0, 0, 10], [30, 0, 10], suspended.anchors[2] - suspended.attachments[2], [0, 0, 10]])
+    fe = ws.external_wrench(suspended, poses, [0.0, 0.0, 0.0, 1e5])
+    sol = solve_native(suspended, poses, fe)
+    assert sol.status.tolist() == [OPTIMAL, NativeStatus.INFEASIBLE, NativeStatus.INFEASIBLE_BOUNDS,
+                                   NativeStatus.INFEASIBLE]
+    assert sol.reason(1) == "no cable forces within the bounds balance the wrench"  # outside the anchors' hull
+    assert sol.reason(2) == "cable 2: the attachment point is on the anchor (zero chord)"
+    assert sol.reason(0) == ""
+    assert np.isnan(sol.chord_force[1:]).all() and (sol.active[1:] == 0).all()
+    alone = solve_native(suspended, poses[:1], fe[:1])
+    np.testing.assert_array_equal(alone.chord_force[0], sol.chord_force[0])  # bad poses cost the others nothing
+
+
+def test_empty_bounds(suspended):
+    crossing = suspended.with_changes(tension_min=np.full(suspended.m, 17990.0))
+    sol = solve_native(crossing, ws.as_poses([[0, 0, 10]]))
+    assert sol.status[0] == NativeStatus.INFEASIBLE_BOUNDS and sol.code[0] == BoundCode.CROSSING
+    assert "bounds cross" in sol.reason(0)
+    sol = solve_native(suspended, ws.as_poses([[0, 0, 10]]), validity=200.0)
+    assert sol.status[0] == NativeStatus.INFEASIBLE_BOUNDS and sol.code[0] == BoundCode.VALIDITY
+    assert "Eq 13" in sol.reason(0)
+
+
+def test_iteration_cap_is_a_solver_error(suspended):
+    poses = ws.as_poses([[0.0, 0.0, 10.0]])
+    saved = ws.tol.distribution_max_iter
+    try:
+        ws.tol.distribution_max_iter = 0
+        sol = solve_native(suspended, poses, objective="min-sum")
+    finally:
+        ws.tol.distribution_max_iter = saved
+    assert sol.status[0] == NativeStatus.SOLVER_ERROR and sol.reason(0) == "active-set iteration cap reached"
+    assert NativeStatus(sol.status[0]).label == "solver-error"
+
+
+# ------------------------------------------------------------------ the planning entry point
+def test_pose_solver_matches_the_batch(suspended):
+    """One pose per call, gravity of platform and payload built inside the kernel (centre of mass off O_B)."""
+    robot = suspended.with_changes(center_of_mass=np.array([0.1, -0.2, -0.4]))
+    rng = np.random.default_rng(9)
+    P = 15
+    pose = np.column_stack([rng.uniform([-12, -8, 4], [12, 8, 19], (P, 3)), rng.uniform(-0.1, 0.1, (P, 3))])
+    wrench = rng.normal(0, 200, (P, 6))
+    poses = ws.as_poses(pose[:, :3], pose[:, 3:])
+    for objective in ("min-norm", "min-sum"):
+        batch = solve_native(robot, poses, ws.external_wrench(robot, poses, 350.0, wrench), objective=objective)
+        solver = PoseSolver(robot, objective, payload=350.0)
+        for p in range(P):
+            status = solver.solve(pose[p], wrench[p])
+            assert status == batch.status[p] == solver.status
+            np.testing.assert_allclose(solver.tau_x, batch.tau_x[p], rtol=1e-10, atol=1e-9)
+            np.testing.assert_array_equal(solver.active, batch.active[p])
+            assert solver.info[3] == batch.iterations[p]
+    solver.set_payload(0.0)
+    solver.solve(pose[0][:3])  # a position alone: zero orientation and no applied wrench
+    alone = solve_native(robot, ws.as_poses(pose[0][:3]), objective="min-sum")
+    np.testing.assert_allclose(solver.tau_x, alone.tau_x[0], rtol=1e-10)
+
+
+def test_pose_solver_errors(suspended):
+    solver = PoseSolver(suspended)
+    with pytest.raises(DistributionError, match="3 or 6"):
+        solver.solve([1.0, 2.0])
+    with pytest.raises(DistributionError, match="non-finite"):
+        solver.solve(np.array([0.0, 0.0, np.nan, 0.0, 0.0, 0.0]))
+    with pytest.raises(DistributionError, match="wrench"):
+        solver.solve(np.zeros(6), [1.0, 2.0])
+    with pytest.raises(DistributionError, match="payload"):
+        solver.set_payload(-1.0)
+
+
+# ------------------------------------------------------------------ error paths
+def test_argument_errors(suspended):
+    poses = ws.as_poses([[0, 0, 10]])
+    with pytest.raises(DistributionError, match="min-max"):
+        solve_native(suspended, poses, objective="min-max")
+    with pytest.raises(DistributionError, match="weights"):
+        solve_native(suspended, poses, weights=[1.0, 2.0])
+    with pytest.raises(DistributionError, match="weights"):
+        solve_native(suspended, poses, weights=-1.0)
+    with pytest.raises(DistributionError, match="reference"):
+        solve_native(suspended, poses, reference=np.ones(3))
+    with pytest.raises(DistributionError, match="reference"):
+        solve_native(suspended, poses, reference=np.full(8, np.inf))
+    with pytest.raises(DistributionError, match="external"):
+        solve_native(suspended, poses, np.zeros((2, 6)))
+    with pytest.raises(DistributionError, match="external"):
+        solve_native(suspended, poses, np.full(6, np.nan))
+    with pytest.raises(DistributionError, match="validity"):
+        solve_native(suspended, poses, validity=-1.0)
+    full = point_robot([[-5, 0, 10], [5, 0, 10], [0, 5, 10]])
+    short = dataclasses.replace(full, **{k: getattr(full, k)[:2] for k in (
+        "anchors", "attachments", "linear_density", "axial_stiffness", "tension_min", "tension_max")})
+    with pytest.raises(DistributionError, match="at least as many cables"):
+        solve_native(short, poses)
+    with pytest.raises(DistributionError, match="at least as many cables"):
+        PoseSolver(short)
