@@ -26,18 +26,22 @@ def robot(anchors, attachments=None, *, motion="spatial", rho=0.343, tmin=10.0, 
     return ws.robot_from_mapping(data)
 
 
-def cube_robot(**kw) -> ws.Robot:
-    """8 cables from the corners of a 6 m cube to the corners of a 0.6 m platform, crossed."""
+def singular_cube_robot(**kw) -> ws.Robot:
+    """8 cables from the corners of a 6 m cube to the corners of a 0.6 m platform turned
+    half a turn about z: every cable line meets the same linear complex, W_u has rank 5
+    at every pose (a flat available wrench set)."""
     corners = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
-    twist = corners[:, [1, 0, 2]] * [1, -1, 1]
-    return robot(3.0 * corners + [0, 0, 3.0], 0.3 * twist, **kw)
+    return robot(3.0 * corners + [0, 0, 3.0], 0.3 * corners * [-1, -1, 1], tmin=10.0, tmax=5000.0, rho=0.1, **kw)
 
 
 def twelve_robot(**kw) -> ws.Robot:
-    ang = np.linspace(0, 2 * np.pi, 12, endpoint=False)
-    anchors = np.c_[6 * np.cos(ang), 6 * np.sin(ang), np.where(np.arange(12) % 2, 6.0, 0.0)]
-    att = np.c_[0.4 * np.cos(ang + 0.7), 0.4 * np.sin(ang + 0.7), np.where(np.arange(12) % 3, 0.2, -0.2)]
-    return robot(anchors, att, **kw)
+    """12 cables from six masts (two winches each) 20 m from the centre at 25 m, to a 0.8 m platform."""
+    mast = np.linspace(0, 2 * np.pi, 6, endpoint=False)
+    ang = np.repeat(mast, 2) + np.tile([-0.02, 0.02], 6)
+    turn = np.repeat(mast, 2) + np.tile([-0.9, 0.9], 6)
+    anchors = np.c_[20 * np.cos(ang), 20 * np.sin(ang), np.full(12, 25.0)]
+    att = np.c_[0.8 * np.cos(turn), 0.8 * np.sin(turn), np.full(12, 0.5)]
+    return robot(anchors, att, tmin=100.0, tmax=18000.0, rho=0.58, mass=300.0, payload=(0.0, 500.0), **kw)
 
 
 def point_robot(anchors, **kw) -> ws.Robot:
@@ -77,9 +81,10 @@ def hull_facets(points: np.ndarray, scale=None):
     return normals[first], offsets[first], pts[h.vertices]
 
 
-def same_rows(A: np.ndarray, B: np.ndarray, atol: float) -> bool:
-    """Every row of A is within atol of a row of B and vice versa."""
-    if A.shape != B.shape:
+def same_rows(A: np.ndarray, B: np.ndarray, atol: float, count: bool = True) -> bool:
+    """Every row of A is within atol of a row of B and vice versa (and, with
+    ``count``, as many rows)."""
+    if A.shape[1:] != B.shape[1:] or (count and A.shape != B.shape):
         return False
     D = np.abs(A[:, None, :] - B[None, :, :]).max(axis=-1)
     return bool(D.min(axis=1).max() <= atol and D.min(axis=0).max() <= atol)

@@ -65,7 +65,7 @@ def test_tables_round_trip(report):
     for k, v in result.columns.items():
         np.testing.assert_array_equal(parquet[k].to_numpy(), v, err_msg=k)
         if v.dtype.kind == "f":
-            np.testing.assert_allclose(csv[k].to_numpy(), v, rtol=1e-6, equal_nan=True, err_msg=k)
+            np.testing.assert_allclose(csv[k].to_numpy(), v, rtol=1e-5, equal_nan=True, err_msg=k)
     assert len(parquet) == result.plan.total
 
 
@@ -142,12 +142,17 @@ def test_progress_lines_and_bar():
 def test_cli_report_and_resume(tmp_path, capsys):
     out = tmp_path / "cli"
     args = ["report", str(CONFIG), "--out", str(out), "--resolution", "5", "--workers", "1", "--no-interactive",
-            "--elastic-samples", "4"]
+            "--elastic-samples", "4", "--heights", "2.5"]
     assert main(args) == 0
+    run = capsys.readouterr()
+    assert "poses (100 %)" in run.err and "# Workspace report: robocrane-6x6" in run.out
+    assert sorted(p.name for p in (out / "maps").iterdir()) == [
+        f"{kind}-z+2p50.png" for kind in ("feasibility", "margin", "tension", "validity")]
     first = json.loads((out / "summary.json").read_text())
     assert first["sweep"]["resolution"] == 5 and (out / "report.html").is_file()
     # --resume takes the stored settings; nothing is recomputed
-    assert main(["report", str(CONFIG), "--out", str(out), "--resume", "--workers", "1", "--no-interactive"]) == 0
+    assert main(["report", str(CONFIG), "--out", str(out), "--resume", "--workers", "1", "--no-interactive",
+                 "--heights", "2.5"]) == 0
     again = json.loads((out / "summary.json").read_text())
     assert again["run"]["chunks_computed"] == 0 and again["run"]["chunks_reused"] == first["sweep"]["chunks"]
     assert again["sweep"]["fingerprint"] == first["sweep"]["fingerprint"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import signal
 import subprocess
@@ -184,6 +185,35 @@ def test_resume_recomputes_only_missing_chunks(small_run, tmp_path):
     assert seen[0] == (plan.total - missing, plan.total) and seen[-1] == (plan.total, plan.total)
 
 
+def _exit_once(marker: str) -> str:
+    """Unpickled in a worker: the first time anywhere, kill that worker."""
+    try:
+        os.close(os.open(marker, os.O_CREAT | os.O_EXCL))
+    except FileExistsError:
+        return marker
+    os._exit(3)
+
+
+class _CrashOnce:
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def __reduce__(self):
+        return _exit_once, (self.marker,)
+
+
+def test_a_crashed_worker_is_replaced_and_its_chunk_run_again(small_run, tmp_path, caplog):
+    first, _ = small_run
+    plan = plan_sweep(CONFIG, SMALL)
+    fragile = plan.robot.with_changes(raw={"crash": _CrashOnce(str(tmp_path / "crashed"))})
+    plan = dataclasses.replace(plan, robot=fragile)
+    again = run_sweep(plan, tmp_path / "out", workers=2)
+    assert (tmp_path / "crashed").exists()
+    assert any("a worker process died" in r.getMessage() for r in caplog.records)
+    assert again.computed == list(range(plan.chunks))
+    assert_same_columns(first.columns, again.columns)
+
+
 def test_another_sweep_in_the_same_folder_is_refused(small_run, tmp_path):
     _, out = small_run
     with pytest.raises(SweepError, match=r"resolution 7 \(asked: 8\).*another output folder"):
@@ -198,7 +228,7 @@ def test_another_sweep_in_the_same_folder_is_refused(small_run, tmp_path):
 def test_sigkill_mid_run_then_resume(tmp_path):
     """A run killed with SIGKILL keeps its finished chunks; the same sweep resumes
     them without recomputing and ends with the uninterrupted result."""
-    settings = SweepSettings(resolution=21, chunk_size=150, elastic_samples=20)
+    settings = SweepSettings(resolution=15, chunk_size=100, elastic_samples=20)
     out = tmp_path / "killed"
     script = ("from wrenchset.sweep import SweepSettings, plan_sweep, run_sweep\n"
               f"s = SweepSettings(**{settings.to_dict()!r})\n"

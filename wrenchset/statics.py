@@ -37,6 +37,7 @@ __all__ = [
     "solve_statics",
     "linear_square_solve",
     "require_square",
+    "require_in_plane",
 ]
 
 
@@ -53,16 +54,26 @@ def external_wrench(robot: Robot, poses: Poses, payload=None, wrench=None) -> np
         [N, N m] an applied wrench at O_B, added to gravity.  A 6-D wrench
         is reduced to the robot's rows.
 
+    Raises
+    ------
+    PoseError
+        A payload or wrench of the wrong shape, a negative or non-finite
+        payload, a non-finite wrench.
+
     Notes
     -----
     Gravity of platform and payload, ``[0, 0, -(M + m_p) g]``, acts at the
-    centre of mass c; its moment about O_B is ``(Q c) x F``.
+    centre of mass c; its moment about O_B is ``(Q c) x F`` (the f_e of
+    Eqs 7 and 22).
     """
     P = len(poses)
     mp = robot.payload_min if payload is None else payload
     mp = np.broadcast_to(np.asarray(mp, dtype=float), (P,)) if np.ndim(mp) == 0 else np.asarray(mp, dtype=float)
     if mp.shape != (P,):
         raise PoseError(f"payload: expected a number or {P} values, got shape {mp.shape}")
+    if not np.all(np.isfinite(mp) & (mp >= 0.0)):
+        bad = int(np.flatnonzero(~(np.isfinite(mp) & (mp >= 0.0)))[0])
+        raise PoseError(f"payload[{bad}]: expected a finite mass of at least 0 kg, got {mp[bad]!r}")
     fz = -(robot.mass + mp) * robot.gravity
     f6 = np.zeros((P, 6))
     f6[:, 2] = fz
@@ -235,6 +246,22 @@ def _linear_square_kernel(position, rpy, anchors, attachments, w, fe, rows, sing
     return t, L, c, s, status, residual
 
 
+def require_in_plane(robot: Robot, poses: Poses) -> None:
+    """Raise :class:`PoseError` unless every pose of a planar robot lies in its x-z plane.
+
+    A planar platform moves along x and z and turns about y; a pose with
+    y, roll or yaw off zero takes its cables out of the plane, where the kept
+    rows (Fx, Fz, My) no longer describe the equilibrium.
+    """
+    if robot.motion != "planar":
+        return
+    off = np.abs(np.column_stack([poses.position[:, 1], poses.rpy[:, 0], poses.rpy[:, 2]])) > tol.coincide
+    if np.any(off):
+        p = int(np.flatnonzero(off.any(axis=1))[0])
+        raise PoseError(f"poses[{p}]: {robot.name} is planar (x-z plane): y, roll and yaw must be 0, got "
+                        f"position {poses.position[p].tolist()} m and rpy {poses.rpy[p].tolist()} rad")
+
+
 def require_square(robot: Robot) -> None:
     """Raise :class:`ModelError` unless the robot has as many cables as DOF (m = n)."""
     if robot.m != robot.n:
@@ -278,9 +305,19 @@ def solve_statics(robot: Robot, position, rpy=None, *, model: str = "parabolic",
     StaticsResult
         Per-pose status, cable forces, tensions and lengths.  Poses that fail
         get their status; nothing is raised for them.
+
+    Raises
+    ------
+    ModelError
+        An unknown model, a robot with m != n, or (elastic catenary) a cable
+        without axial stiffness.
+    PoseError
+        Bad poses, payload or wrench; a pose of a planar robot off its plane.
     """
     from .cables import get_model
 
+    cable_model = get_model(model)
     poses = as_poses(position, rpy)
+    require_in_plane(robot, poses)
     fe = external_wrench(robot, poses, payload, wrench)
-    return get_model(model).square_statics(robot, poses, fe)
+    return cable_model.square_statics(robot, poses, fe)

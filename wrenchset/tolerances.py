@@ -30,6 +30,12 @@ class Tolerances:
         Relative tolerance of the catenary Newton solves: geometric residual
         relative to the chord length, equilibrium residual relative to the
         wrench scale.
+    newton_accept : float
+        A catenary statics whose final scaled residual (as for
+        ``newton_rtol``) is at most this is a solution (status ``ok``); above
+        it the pose is ``not-converged`` (or ``slack``).  Looser than
+        ``newton_rtol``, which Newton aims at, so that a pose stopped by the
+        iteration cap a step short of it still counts when it is accurate.
     newton_max_iter : int
         Iteration cap of the catenary Newton solves.
     flat : float
@@ -68,6 +74,7 @@ class Tolerances:
     coincide: float = 1e-9
     singular: float = 1e-12
     newton_rtol: float = 1e-12
+    newton_accept: float = 1e-10
     newton_max_iter: int = 60
     flat: float = 1e-9
     membership: float = 1e-9

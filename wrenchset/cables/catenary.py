@@ -42,10 +42,6 @@ __all__ = [
     "equilibrium_columns",
 ]
 
-# A Newton iterate whose scaled residual is at most this is accepted as a solution.
-_ACCEPT = 1e-10
-
-
 def _asinhc(x):
     small = np.abs(x) < 1e-4
     xs = np.where(small, 1.0, x)
@@ -257,7 +253,7 @@ class CatenaryCable(CableModel):
             t, v, l, f, it = _square_newton(geom, W1, W3, external_wrench[go], tau0[go], vz0[go], l00[go],
                                                w, kappa)
             tau[go], vz[go], l0[go], resid[go], iters[go] = t, v, l, f, it
-            converged = f <= _ACCEPT
+            converged = f <= tol.newton_accept
             was_slack = para.status[go] == StaticsStatus.SLACK
             at_zero = np.any((t <= 0.0) & (geom.span > tol.coincide), axis=1)
             failed = ~converged

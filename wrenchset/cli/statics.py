@@ -11,10 +11,10 @@ import sys
 import numpy as np
 
 from ..cables import MODELS, StaticsResult
-from ..exceptions import ModelError, PoseError
-from ..poses import as_poses, read_poses_csv
+from ..exceptions import ModelError
 from ..robot import Robot, load_robot
 from ..statics import solve_statics
+from ._poses_args import add_pose_arguments, poses_from_args
 
 __all__ = ["add_parser", "run", "payload_kg", "require_square", "statics_json", "statics_table"]
 
@@ -40,12 +40,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--model", required=True, choices=list(MODELS), help="cable model")
     p.add_argument("--payload", type=payload_kg, metavar="KG",
                    help="payload at the centre of mass [kg] (default: the robot's minimal payload)")
-    where = p.add_mutually_exclusive_group(required=True)
-    where.add_argument("--position", type=float, nargs=3, metavar=("X", "Y", "Z"), help="platform position [m]")
-    where.add_argument("--poses", metavar="FILE.csv",
-                       help="CSV file with a header and columns x, y, z [m], optionally roll, pitch, yaw [rad]")
-    p.add_argument("--rpy", type=float, nargs=3, metavar=("R", "P", "Y"),
-                   help="roll, pitch, yaw [rad] with --position (default 0 0 0)")
+    add_pose_arguments(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)
 
@@ -53,13 +48,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     robot = load_robot(args.config)
     require_square(robot, args.config)
-    if args.poses is not None:
-        if args.rpy is not None:
-            raise PoseError("--rpy goes with --position; with --poses give the orientation in the CSV's "
-                            "roll, pitch, yaw columns")
-        poses = read_poses_csv(args.poses)
-    else:
-        poses = as_poses(args.position, args.rpy)
+    poses = poses_from_args(args)
     # A pose that fails gets its status; the floating-point warnings it raises on the way say no more.
     with np.errstate(all="ignore"):
         result = solve_statics(robot, poses, model=args.model, payload=args.payload)

@@ -19,7 +19,8 @@ within the bounds ``t_lo <= t <= t_hi`` that the tension limits give
 
 W_u, f_cab and the bounds are computed inside the compiled kernel from the
 robot arrays (:func:`wrenchset.geometry.pose_chords`,
-:func:`wrenchset.statics._columns`, :func:`wrenchset.bounds.cable_bounds_into`),
+:func:`wrenchset.statics._columns`, :func:`wrenchset.bounds.cable_bounds_into`,
+:func:`wrenchset.statics.balance_residual`),
 so that nothing of size (P, n, m) is ever stored.  The optimisation itself is
 in :mod:`wrenchset.distribution._kernels`: a null-space reduction to m - n
 unknowns, then the dual active-set method of Goldfarb and Idnani (QP) or a
@@ -49,7 +50,7 @@ from ..exceptions import DistributionError
 from ..geometry import pose_chords
 from ..poses import Poses, as_poses
 from ..robot import Robot
-from ..statics import _columns, external_wrench
+from ..statics import _columns, balance_residual, external_wrench
 from ..tolerances import tol
 from . import _kernels as K
 
@@ -230,7 +231,7 @@ def _solve_pose(position, rpy, fe, weight, com, anchors, attachments, w, tmin, t
         tau_out[i] = t[i] * c[i]
     for k in range(q):
         active_out[active[k] >> 1] = -1 if (active[k] & 1) == 0 else 1
-    return K.OPTIMAL, 0, -1, iters, _residual(W, t, rhs, fe)
+    return K.OPTIMAL, 0, -1, iters, balance_residual(W, t, rhs, fe)
 
 
 @nb.njit(cache=True, inline="always")
@@ -260,22 +261,6 @@ def _far_point(a, radius, J, y) -> None:
         y[k] = -radius * a[k] / norm if norm > 0.0 else 0.0
         for l in range(d):
             J[k, l] = 1.0 if k == l else 0.0
-
-
-@nb.njit(cache=True, inline="always")
-def _residual(W, t, rhs, fe) -> float:
-    """|W t - rhs|_inf over the largest term of the balance."""
-    n, m = W.shape
-    scale = 1e-300
-    worst = 0.0
-    for k in range(n):
-        acc = -rhs[k]
-        scale = max(scale, abs(fe[k]), abs(fe[k] - rhs[k]))
-        for i in range(m):
-            acc += W[k, i] * t[i]
-            scale = max(scale, abs(W[k, i] * t[i]))
-        worst = max(worst, abs(acc))
-    return worst / scale
 
 
 @nb.njit(cache=True, parallel=True)

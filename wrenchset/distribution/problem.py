@@ -82,6 +82,12 @@ class DistributionProblem:
     def __len__(self) -> int:
         return len(self.poses)
 
+    def take(self, index: slice) -> "DistributionProblem":
+        """The same problem at some of the poses."""
+        return DistributionProblem(self.robot, self.poses[index], self.wrench[index], self.objective, self.weights,
+                                   self.reference[index], self.validity, self.A_eq, self.b_eq[index], self.G,
+                                   self.h[index])
+
     @property
     def has_constraints(self) -> bool:
         """True when the user added equalities or inequalities."""

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import Any
 
+import numba as nb
 import numpy as np
 
 from ..cables.parabolic import parabolic_state
@@ -36,6 +37,7 @@ OUTSIDE_AWS = "wrench outside the available set"
 OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraints balance the wrench"
 
 
+@nb.njit(cache=True, inline="always")
 def _mean_tension(tau_x, v_a, v_b):
     """Mean of T = sqrt(tau_x^2 + V^2) over V from v_a to v_b (V is linear along the cable).
 
@@ -43,33 +45,42 @@ def _mean_tension(tau_x, v_a, v_b):
     the range is tiny against the tension (a nearly weightless cable) the
     mean is the end tension.
     """
-    a = np.abs(tau_x)
-
-    def primitive(v):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            log_part = np.where(a > 0.0, a * a * np.arcsinh(v / np.where(a > 0.0, a, 1.0)), 0.0)
-        return 0.5 * (v * np.hypot(a, v) + log_part)
-
+    a = abs(tau_x)
+    t_b = np.sqrt(a * a + v_b * v_b)
     span = v_b - v_a
-    tb = np.hypot(a, v_b)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        mean = (primitive(v_b) - primitive(v_a)) / span
-    return np.where(np.abs(span) > 1e-6 * tb, mean, tb)
+    if not abs(span) > 1e-6 * t_b:
+        return t_b
+    upper = v_b * t_b
+    lower = v_a * np.sqrt(a * a + v_a * v_a)
+    if a > 0.0:
+        upper += a * a * np.arcsinh(v_b / a)
+        lower += a * a * np.arcsinh(v_a / a)
+    return 0.5 * (upper - lower) / span
+
+
+@nb.njit(cache=True, parallel=True)
+def _unstrained_kernel(length, tau_x, tau_z, w, ea):
+    P, m = length.shape
+    out = np.empty((P, m))
+    for p in nb.prange(P):
+        for i in range(m):
+            l0 = length[p, i]
+            for _ in range(3):  # each step gains the strain's factor, ~1e-4: 3 steps reach rounding
+                l0 = length[p, i] / (1.0 + _mean_tension(tau_x[p, i], tau_z[p, i] - w[i] * l0, tau_z[p, i]) / ea[i])
+            out[p, i] = l0
+    return out
 
 
 def unstrained_length(length, tau_x, tau_z, w, axial_stiffness) -> np.ndarray:
-    """[m] Unstrained length l0 of elastic cables that have the parabolic arc length.
+    """[m] Unstrained length l0 (P, m) of elastic cables that have the parabolic arc length.
 
     ``l0 + (1/EA) int_0^l0 T(s) ds = l``, with T of Eq 27 along the cable
     (V(s) = tau_z - w (l0 - s)), integrated in closed form; solved by
     fixed-point iteration, which converges at the rate T / EA (the strain).
     NaN where EA is not given.
     """
-    ea = np.asarray(axial_stiffness, dtype=float)
-    l0 = np.array(length, dtype=float)
-    for _ in range(4):
-        l0 = length / (1.0 + _mean_tension(tau_x, tau_z - w * l0, tau_z) / ea)
-    return l0
+    f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+    return _unstrained_kernel(f(length), f(tau_x), f(tau_z), f(w), f(axial_stiffness))
 
 
 @dataclass(frozen=True, eq=False)
@@ -170,6 +181,24 @@ class DistributionResult:
                    state.tension_a, state.tension_b, state.tension_max, state.length, l0, active, residual,
                    np.broadcast_to(np.asarray(solve_time, dtype=float), (P,)).copy(), its, state.validity_ratio)
 
+    @classmethod
+    def assemble(cls, parts, total: int) -> "DistributionResult":
+        """One result from consecutive parts (an iterable of results), filled part by part.
+
+        Only the output and the part being copied are in memory at once, so
+        that a large batch solved in chunks needs little more than its result.
+        """
+        out = None
+        start = 0
+        for part in parts:
+            if out is None:
+                arrays = {k: np.empty((total, *v.shape[1:]), dtype=v.dtype) for k, v in _arrays(part).items()}
+                out = cls(part.objective, part.solver, **arrays)
+            for k, v in _arrays(part).items():
+                getattr(out, k)[start:start + len(part)] = v
+            start += len(part)
+        return out
+
     def with_check(self, check) -> "DistributionResult":
         """The same result carrying an a-posteriori model check."""
         fields = {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -192,6 +221,11 @@ class DistributionResult:
                 rec["check"] = self.check.record(p)
             out.append(rec)
         return out
+
+
+def _arrays(result: DistributionResult) -> dict[str, np.ndarray]:
+    """The per-pose arrays of a result, by field name."""
+    return {k: getattr(result, k) for k in result.__dataclass_fields__ if k not in ("objective", "solver", "check")}
 
 
 def _json(value):

@@ -192,7 +192,7 @@ def write_workspace_report(result: SweepResult, out: str | Path, *, heights=None
     table = result.table()
     tables = [out / "poses.parquet", out / "poses.csv"]
     table.to_parquet(tables[0], index=False)
-    table.to_csv(tables[1], index=False, float_format="%.7g")
+    table.to_csv(tables[1], index=False, float_format="%.6g")
 
     maps = _maps(result, per_point, out / "maps", heights, dpi)
     mesh_dir = out / "meshes"

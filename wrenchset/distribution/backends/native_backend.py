@@ -37,11 +37,23 @@ def check_native(objective: str, has_constraints: bool) -> None:
                                 "or 'qpsolvers:SOLVER' for them")
 
 
+#: poses per call of the compiled solver: bounds the memory of the per-pose temporaries.
+CHUNK = 1 << 17
+
+
 def solve(problem, option: str | None) -> DistributionResult:
-    """All poses of ``problem`` with the native solver."""
+    """All poses of ``problem`` with the native solver, in chunks of :data:`CHUNK` poses."""
     if option:
         raise DistributionError(f"solver 'native' takes no option, got 'native:{option}'")
     check_native(problem.objective, problem.has_constraints)
+    P = len(problem)
+    if P <= CHUNK:
+        return _solve_chunk(problem)
+    parts = (_solve_chunk(problem.take(slice(s, s + CHUNK))) for s in range(0, P, CHUNK))
+    return DistributionResult.assemble(parts, P)
+
+
+def _solve_chunk(problem) -> DistributionResult:
     start = time.perf_counter()
     sol = solve_native(problem.robot, problem.poses, problem.wrench, objective=problem.objective,
                        weights=problem.weights, reference=problem.reference if problem.reference_given else None,

@@ -1,0 +1,181 @@
+"""Capacity margin and wrench feasibility: hand-computed values, LP agreement, invariance, batches."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import wrenchset as ws
+from aws_cases import hull_facets, corners, lp_feasible, point_robot, robot, singular_cube_robot, statics, twelve_robot
+from conftest import CONFIGS
+from wrenchset.aws import (MarginStatus, RequiredWrenchSet, available_wrench_set, capacity_margin,
+                           required_wrench_set)
+from wrenchset.exceptions import WrenchSetError
+
+TMIN, TMAX = 100.0, 1000.0
+
+
+@pytest.fixture(scope="module")
+def suspended() -> ws.Robot:
+    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
+
+
+@pytest.fixture(scope="module")
+def axes_robot() -> ws.Robot:
+    """A point mass at the origin held by three almost weightless cables along +x, +y, +z:
+    W_u = I, so the AWS is the box [TMIN, TMAX]^3."""
+    return point_robot([[-10.0, 0, 0], [0, -10.0, 0], [0, 0, -10.0]], rho=1e-9, tmin=TMIN, tmax=TMAX, mass=1.0)
+
+
+# --------------------------------------------------------------------------- hand-computed box
+@pytest.mark.parametrize("wrench, expected", [
+    ([500.0, 400.0, 300.0], 200.0),   # nearest face z = 100
+    ([950.0, 500.0, 500.0], 50.0),    # nearest face x = 1000
+    ([1100.0, 500.0, 500.0], -100.0),  # 100 N beyond x = 1000
+    ([50.0, 1200.0, 500.0], -200.0),  # the largest facet violation, y = 1000 by 200
+    ([100.0, 500.0, 500.0], 0.0),     # on the face x = 100
+])
+def test_margin_of_a_point_in_a_box(axes_robot, wrench, expected):
+    aws = available_wrench_set(axes_robot, [0.0, 0.0, 0.0])
+    assert aws.margin(wrench) == pytest.approx(expected, abs=1e-4)
+    res = capacity_margin(axes_robot, [[0.0, 0.0, 0.0]], wrench)
+    assert res.margin[0] == pytest.approx(expected, abs=1e-4)
+    assert res.feasible[0] == (expected >= 0)
+
+
+def test_margin_of_a_box_in_a_box(axes_robot):
+    box = RequiredWrenchSet.box([300.0, 200.0, 400.0], [600.0, 850.0, 500.0])
+    assert available_wrench_set(axes_robot, [0.0, 0.0, 0.0]).margin(box) == pytest.approx(100.0, abs=1e-4)
+    wide = RequiredWrenchSet.box([300.0, 50.0, 400.0], [600.0, 850.0, 500.0])
+    res = capacity_margin(axes_robot, [[0.0, 0.0, 0.0]], wide)
+    assert res.margin[0] == pytest.approx(-50.0, abs=1e-4) and not res.feasible[0]
+    hull = RequiredWrenchSet.from_vertices([[300.0, 200.0, 400.0], [950.0, 500.0, 500.0]])
+    assert capacity_margin(axes_robot, [[0.0, 0.0, 0.0]], hull).margin[0] == pytest.approx(50.0, abs=1e-4)
+
+
+def test_margin_with_gravity_and_a_payload_range(axes_robot):
+    # gravity of 1 kg + 0..50 kg payload along -z, plus a constant applied wrench
+    R = required_wrench_set(axes_robot.with_changes(payload_max=50.0)) + RequiredWrenchSet.point([500, 500, 1000, 0, 0, 0])
+    # z spans 1000 - 51 g .. 1000 - g: the lightest payload is 9.81 N from TMAX
+    assert available_wrench_set(axes_robot, [0.0, 0.0, 0.0]).margin(R) == pytest.approx(9.81, abs=1e-4)
+
+
+# --------------------------------------------------------------------------- scaled space
+def test_margin_is_the_distance_to_the_hull_in_the_scaled_space(suspended):
+    position, rpy = [4.0, -3.0, 11.0], [0.05, 0.0, 0.3]
+    Wx, fcab, lo, hi = statics(suspended, position, rpy)
+    w = fcab + Wx @ (lo + 0.3 * (hi - lo))
+    for length in (0.25, 1.0, 4.0):
+        scale = np.r_[np.ones(3), np.full(3, 1.0 / length)]
+        normals, offsets, _ = hull_facets(corners(Wx, fcab, lo, hi), scale)
+        expected = np.min(offsets - normals @ (scale * w))
+        res = capacity_margin(suspended, [position], w, rpy=[rpy], characteristic_length=length)
+        assert res.characteristic_length == length
+        assert res.margin[0] == pytest.approx(expected, rel=1e-9)
+    # default: the platform radius, |(0.8, 0.6, 0.5)| m
+    assert capacity_margin(suspended, [position], w, rpy=[rpy]).characteristic_length == pytest.approx(1.25 ** 0.5)
+
+
+# --------------------------------------------------------------------------- agreement with an LP
+@settings(max_examples=25)
+@given(seed=st.integers(0, 2**31 - 1))
+def test_feasibility_of_the_default_required_set_agrees_with_an_lp(suspended, seed):
+    rng = np.random.default_rng(seed)
+    lo_ws, hi_ws = suspended.workspace.bounds
+    position = lo_ws + rng.uniform(size=3) * (hi_ws - lo_ws)
+    rpy = rng.uniform(-0.1, 0.1, 3)
+    R = required_wrench_set(suspended)
+    res = capacity_margin(suspended, [position], rpy=[rpy])
+    aws = available_wrench_set(suspended, position, rpy)
+    assert res.margin[0] == pytest.approx(aws.margin(R), rel=1e-9, abs=1e-9)
+    if abs(res.margin[0]) < 1e-6 * aws.zonotope.size:
+        return
+    Wx, fcab, lo, hi = statics(suspended, position, rpy)
+    lp = all(lp_feasible(Wx, fcab, lo, hi, w) for w in R.at(suspended, rpy).corners())
+    assert bool(res.feasible[0]) == lp == aws.feasible(R)
+
+
+def test_default_required_set_of_the_robot_file(suspended):
+    R = required_wrench_set(suspended).at(suspended)
+    # gravity segment x disturbance box (6 generators) x {0, the pushing wrench}
+    assert R.generators.shape == (6, 7) and len(R.vertices) == 2
+    assert R.centre[2] == pytest.approx(-(300 + 250) * 9.81)
+    corner = R.corners()
+    assert corner[:, 2].min() == pytest.approx(-800 * 9.81 - 100) and corner[:, 0].max() == pytest.approx(700)
+    assert required_wrench_set(suspended, payload=120.0).at(suspended).generators.shape == (6, 6)
+    bare = required_wrench_set(suspended, disturbance=False, wrenches=False).at(suspended)
+    assert bare.generators.shape == (6, 1) and len(bare.vertices) == 0
+
+
+# --------------------------------------------------------------------------- invariance
+@pytest.mark.parametrize("angle, shift", [(0.7, [3.0, -2.0, 1.5]), (-2.1, [-10.0, 4.0, -3.0])])
+def test_margin_unchanged_by_a_rigid_motion_of_the_whole_robot(suspended, angle, shift):
+    # a centre-of-mass offset makes the gravity moment turn with the platform
+    base = robot(suspended.anchors, suspended.attachments, rho=0.58, tmin=100.0, tmax=18000.0, mass=300.0,
+                 com=(0.2, -0.1, -0.3), payload=(0.0, 500.0))
+    Rz = ws.rotation_matrices([[0.0, 0.0, angle]])[0]
+    moved = base.with_changes(anchors=base.anchors @ Rz.T + shift)
+    rng = np.random.default_rng(3)
+    pos = np.c_[rng.uniform(-19, 19, (20, 2)), rng.uniform(3, 23, 20)]
+    rpy = rng.uniform(-0.1, 0.1, (20, 3))
+    before = capacity_margin(base, pos, rpy=rpy)
+    after = capacity_margin(moved, pos @ Rz.T + shift, rpy=rpy + [0.0, 0.0, angle])
+    assert np.allclose(after.margin, before.margin, rtol=1e-9, atol=1e-9 * 1e4)
+    assert np.array_equal(after.feasible, before.feasible) and 0 < before.feasible.sum() < 20
+
+
+# --------------------------------------------------------------------------- batches
+@pytest.mark.parametrize("config", ["suspended_8x6", "planar_4x3", "stadium_cam_4x3", "twelve"])
+def test_batch_agrees_with_the_polytope_of_each_pose(config):
+    rob = twelve_robot() if config == "twelve" else ws.load_robot(CONFIGS / f"{config}.yaml")
+    rng = np.random.default_rng(7)
+    lo, hi = rob.workspace.bounds if rob.workspace is not None else ([-8, -8, 5.0], [8, 8, 18.0])
+    pos = lo + rng.uniform(size=(6, 3)) * (np.asarray(hi) - lo)
+    rpy = np.zeros((6, 3)) if rob.motion != "spatial" else rng.uniform(-0.1, 0.1, (6, 3))
+    res = capacity_margin(rob, pos, rpy=rpy)
+    for p in range(len(pos)):
+        aws = available_wrench_set(rob, pos[p], rpy[p])
+        assert res.margin[p] == pytest.approx(aws.margin(), rel=1e-9, abs=1e-9)
+        assert res.feasible[p] == aws.feasible()
+    assert np.all(res.status == MarginStatus.OK)
+
+
+def test_empty_and_flat_poses_in_a_batch(suspended):
+    weak = suspended.with_changes(tension_max=np.r_[5.0, suspended.tension_max[1:]])
+    res = capacity_margin(weak, [[0, 0, 10.0], [2, 2, 12.0]])
+    assert np.all(res.status == MarginStatus.EMPTY) and np.all(res.margin == -np.inf) and not res.feasible.any()
+    flat = singular_cube_robot()
+    res = capacity_margin(flat, [[0.2, 0.1, 3.0], [-0.3, 0.2, 2.5]])
+    assert np.all(res.status == MarginStatus.FLAT)
+    for p, position in enumerate([[0.2, 0.1, 3.0], [-0.3, 0.2, 2.5]]):
+        aws = available_wrench_set(flat, position)
+        assert res.margin[p] == aws.margin() <= 1e-9 * aws.zonotope.size
+    # a wrench off the flat set's hull is infeasible, by its distance to the hull
+    E, e = aws.equalities
+    off = aws.centre + 50.0 * E[0]
+    res = capacity_margin(flat, [[-0.3, 0.2, 2.5]], off)
+    assert not res.feasible[0] and res.margin[0] < -1.0
+
+
+# --------------------------------------------------------------------------- errors
+def test_bad_required_sets(suspended, axes_robot):
+    with pytest.raises(WrenchSetError, match=r"lower corner above upper corner in component\(s\) \[1\]"):
+        RequiredWrenchSet.box([0, 5, 0], [1, 1, 1])
+    with pytest.raises(WrenchSetError, match="4 components for a robot of 6 DOF"):
+        capacity_margin(suspended, [[0, 0, 10.0]], [1.0, 2.0, 3.0, 4.0])
+    with pytest.raises(WrenchSetError, match=r"expected shape \(k, 6\) or \(k, n\)"):
+        RequiredWrenchSet.from_vertices([1.0, 2.0, 3.0])
+    with pytest.raises(WrenchSetError, match="at least one wrench"):
+        RequiredWrenchSet.from_vertices(np.zeros((0, 6)))
+    with pytest.raises(WrenchSetError, match="non-finite"):
+        RequiredWrenchSet.point([0, 0, np.nan, 0, 0, 0])
+    with pytest.raises(WrenchSetError, match=r"expected 0 <= min <= max \[kg\]"):
+        required_wrench_set(suspended, payload=(200.0, 100.0))
+    with pytest.raises(WrenchSetError, match="positive length"):
+        capacity_margin(suspended, [[0, 0, 10.0]], characteristic_length=0.0)
+    with pytest.raises(WrenchSetError, match="give both with 6 components"):
+        RequiredWrenchSet.point([0, 0, 1.0]) + RequiredWrenchSet.point(np.zeros(6))
+    with pytest.raises(WrenchSetError, match="take it at an orientation first"):
+        required_wrench_set(axes_robot).support(np.eye(3))
