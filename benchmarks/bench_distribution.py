@@ -75,11 +75,14 @@ def pose_programs(robot, poses, fe):
     return W, rhs, b.t_min, b.t_max, 2.0 * c * c, -2.0 * c * ref, c
 
 
-def cvxpy_loop(programs, count: int):
-    """A DPP cvxpy problem built once, a new pose = new parameter values (Clarabel)."""
+def cvxpy_loop(programs, count: int, scale: float):
+    """A DPP cvxpy problem built once, a new pose = new parameter values (Clarabel,
+    tight tolerances, forces in units of ``scale`` [N] so that they are of order one)."""
     import cvxpy as cp
 
     W, rhs, lo, hi, hdiag, q, c = (x[:count] for x in programs)
+    rhs, lo, hi, q = rhs / scale, lo / scale, hi / scale, q / scale
+    eps = ws.tol.solver_accuracy
     n, m = W.shape[1:]
     t = cp.Variable(m)
     pW, pb, plo, phi = cp.Parameter((n, m)), cp.Parameter(n), cp.Parameter(m), cp.Parameter(m)
@@ -92,8 +95,8 @@ def cvxpy_loop(programs, count: int):
     def solve(p):
         pW.value, pb.value, plo.value, phi.value = W[p], rhs[p], lo[p], hi[p]
         psq.value, pq.value = np.sqrt(hdiag[p]), q[p]
-        prob.solve(solver=cp.CLARABEL)
-        return t.value if prob.status == "optimal" else None
+        prob.solve(solver=cp.CLARABEL, tol_gap_abs=eps, tol_gap_rel=eps, tol_feas=eps)
+        return scale * t.value if prob.status == "optimal" else None
 
     solve(0)  # canonicalisation, not timed
     start = time.perf_counter()
@@ -217,7 +220,8 @@ def main(argv=None) -> None:
     print("\nnative batch (median of %d runs)" % args.repeat)
     row("native solve_native, W_x and bounds included", f"{native_rate:,.0f} /s",
         f"target >= {TARGETS['native']:,} /s: {'met' if native_rate >= TARGETS['native'] else 'NOT met'}")
-    row("  CPU time per pose (all threads)", f"{cpu / args.poses * 1e9:,.0f} ns")
+    row("  CPU time per pose (all threads)", f"{cpu / args.poses * 1e9:,.0f} ns",
+        f"(threads / CPU time per pose = {threads * args.poses / cpu:,.0f} /s: the rate with every core free)")
     row("  poses optimal / infeasible / singular", f"{status[0]} / {status[1] + status[2]} / {status[3]}")
     row("  active-set iterations: mean / max", f"{sol.iterations.mean():.2f} / {sol.iterations.max()}")
     row("  worst equilibrium residual (relative)", f"{np.nanmax(sol.residual):.1e}")
@@ -229,7 +233,9 @@ def main(argv=None) -> None:
     programs = pose_programs(robot, poses[:count], fe[:count])
     native_tau = sol.tau_x[:count]
     print(f"\nper-pose loops on the first {count} poses (problem data prepared in batch beforehand, not timed)")
-    for name, loop in (("cvxpy (DPP, Clarabel) loop", cvxpy_loop), ("qpsolvers daqp loop", qpsolvers_loop)):
+    scale = float(robot.tension_max.max())
+    for name, loop in (("cvxpy (DPP, Clarabel) loop", lambda p, k: cvxpy_loop(p, k, scale)),
+                       ("qpsolvers daqp loop", qpsolvers_loop)):
         per_pose, tau = loop(programs, count)
         both = sol.optimal[:count] & np.isfinite(tau).all(axis=1)
         diff = np.abs(tau[both] - native_tau[both]).max() / np.abs(native_tau[both]).max()

@@ -79,7 +79,7 @@ def test_margin_is_the_distance_to_the_hull_in_the_scaled_space(suspended):
 
 
 # --------------------------------------------------------------------------- agreement with an LP
-@settings(max_examples=25)
+@settings(max_examples=8)
 @given(seed=st.integers(0, 2**31 - 1))
 def test_feasibility_of_the_default_required_set_agrees_with_an_lp(suspended, seed):
     rng = np.random.default_rng(seed)

@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from pycapacity.algorithms import hyper_plane_shift_method
+from scipy.optimize import linprog
 
 import wrenchset as ws
 from aws_cases import (corners, hull_facets, lp_feasible, point_robot, robot, same_rows, singular_cube_robot,
@@ -217,3 +218,27 @@ def test_bad_zonotope_input():
         Zonotope(np.zeros(3), np.zeros((4, 2)))
     with pytest.raises(WrenchSetError, match="scale must be 3 positive numbers"):
         Zonotope(np.zeros(3), np.eye(3), scale=[1.0, 0.0, 1.0])
+
+
+def test_symmetric_pose_with_polygonal_facets_against_the_corner_hull():
+    # at the centre the twelve-cable robot's generators are far from general position:
+    # facets with seven generators, found by recursion into their hyperplanes
+    rob = twelve_robot()
+    aws = available_wrench_set(rob, [0.0, 0.0, 10.0])
+    assert {len(on) for on in aws.incidence} == {128}
+    Wx, fcab, lo, hi = statics(rob, [0.0, 0.0, 10.0])
+    pts = corners(Wx, fcab, lo, hi)
+    normals, offsets, verts = hull_facets(pts)
+    size = np.abs(pts).max()
+    assert same_rows(np.c_[aws.normals, aws.offsets / size], np.c_[normals, offsets / size], 1e-9)
+    # qhull also lists some boundary corners as vertices; they are not: no direction
+    # makes their sign vector the signs of W_u^T x
+    near = np.abs(verts[:, None, :] - aws.vertices[None]).max(-1).min(1) <= 1e-9 * size
+    assert same_rows(aws.vertices / size, verts[near] / size, 1e-9)
+    signs = np.array(np.unravel_index(np.arange(len(pts)), (2,) * rob.m)).T * 2.0 - 1.0
+    for p in verts[~near]:
+        sigma = signs[np.abs(pts - p).max(1).argmin()]
+        assert abs(aws.zonotope.point_margins(p)[0]) <= 1e-9 * size
+        cone = linprog(np.zeros(6), A_ub=-(sigma[:, None] * aws.wrench_matrix.T), b_ub=-np.ones(rob.m),
+                       bounds=[(None, None)] * 6, method="highs")
+        assert cone.status == 2

@@ -57,6 +57,15 @@ def test_csv_poses_objective_solver_and_infeasible(capsys, tmp_path, suspended):
     np.testing.assert_allclose(doc["poses"][0]["tension_max"], ref.tension_max[0], rtol=1e-9)
 
 
+def test_solver_banners_stay_off_the_json(tmp_path):
+    """HiGHS prints a banner from C; the JSON on standard output must still parse."""
+    proc = subprocess.run([sys.executable, "-m", "wrenchset", "distribute", CONFIG, "--position", "0", "0", "10",
+                           "--solver", "qpsolvers:highs", "--objective", "min-sum", "--json"],
+                          capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["poses"][0]["status"] == "optimal"
+
+
 def test_check_figures(capsys, suspended):
     doc = run_json(capsys, "--position", "0", "0", "10", "--check")
     ck = doc["poses"][0]["check"]

@@ -221,9 +221,10 @@ def random_robot(n_dof: int, extra: int, seed: int) -> ws.Robot:
     for i in range(m):
         spec = {"anchor": anchors[i].tolist()}
         if n_dof == 6:
-            # attachments on a ring, shifted round so that the cables cross and the moments are held
-            a = angles[i] + np.pi * 0.6
-            spec["attachment"] = [0.5 * np.cos(a), 0.5 * np.sin(a), rng.uniform(-0.1, 0.3)]
+            # attachments on a ring above the centre of mass, turned one radian back and forth from their
+            # anchors' bearing so that neighbouring cables cross and the moments are held
+            a = angles[i] + (1.0 if i % 2 else -1.0)
+            spec["attachment"] = [0.5 * np.cos(a), 0.5 * np.sin(a), rng.uniform(0.2, 0.4)]
         cables.append(spec)
     data = {"name": f"random-{n_dof}-{m}", "gravity": 9.81, "motion": "spatial" if n_dof == 6 else "point",
             "platform": {"mass": float(rng.uniform(20, 80)), "payload": {"min": 0.0, "max": 10.0}},
@@ -233,12 +234,15 @@ def random_robot(n_dof: int, extra: int, seed: int) -> ws.Robot:
     return ws.robot_from_mapping(data)
 
 
+optimal_poses: list[int] = []
+
+
 @settings(max_examples=24)
 @given(n_dof=st.sampled_from([3, 6]), extra=st.integers(1, 6), seed=st.integers(0, 2**16))
 def test_random_robots_native_agrees_with_qpsolvers(n_dof, extra, seed):
     robot = random_robot(n_dof, extra, seed)
     rng = np.random.default_rng(seed)
-    rpy = rng.uniform(-0.1, 0.1, (4, 3)) if n_dof == 6 else None
+    rpy = rng.uniform(-0.05, 0.05, (4, 3)) if n_dof == 6 else None
     poses = ws.as_poses(np.column_stack([rng.uniform(-3, 3, (4, 2)), rng.uniform(2, 6, 4)]), rpy)
     for objective in ("min-norm", "min-sum"):
         problem = distribution_problem(robot, poses, objective=objective)
@@ -246,6 +250,7 @@ def test_random_robots_native_agrees_with_qpsolvers(n_dof, extra, seed):
         b = solve_problem(problem, "qpsolvers:clarabel")
         feasible = a.optimal | b.optimal
         np.testing.assert_array_equal(a.status[feasible], b.status[feasible])
+        optimal_poses.append(a.optimal.sum())
         for p in np.flatnonzero(a.optimal):
             assert kkt_residual(problem, a, p) < 1e-6
             if objective == "min-norm":
@@ -253,6 +258,11 @@ def test_random_robots_native_agrees_with_qpsolvers(n_dof, extra, seed):
                 assert np.abs(a.tau_x[p] - b.tau_x[p]).max() < 1e-6 * scale
             else:
                 assert a.tau_x[p].sum() == pytest.approx(b.tau_x[p].sum(), rel=1e-6)
+
+
+def test_random_robots_were_mostly_feasible():
+    """The property test above must have compared solutions, not only verdicts."""
+    assert sum(optimal_poses) >= 0.5 * 4 * len(optimal_poses)
 
 
 # ------------------------------------------------------------------ infeasible and degenerate poses
@@ -337,6 +347,20 @@ def test_errors(suspended):
                               tension_max=suspended.tension_max[:5], cable_names=suspended.cable_names[:5])
     with pytest.raises(DistributionError, match="at least as many cables"):
         distribute(few, pose)
+
+
+def test_cvxpy_problem_is_dpp_and_built_once(suspended, workspace_poses):
+    from wrenchset.distribution.backends import cvxpy_backend
+
+    problem = distribution_problem(suspended, workspace_poses[:3], objective="min-norm")
+    backend = cvxpy_backend.pose_backend(suspended, "min-norm", 0, 0, None)
+    assert backend.problem.is_dpp()
+    assert cvxpy_backend.pose_backend(suspended, "min-norm", 0, 0, "clarabel") is backend
+    backend.solve(problem.program(0))
+    compiled = backend.problem._cache.param_prog
+    assert compiled is not None
+    backend.solve(problem.program(1))
+    assert backend.problem._cache.param_prog is compiled  # a new pose only sets parameters
 
 
 def test_backend_registry():

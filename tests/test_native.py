@@ -413,3 +413,8 @@ def test_argument_errors(suspended):
         solve_native(short, poses)
     with pytest.raises(DistributionError, match="at least as many cables"):
         PoseSolver(short)
+
+
+def test_empty_batch(suspended):
+    sol = solve_native(suspended, ws.as_poses(np.zeros((0, 3))), objective="min-sum", geometry=True)
+    assert sol.chord_force.shape == (0, suspended.m) and sol.status.shape == (0,) and sol.length.shape == (0, 8)

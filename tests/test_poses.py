@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -143,3 +145,22 @@ def test_unreadable_csv(tmp_path):
     binary.write_bytes(b"x,y,z\n\xff,1,2\n")
     with pytest.raises(ws.PoseError, match="binary.csv: not a UTF-8 text file"):
         ws.read_poses_csv(binary)
+
+
+@given(angles)
+def test_compiled_chords_use_the_same_rotation(rpy):
+    """The per-pose kernels and ``rotation_matrices`` share one implementation of R."""
+    from wrenchset.geometry import chord_geometry
+
+    robot = ws.load_robot(Path(__file__).resolve().parents[1] / "configs" / "robocrane_6x6.yaml")
+    rpy = np.array(rpy)
+    position = np.arange(3.0 * len(rpy)).reshape(-1, 3)
+    geom = chord_geometry(robot, ws.as_poses(position, rpy))
+    arms = np.einsum("pij,mj->pmi", Rotation.from_euler("ZYX", rpy[:, ::-1]).as_matrix(), robot.attachments)
+    np.testing.assert_allclose(geom.arm, arms, atol=1e-14)
+    np.testing.assert_allclose(geom.chord, position[:, None, :] + arms - robot.anchors, atol=1e-13)
+
+
+def test_rotation_matrices_refuse_a_wrong_shape():
+    with pytest.raises(ws.PoseError, match=r"rpy: expected shape \(3,\) or \(P, 3\), got \(2,\)"):
+        ws.rotation_matrices([0.1, 0.2])

@@ -213,3 +213,22 @@ def test_small_and_large_batches_give_the_same_numbers(robocrane):
         small = ws.solve_statics(robocrane, poses[:10], model=model).cables
         assert np.array_equal(large.tension_max[:10], small.tension_max)
         assert numba.get_num_threads() == threads
+
+
+def test_a_planar_robot_refuses_poses_off_its_plane():
+    robot = planar_robot()
+    assert ws.solve_statics(robot, [1.0, 0.0, 2.0], [0.0, 0.1, 0.0], model="parabolic").ok[0]
+    for position, rpy in (([1.0, 0.5, 2.0], [0.0, 0.0, 0.0]), ([1.0, 0.0, 2.0], [0.1, 0.0, 0.0]),
+                          ([1.0, 0.0, 2.0], [0.0, 0.0, -0.1])):
+        for model in MODELS:
+            with pytest.raises(ws.PoseError, match=r"poses\[1\]: planar is planar \(x-z plane\): y, roll and yaw"):
+                ws.solve_statics(robot, [[0.0, 0.0, 1.0], position], [[0.0, 0.2, 0.0], rpy], model=model)
+
+
+@pytest.mark.parametrize("payload, index", [(-1.0, 0), ([0.0, np.nan], 1), ([5.0, -0.5], 1), (np.inf, 0)])
+def test_a_negative_or_non_finite_payload_is_refused(robocrane, payload, index):
+    poses = robocrane_poses(2)
+    with pytest.raises(ws.PoseError, match=rf"payload\[{index}\]: expected a finite mass of at least 0 kg"):
+        ws.external_wrench(robocrane, poses, payload=payload)
+    with pytest.raises(ws.PoseError, match="payload"):
+        ws.solve_statics(robocrane, poses, model="parabolic", payload=payload)

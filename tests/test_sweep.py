@@ -123,8 +123,9 @@ def test_a_failing_pose_gets_a_status_and_the_rest_is_computed(robocrane, monkey
     above_anchors = [0.0, 0.0, 9.5]  # every cable would have to push
     poses = ws.as_poses(inside + [above_anchors])
     cols = evaluate_poses(robocrane, poses, np.arange(3), 3, 0)
-    assert list(cols["status_heavy"][:2]) == ["ok", "ok"]
-    assert cols["status_heavy"][2] != "ok" and not cols["feasible"][2]
+    assert list(cols["status_heavy"][:2]) == ["optimal", "optimal"]
+    assert list(cols["status_heavy"][2:]) == ["infeasible"]
+    assert not cols["feasible"][2] and cols["margin"][2] < 0
     assert np.isnan(cols["tension_peak_heavy"][2])
 
     real = evaluate_module._capacity

@@ -18,27 +18,10 @@ import numba as nb
 import numpy as np
 
 from .parallel import threads_for
-from .poses import Poses
+from .poses import Poses, rotation_into
 from .robot import Robot
 
 __all__ = ["ChordGeometry", "chord_geometry"]
-
-
-@nb.njit(cache=True, inline="always")
-def rotation_into(roll: float, pitch: float, yaw: float, R: np.ndarray) -> None:
-    """Write ``Rz(yaw) Ry(pitch) Rx(roll)`` into the 3x3 array R."""
-    cr, sr = np.cos(roll), np.sin(roll)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    R[0, 0] = cy * cp
-    R[0, 1] = cy * sp * sr - sy * cr
-    R[0, 2] = cy * sp * cr + sy * sr
-    R[1, 0] = sy * cp
-    R[1, 1] = sy * sp * sr + cy * cr
-    R[1, 2] = sy * sp * cr - cy * sr
-    R[2, 0] = -sp
-    R[2, 1] = cp * sr
-    R[2, 2] = cp * cr
 
 
 @nb.njit(cache=True, inline="always")

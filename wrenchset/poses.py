@@ -13,6 +13,7 @@ import csv
 from dataclasses import dataclass
 from pathlib import Path
 
+import numba as nb
 import numpy as np
 
 from .exceptions import PoseError
@@ -97,22 +98,44 @@ def _as_batch(value, name: str) -> np.ndarray:
     return a
 
 
-def rotation_matrices(rpy: np.ndarray) -> np.ndarray:
-    """``Rz(yaw) Ry(pitch) Rx(roll)`` for each row of ``rpy`` (P, 3) [rad] -> (P, 3, 3)."""
-    rpy = np.atleast_2d(np.asarray(rpy, dtype=float))
-    cr, cp, cy = np.cos(rpy.T)
-    sr, sp, sy = np.sin(rpy.T)
-    R = np.empty(rpy.shape[:1] + (3, 3))
-    R[:, 0, 0] = cy * cp
-    R[:, 0, 1] = cy * sp * sr - sy * cr
-    R[:, 0, 2] = cy * sp * cr + sy * sr
-    R[:, 1, 0] = sy * cp
-    R[:, 1, 1] = sy * sp * sr + cy * cr
-    R[:, 1, 2] = sy * sp * cr - cy * sr
-    R[:, 2, 0] = -sp
-    R[:, 2, 1] = cp * sr
-    R[:, 2, 2] = cp * cr
+@nb.njit(cache=True, inline="always")
+def rotation_into(roll: float, pitch: float, yaw: float, R: np.ndarray) -> None:
+    """Write ``Rz(yaw) Ry(pitch) Rx(roll)`` into the 3x3 array R (the one
+    implementation of the convention, shared by the compiled kernels)."""
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    R[0, 0] = cy * cp
+    R[0, 1] = cy * sp * sr - sy * cr
+    R[0, 2] = cy * sp * cr + sy * sr
+    R[1, 0] = sy * cp
+    R[1, 1] = sy * sp * sr + cy * cr
+    R[1, 2] = sy * sp * cr - cy * sr
+    R[2, 0] = -sp
+    R[2, 1] = cp * sr
+    R[2, 2] = cp * cr
+
+
+@nb.njit(cache=True)
+def _rotations(rpy: np.ndarray) -> np.ndarray:
+    R = np.empty((rpy.shape[0], 3, 3))
+    for p in range(rpy.shape[0]):
+        rotation_into(rpy[p, 0], rpy[p, 1], rpy[p, 2], R[p])
     return R
+
+
+def rotation_matrices(rpy: np.ndarray) -> np.ndarray:
+    """``Rz(yaw) Ry(pitch) Rx(roll)`` for each row of ``rpy`` (P, 3) or (3,) [rad] -> (P, 3, 3).
+
+    Raises
+    ------
+    PoseError
+        ``rpy`` not of shape (3,) or (P, 3).
+    """
+    a = np.atleast_2d(np.asarray(rpy, dtype=float))
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise PoseError(f"rpy: expected shape (3,) or (P, 3), got {np.shape(rpy)}")
+    return _rotations(np.ascontiguousarray(a))
 
 
 def read_poses_csv(path: str | Path) -> Poses:

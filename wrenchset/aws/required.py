@@ -189,13 +189,13 @@ class RequiredWrenchSet:
 
 
 def as_required(robot: Robot, required) -> RequiredWrenchSet:
-    """A :class:`RequiredWrenchSet` from ``None`` (the robot's default), a set,
-    or one wrench (6,) / (n,)."""
+    """A :class:`RequiredWrenchSet` with the robot's n components from ``None``
+    (the robot's default), a set, or one wrench (6,) / (n,)."""
     if required is None:
-        return required_wrench_set(robot)
-    if isinstance(required, RequiredWrenchSet):
-        return required.reduced(robot)
-    return RequiredWrenchSet.point(required).reduced(robot)
+        required = required_wrench_set(robot)
+    elif not isinstance(required, RequiredWrenchSet):
+        required = RequiredWrenchSet.point(required)
+    return required.reduced(robot)
 
 
 def required_wrench_set(robot: Robot, payload=None, *, disturbance: bool = True,

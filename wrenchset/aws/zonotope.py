@@ -119,17 +119,46 @@ def _facet_keys(D: np.ndarray, normals: np.ndarray, on: np.ndarray) -> tuple[np.
         plus = base[:, None] + bits[F] @ _corner_bits(d - 1).T  # (H, 2^(d-1))
         keys = np.stack([plus, full ^ plus], axis=1)
         return keys.ravel(), np.full(2 * H, plus.shape[1])
-    out = []
-    for h in range(H):
-        F = np.flatnonzero(on[h])
-        if len(F) == d - 1:
-            plus = base[h] + _corner_bits(d - 1) @ bits[F]
-        else:  # the facet is the (d-1)-zonotope of its generators, in its hyperplane
-            basis = null_space(normals[h][None, :])
-            sub = _vertex_signs(_unit_columns(basis.T @ D[:, F]))
-            plus = base[h] + (sub > 0).astype(np.int64) @ bits[F]
-        out += [plus, full ^ plus]
+    per: list[np.ndarray] = [np.zeros(0, dtype=np.int64)] * H
+    for size in np.unique(count):
+        rows = np.flatnonzero(count == size)
+        F = np.nonzero(on[rows])[1].reshape(len(rows), size)
+        corner = _corner_bits(size)
+        if size == d - 1:
+            keep = np.ones((len(rows), len(corner)), dtype=bool)
+        elif size == d:
+            keep = _one_excess_vertices(D, F, corner)
+        else:
+            keep = None
+        for a, h in enumerate(rows):
+            if keep is not None:
+                per[h] = base[h] + corner[keep[a]] @ bits[F[a]]
+            else:  # the facet is the (d-1)-zonotope of its generators, in its hyperplane
+                basis = null_space(normals[h][None, :])
+                sub = _vertex_signs(_unit_columns(basis.T @ D[:, F[a]]))
+                per[h] = base[h] + (sub > 0).astype(np.int64) @ bits[F[a]]
+    out = [k for plus in per for k in (plus, full ^ plus)]
     return np.concatenate(out), np.array([len(k) for k in out])
+
+
+def _one_excess_vertices(D: np.ndarray, F: np.ndarray, corner: np.ndarray) -> np.ndarray:
+    """Which corners (C, d) 0/1 of each facet (H, d generators F spanning a
+    (d-1)-dimensional hyperplane) are its vertices: (H, C) bool.
+
+    The d generators have a single linear relation lambda (one circuit, its
+    support).  A sign vector is a vertex unless it equals +-sign(lambda) on
+    that support: no direction in the hyperplane makes every
+    ``lambda_i g_i . x`` of one sign, and the generators off the support are
+    free.
+    """
+    _, _, vt = np.linalg.svd(np.transpose(D[:, F], (1, 0, 2)))
+    lam = vt[:, -1, :]  # (H, d)
+    bits = np.int64(1) << np.arange(corner.shape[1], dtype=np.int64)
+    support = (np.abs(lam) > tol.flat * np.abs(lam).max(axis=1, keepdims=True)).astype(np.int64) @ bits
+    own = (lam > 0).astype(np.int64) @ bits & support
+    code = corner @ bits  # (C,)
+    on_support = code[None, :] & support[:, None]
+    return (on_support != own[:, None]) & (on_support != (own ^ support)[:, None])
 
 
 def _unique_keys(keys: np.ndarray, g: int) -> tuple[np.ndarray, np.ndarray]:

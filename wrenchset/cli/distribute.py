@@ -4,7 +4,9 @@ tension distribution of a robot with at least as many cables as DOF."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import sys
 
 import numpy as np
@@ -57,7 +59,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         poses = as_poses(args.position, args.rpy)
     # A pose that fails gets its status; the floating-point warnings it raises on the way say no more.
-    with np.errstate(all="ignore"):
+    # Some solver libraries print banners on the C side: keep them off the standard output (JSON).
+    with np.errstate(all="ignore"), _native_stdout_to_stderr():
         result = distribute(robot, poses, payload=args.payload, wrench=args.wrench, objective=args.objective,
                             solver=args.solver, validity=args.validity,
                             check="elastic-catenary" if args.check else None)
@@ -68,6 +71,24 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(distribution_table(result, robot, payload, poses))
     return 0
+
+
+@contextlib.contextmanager
+def _native_stdout_to_stderr():
+    """Send what compiled libraries write to file descriptor 1 to standard error meanwhile."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:  # no real file descriptor (an embedding host): nothing to redirect
+        yield
+        return
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def distribution_json(result: DistributionResult, robot: Robot, payload: float, poses) -> dict:

@@ -195,7 +195,7 @@ def _vector(value, name: str, m: int) -> np.ndarray:
     if v.shape != (m,) or not np.all(np.isfinite(v)):
         raise DistributionError(f"{name}: expected a number or {m} finite values (one per cable), got shape "
                                 f"{np.shape(value)}")
-    return np.ascontiguousarray(v)
+    return np.array(v, order="C")
 
 
 def _matrix(value, name: str, shape: tuple[int, int], broadcast: bool) -> np.ndarray:
@@ -206,7 +206,7 @@ def _matrix(value, name: str, shape: tuple[int, int], broadcast: bool) -> np.nda
         raise DistributionError(f"{name}: expected shape ({shape[1]},) or {shape}, got {np.shape(value)}")
     if not np.all(np.isfinite(a)):
         raise DistributionError(f"{name}: non-finite value")
-    return np.ascontiguousarray(a)
+    return np.array(a, order="C")  # a writable copy: compiled kernels are specialised on read-only arrays
 
 
 def _constraints(M, v, mname: str, vname: str, P: int, m: int):

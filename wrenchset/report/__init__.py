@@ -3,13 +3,17 @@
 :func:`compare_models` reproduces the model comparison of Section VI of the
 paper over a workspace section and :func:`write_comparison` writes its maps,
 per-pose CSV and ``summary.json``; :mod:`wrenchset.report.figures` holds the
-plotting helpers the reports share.
+plotting helpers the reports share.  :func:`write_workspace_report` writes the
+workspace feasibility report of a sweep (:mod:`wrenchset.sweep`), whose headline
+figures :func:`summarize` computes.
 """
 
 from __future__ import annotations
 
 from .compare import COMPARED_MODELS, REFERENCE_MODEL, ModelComparison, compare_models, write_comparison
 from .figures import region_outline, save_figure, section_map
+from .summary import summarize, summary_markdown
+from .workspace_report import ReportFiles, write_workspace_report
 
 __all__ = [
     "COMPARED_MODELS",
@@ -20,4 +24,8 @@ __all__ = [
     "region_outline",
     "save_figure",
     "section_map",
+    "ReportFiles",
+    "summarize",
+    "summary_markdown",
+    "write_workspace_report",
 ]

@@ -29,7 +29,8 @@ from ..cables.catenary import catenary_given_tau_x, catenary_state
 from ..geometry import ChordGeometry, chord_geometry
 from ..poses import Poses
 from ..robot import Robot
-from .square import square_capacity, square_distribution
+from ..aws import capacity_margin
+from ..distribution import DistributionStatus, distribute
 
 __all__ = ["evaluate_poses", "sample_mask", "per_cable_columns"]
 
@@ -46,8 +47,10 @@ class _Distribution:
     status: np.ndarray
     ok: np.ndarray
     tau_x: np.ndarray
+    tau_z: np.ndarray
     tension_max: np.ndarray
     length: np.ndarray
+    validity: np.ndarray
 
 
 def sample_mask(index: np.ndarray, total: int, samples: int) -> np.ndarray:
@@ -89,7 +92,6 @@ def evaluate_poses(robot: Robot, poses: Poses, index: np.ndarray, total: int, el
         The columns of the per-pose table (see ``docs/report.md``).
     """
     P, m = len(poses), robot.m
-    geometry = chord_geometry(robot, poses)
     cols: dict[str, np.ndarray] = {"pose": np.asarray(index, dtype=np.int64)}
     for k, name in enumerate(("x", "y", "z")):
         cols[name] = poses.position[:, k].copy()
@@ -107,9 +109,7 @@ def evaluate_poses(robot: Robot, poses: Poses, index: np.ndarray, total: int, el
     for tag, payload in (("light", robot.payload_min), ("heavy", robot.payload_max)):
         dist = _distribution(robot, poses, payload)
         cols[f"status_{tag}"] = dist.status
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ratio = dist.tau_x / (robot.weight_per_length * geometry.length)
-        validity = np.fmin(validity, np.where(dist.ok, ratio.min(axis=1), np.nan))
+        validity = np.fmin(validity, np.where(dist.ok, dist.validity.min(axis=1), np.nan))
         peak = np.where(dist.ok[:, None], dist.tension_max, np.nan)
         cols[f"tension_peak_{tag}"] = _nanmax_rows(peak)
         for name, values in zip(per_cable_columns(f"tension_{tag}", m), dist.tension_max.T):
@@ -124,7 +124,7 @@ def evaluate_poses(robot: Robot, poses: Poses, index: np.ndarray, total: int, el
     t_err, l_err = np.full(P, np.nan), np.full(P, np.nan)
     if np.any(sampled):
         rows = np.flatnonzero(sampled)
-        t_err[rows], l_err[rows] = _elastic_errors(robot, _take(geometry, rows), heavy, rows)
+        t_err[rows], l_err[rows] = _elastic_errors(robot, chord_geometry(robot, poses[rows]), heavy, rows)
     cols["elastic_sampled"] = sampled
     cols["elastic_tension_error"] = t_err
     cols["elastic_length_error"] = l_err
@@ -136,11 +136,6 @@ def _nanmax_rows(a: np.ndarray) -> np.ndarray:
     good = np.any(np.isfinite(a), axis=1)
     out[good] = np.nanmax(a[good], axis=1)
     return out
-
-
-def _take(g: ChordGeometry, rows: np.ndarray) -> ChordGeometry:
-    return ChordGeometry(g.arm[rows], g.chord[rows], g.length[rows], g.span[rows], g.rise[rows],
-                         g.direction[rows])
 
 
 def _guarded(compute, poses: Poses, failed):
@@ -161,46 +156,31 @@ def _guarded(compute, poses: Poses, failed):
 # --------------------------------------------------------------------------- measures
 def _capacity(robot: Robot, poses: Poses) -> tuple[np.ndarray, np.ndarray]:
     """Capacity margin [N] and feasibility of the required wrench set, (P,) each."""
-    try:
-        from ..aws import capacity_margin
-    except ImportError:
-        return square_capacity(robot, poses)
     result = capacity_margin(robot, poses)
-    if hasattr(result, "margin"):
-        margin, feasible = result.margin, result.feasible
-    else:
-        margin, feasible = result
-    return np.asarray(margin, dtype=float), np.asarray(feasible, dtype=bool)
+    return np.asarray(result.margin, dtype=float), np.asarray(result.feasible, dtype=bool)
 
 
 def _distribution(robot: Robot, poses: Poses, payload: float) -> _Distribution:
     """The min-norm distribution at ``payload``; a pose that fails keeps its status."""
     try:
-        from ..distribution import distribute
-    except ImportError:
-        return _Distribution(*square_distribution(robot, poses, payload))
-    try:
         res = distribute(robot, poses, payload=payload, objective="min-norm")
     except Exception as exc:  # noqa: BLE001 - recorded, never aborts the sweep
         log.warning("tension distribution failed on a chunk: %s", exc)
         nan = np.full((len(poses), robot.m), np.nan)
-        return _Distribution(np.full(len(poses), ERROR_STATUS), np.zeros(len(poses), bool), nan, nan, nan)
+        return _Distribution(np.full(len(poses), ERROR_STATUS), np.zeros(len(poses), bool), nan, nan, nan, nan, nan)
     labels = _status_labels(res.status)
     ok = np.asarray(res.optimal, dtype=bool)
-    return _Distribution(labels, ok, np.asarray(res.tau_x, dtype=float),
-                         np.asarray(res.tension_max, dtype=float), np.asarray(res.length, dtype=float))
+    return _Distribution(labels, ok, np.asarray(res.tau_x, dtype=float), np.asarray(res.tau_z, dtype=float),
+                         np.asarray(res.tension_max, dtype=float),
+                         np.asarray(res.length, dtype=float), np.asarray(res.validity_ratio, dtype=float))
+
+
+_LABELS = np.array([s.label for s in sorted(DistributionStatus)])
 
 
 def _status_labels(status) -> np.ndarray:
-    """Status codes or enum members as short text labels."""
-    status = np.asarray(status)
-    if status.dtype.kind in "US":
-        return status.astype(str)
-    from ..distribution import DistributionStatus
-
-    codes = np.unique(status)
-    labels = {int(c): DistributionStatus(int(c)).label for c in codes}
-    return np.array([labels[int(c)] for c in status]) if len(status) else np.array([], dtype=str)
+    """:class:`DistributionStatus` codes as their text labels."""
+    return _LABELS[np.asarray(status, dtype=np.int64)]
 
 
 def _elastic_errors(robot: Robot, geometry: ChordGeometry, heavy: _Distribution, rows: np.ndarray):
@@ -210,11 +190,7 @@ def _elastic_errors(robot: Robot, geometry: ChordGeometry, heavy: _Distribution,
     w = robot.weight_per_length
     ea = robot.axial_stiffness
     compliance = np.where(np.isfinite(ea), 1.0 / np.where(np.isfinite(ea), ea, 1.0), 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tan_beta = np.where(geometry.span > 0, geometry.rise / geometry.span, 0.0)
-    tau_z0 = 0.5 * w * geometry.length + tau_x * tan_beta
-    l00 = heavy.length[rows]
-    tau_z, l0, res = catenary_given_tau_x(geometry, tau_x, w, compliance, tau_z0, l00)
+    tau_z, l0, res = catenary_given_tau_x(geometry, tau_x, w, compliance, heavy.tau_z[rows], heavy.length[rows])
     state = catenary_state(tau_x, tau_z, l0, w, w, geometry.length)
     with np.errstate(divide="ignore", invalid="ignore"):
         t_err = np.abs(heavy.tension_max[rows] - state.tension_max) / state.tension_max

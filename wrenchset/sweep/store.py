@@ -97,7 +97,7 @@ class ChunkStore:
         import io
 
         buffer = io.BytesIO()
-        np.savez_compressed(buffer, __seconds__=np.float64(seconds), **columns)
+        np.savez(buffer, __seconds__=np.float64(seconds), **columns)
         path = self.chunk_path(chunk)
         atomic_write_bytes(path, buffer.getvalue())
         return path

@@ -107,8 +107,8 @@ class CvxpyBackend:
             self.u.value = initvals
         try:
             self.problem.solve(solver=self.solver, warm_start=True, **self.options)
-        except cp.error.SolverError as exc:
-            return DistributionStatus.SOLVER_ERROR, None, -1, f"{self.name}: {exc}"
+        except Exception as exc:  # cvxpy's SolverError, or a solver's own: it must not stop the batch
+            return DistributionStatus.SOLVER_ERROR, None, -1, f"{self.name}: {type(exc).__name__}: {exc}"
         st = self.problem.status
         its = self.problem.solver_stats.num_iters if self.problem.solver_stats else None
         its = -1 if its is None else int(its)
