@@ -189,14 +189,17 @@ class CylinderRegion:
 
     @property
     def centroid(self) -> np.ndarray:
+        """[m] (3,) centre of the cylinder, half-way up its axis."""
         return self.center + np.array([0.0, 0.0, self.height / 2])
 
     @property
     def z_range(self) -> tuple[float, float]:
+        """[m] lowest and highest z of the cylinder."""
         return float(self.center[2]), float(self.center[2] + self.height)
 
     @property
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """[m] corners (3,), (3,) of the bounding box."""
         r = self.radius
         lo = self.center + np.array([-r, -r, 0.0])
         hi = self.center + np.array([r, r, self.height])
@@ -220,14 +223,17 @@ class BoxRegion:
 
     @property
     def centroid(self) -> np.ndarray:
+        """[m] (3,) centre of the box."""
         return (self.min + self.max) / 2
 
     @property
     def z_range(self) -> tuple[float, float]:
+        """[m] lowest and highest z of the box."""
         return float(self.min[2]), float(self.max[2])
 
     @property
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """[m] corners (3,), (3,) of the box (copies)."""
         return self.min.copy(), self.max.copy()
 
     def contains(self, points: np.ndarray) -> np.ndarray:

@@ -29,6 +29,7 @@ class StaticsStatus(IntEnum):
 
     @property
     def label(self) -> str:
+        """The status as written in results and on the command line (``not-converged``)."""
         return self.name.lower().replace("_", "-")
 
 

@@ -26,9 +26,17 @@ class ElasticCatenaryCable(CatenaryCable):
     name = "elastic-catenary"
 
     def compliance(self, robot: "Robot") -> np.ndarray:
+        """[1/N] 1 / EA of each cable.
+
+        Raises
+        ------
+        ModelError
+            Some cable has no ``axial_stiffness`` in the robot file.
+        """
         ea = robot.axial_stiffness
         if np.any(~np.isfinite(ea)):
             missing = [robot.cable_names[i] for i in np.flatnonzero(~np.isfinite(ea))]
             raise ModelError(f"{robot.source}: the elastic catenary needs cable.axial_stiffness (E*A, N); "
-                             f"it is not given for {', '.join(missing)}")
+                             f"it is not given for {', '.join(missing)}: add it under 'cable' (or to those cables), "
+                             "or use the inextensible 'catenary' model")
         return 1.0 / ea

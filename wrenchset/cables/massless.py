@@ -26,4 +26,5 @@ class MasslessCable(ParabolicCable):
     name = "massless"
 
     def weight_per_length(self, robot: "Robot") -> np.ndarray:
+        """[N/m] zero for every cable: the weight is neglected."""
         return np.zeros(robot.m)
