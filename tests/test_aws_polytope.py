@@ -57,6 +57,12 @@ def test_point_robot_facets_and_vertices_match_the_hull_of_every_corner(camera):
     assert len(aws.vertices) == 2 * (1 + 4 + 6)
 
 
+def test_planar_robot_facets_and_vertices_match_the_hull_of_every_corner():
+    rob = ws.load_robot(CONFIGS / "planar_4x3.yaml")
+    aws = assert_matches_corner_hull(rob, [1.0, 0.0, 4.0], [0.0, 0.2, 0.0])
+    assert len(aws.normals) == 12 and len(aws.vertices) == 14  # rows Fx, Fz, My
+
+
 @pytest.mark.parametrize("m", [7, 8])
 def test_six_dof_facets_and_vertices_match_the_hull_of_every_corner(suspended, m):
     rob = suspended if m == 8 else cables_of(suspended, list(range(7)))

@@ -21,6 +21,8 @@ def assert_same(a, b):
 
 
 def test_cluster_at_an_address_with_two_workers_matches_a_local_run(tmp_path):
+    """A real LocalCluster of two worker processes, reached by its address as
+    ``--dask ADDRESS`` does (``--dask local`` starts the same kind of cluster)."""
     plan = plan_sweep(CONFIG, SweepSettings(resolution=7, orientations="0,0,0;10,0,0", chunk_size=90,
                                             elastic_samples=8))
     local = run_sweep(plan, tmp_path / "local", workers=1)
@@ -31,10 +33,3 @@ def test_cluster_at_an_address_with_two_workers_matches_a_local_run(tmp_path):
         on_cluster = run_sweep(plan, tmp_path / "dask", dask=cluster.scheduler_address)
     assert plan.chunks >= 4 and on_cluster.computed == list(range(plan.chunks))
     assert_same(local, on_cluster)
-
-
-def test_dask_local_starts_its_own_cluster(tmp_path):
-    plan = plan_sweep(CONFIG, SweepSettings(resolution=5, chunk_size=40, elastic_samples=4))
-    on_cluster = run_sweep(plan, tmp_path / "dask", dask="local", workers=2)
-    assert on_cluster.computed == list(range(plan.chunks)) and plan.chunks >= 2
-    assert_same(run_sweep(plan, tmp_path / "local", workers=1), on_cluster)

@@ -41,8 +41,9 @@ def test_summary_agrees_with_the_table(report):
     assert s["feasibility"]["feasible_fraction"] == pytest.approx(np.mean(c["feasible"]))
     per_point = position_aggregates(result)
     assert s["feasibility"]["feasible_positions"] == int(per_point["feasible"].sum())
-    assert s["feasibility"]["feasible_volume"] == pytest.approx(
-        per_point["feasible"].sum() * result.plan.lattice.cell_volume)
+    cylinder = np.pi * 2.5**2 * 5.0  # Table I: radius 2.5 m, height 5 m
+    assert s["feasibility"]["region_volume"] == pytest.approx(cylinder)
+    assert s["feasibility"]["feasible_volume"] == pytest.approx(cylinder * per_point["feasible"].mean())
     largest = s["tension"]["largest"]
     assert largest["value"] == pytest.approx(np.nanmax(c["tension_peak_heavy"]))
     p = largest["pose"]

@@ -232,3 +232,13 @@ def test_a_negative_or_non_finite_payload_is_refused(robocrane, payload, index):
         ws.external_wrench(robocrane, poses, payload=payload)
     with pytest.raises(ws.PoseError, match="payload"):
         ws.solve_statics(robocrane, poses, model="parabolic", payload=payload)
+
+
+def test_positions_stand_for_poses_at_zero_orientation(robocrane):
+    position = [[0.3, -0.2, 1.0], [1.0, 1.0, 4.0]]
+    poses = ws.as_poses(position)
+    assert np.array_equal(ws.wrench_matrix(robocrane, position), ws.wrench_matrix(robocrane, poses))
+    assert np.array_equal(ws.cable_weight_wrench(robocrane, position[0]), ws.cable_weight_wrench(robocrane, poses[0]))
+    assert np.array_equal(ws.external_wrench(robocrane, position, payload=10.0),
+                          ws.external_wrench(robocrane, poses, payload=10.0))
+    assert np.array_equal(ws.chord_geometry(robocrane, position).chord, ws.chord_geometry(robocrane, poses).chord)

@@ -142,15 +142,13 @@ def test_a_failing_pose_gets_a_status_and_the_rest_is_computed(robocrane, monkey
 
 
 # --------------------------------------------------------------------------- chunks and the store
-def test_results_do_not_depend_on_chunking_or_workers(small_run, tmp_path):
+def test_results_do_not_depend_on_chunking(small_run, tmp_path):
     result, _ = small_run
     assert result.plan.chunks == -(-result.plan.total // 97) and result.computed == list(range(result.plan.chunks))
     other = run_sweep(plan_sweep(CONFIG, SweepSettings(resolution=7, orientations="0,0,0;0,0,10",
                                                        chunk_size=5000, elastic_samples=12)), tmp_path / "one")
     assert other.plan.chunks == 1
     assert_same_columns(result.columns, other.columns)
-    pooled = run_sweep(plan_sweep(CONFIG, SMALL), tmp_path / "pool", workers=2)
-    assert_same_columns(result.columns, pooled.columns)
     np.testing.assert_array_equal(result.columns["pose"], np.arange(result.plan.total))
 
 
@@ -204,6 +202,8 @@ class _CrashOnce:
 
 
 def test_a_crashed_worker_is_replaced_and_its_chunk_run_again(small_run, tmp_path, caplog):
+    """Two local worker processes, one of which dies on its first chunk: the
+    pool is replaced, and the result is the in-process one."""
     first, _ = small_run
     plan = plan_sweep(CONFIG, SMALL)
     fragile = plan.robot.with_changes(raw={"crash": _CrashOnce(str(tmp_path / "crashed"))})

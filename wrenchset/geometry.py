@@ -18,7 +18,7 @@ import numba as nb
 import numpy as np
 
 from .parallel import threads_for
-from .poses import Poses, rotation_into
+from .poses import as_poses, rotation_into
 from .robot import Robot
 
 __all__ = ["ChordGeometry", "chord_geometry"]
@@ -89,8 +89,13 @@ class ChordGeometry:
         return self.chord / self.length[..., None]
 
 
-def chord_geometry(robot: Robot, poses: Poses) -> ChordGeometry:
-    """Chord geometry of every cable of ``robot`` at every pose, batched."""
+def chord_geometry(robot: Robot, poses) -> ChordGeometry:
+    """Chord geometry of every cable of ``robot`` at every pose, batched.
+
+    ``poses`` is a :class:`~wrenchset.poses.Poses`, or one position (3,) or a
+    batch (P, 3) [m] at zero orientation (see :func:`~wrenchset.poses.as_poses`).
+    """
+    poses = as_poses(poses)
     with threads_for(len(poses)):
         arm, chord = _batch_chords(np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
                                    robot.anchors, robot.attachments)

@@ -46,7 +46,9 @@ def external_wrench(robot: Robot, poses: Poses, payload=None, wrench=None) -> np
 
     Parameters
     ----------
-    robot, poses
+    robot
+    poses : Poses, or array_like (3,) or (P, 3)
+        The poses (a position alone is at zero orientation).
     payload : float or array_like (P,), optional
         [kg] payload carried at the centre of mass; default the robot's
         minimal payload.
@@ -66,6 +68,7 @@ def external_wrench(robot: Robot, poses: Poses, payload=None, wrench=None) -> np
     centre of mass c; its moment about O_B is ``(Q c) x F`` (the f_e of
     Eqs 7 and 22).
     """
+    poses = as_poses(poses)
     P = len(poses)
     mp = robot.payload_min if payload is None else payload
     mp = np.broadcast_to(np.asarray(mp, dtype=float), (P,)) if np.ndim(mp) == 0 else np.asarray(mp, dtype=float)
@@ -109,6 +112,11 @@ def wrench_matrix(robot: Robot, poses: Poses | None = None, geometry: ChordGeome
 
     Parameters
     ----------
+    robot
+    poses : Poses, or array_like (3,) or (P, 3), optional
+        The poses, unless ``geometry`` is given.
+    geometry : ChordGeometry, optional
+        Chords already computed for the poses.
     basis : {"tau_x", "chord"}
         ``"tau_x"``: the paper's W_x (Eqs 20, 24), columns per unit of
         horizontal force; infinite for a vertical cable.  ``"chord"``: the

@@ -14,6 +14,7 @@ import numpy as np
 from .exceptions import PoseError
 from .poses import Poses, as_poses
 from .robot import CylinderRegion, Robot, Workspace
+from .tolerances import tol
 
 __all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace", "RegionLattice", "region_lattice",
            "parse_orientations", "lattice_poses"]
@@ -87,7 +88,7 @@ def section_grid(robot: Robot, z: float | None = None, resolution: int = 41, rpy
     n = _check_resolution(resolution)
     z0, z1 = region.z_range
     z = z0 if z is None else float(z)
-    if not (z0 - 1e-9 <= z <= z1 + 1e-9):
+    if not (z0 - tol.coincide <= z <= z1 + tol.coincide):
         raise PoseError(f"height {z:g} m is outside the workspace, which spans z = {z0:g}..{z1:g} m")
     lo, hi = region.bounds
     if isinstance(region, CylinderRegion):

@@ -234,21 +234,20 @@ def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, 
     return True
 
 
+@nb.njit(cache=True, inline="always")
+def cable_scratch(m, n):
+    """Work arrays of :func:`pose_cables`: R, arm, chord, W, f_cab, L, c, s, t_lo, t_hi, code."""
+    return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(m),
+            np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.zeros(m, dtype=np.int8))
+
+
 @nb.njit(cache=True)
 def pose_aws(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows):
     """W_u (n, m), f_cab (n,), cos(beta_0) (m,), t_lo, t_hi (m,) [N] and the
     bound codes (m,) of one pose (a scalar path: no thread start-up)."""
-    m, n = anchors.shape[0], rows.shape[0]
-    W = np.empty((n, m))
-    fcab = np.empty(n)
-    L = np.empty(m)
-    c = np.empty(m)
-    s = np.empty(m)
-    t_lo = np.empty(m)
-    t_hi = np.empty(m)
-    code = np.zeros(m, dtype=np.int8)
+    R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = cable_scratch(anchors.shape[0], rows.shape[0])
     pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows,
-                np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), W, fcab, L, c, s, t_lo, t_hi, code)
+                R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code)
     return W, fcab, c, t_lo, t_hi, code
 
 
@@ -288,17 +287,7 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
     size = np.empty(P)
     nblocks = (P + block - 1) // block
     for blk in nb.prange(nblocks):
-        R = np.empty((3, 3))
-        arm = np.empty((m, 3))
-        chord = np.empty((m, 3))
-        W = np.empty((n, m))
-        fcab = np.empty(n)
-        L = np.empty(m)
-        c = np.empty(m)
-        s = np.empty(m)
-        t_lo = np.empty(m)
-        t_hi = np.empty(m)
-        code = np.zeros(m, dtype=np.int8)
+        R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = cable_scratch(m, n)
         hlen = np.empty(m)
         active = np.empty(m, dtype=np.bool_)
         centre = np.empty(n)

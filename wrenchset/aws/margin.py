@@ -21,11 +21,13 @@ nothing of size (P, m, ...) is stored.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
 
+from ..parallel import threads_for
 from ..poses import Poses, as_poses
 from ..robot import Robot
 from ..tolerances import tol
@@ -112,14 +114,10 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     n, m = robot.n, robot.m
     kk = float(k) if validity else 0.0
     rows = np.array(robot.wrench_rows, dtype=np.int64)
-    margin, status, size = margin_kernel(
-        np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,
-        np.ascontiguousarray(robot.weight_per_length, dtype=float),
-        np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
-        kk, rows, wrench_scale(robot, ell), *index_sets(m, n),
-        np.ascontiguousarray(R.centre), np.ascontiguousarray(R.generators.T), np.ascontiguousarray(R.vertices),
-        np.ascontiguousarray(R.force_centre, dtype=float), np.ascontiguousarray(R.force_generators.T, dtype=float),
-        np.ascontiguousarray(R.force_point, dtype=float), tol.flat, _BLOCK)
+    sets = index_sets(m, n)
+    # small batches run on one thread; a pose is C(m, n - 1) hyperplanes, weighed in units of 16
+    with threads_for(len(poses) * max(1, math.comb(m, n - 1) // 16)):
+        margin, status, size = _run(robot, poses, R, ell, kk, rows, sets)
     feasible = margin >= -tol.membership * size
     for p in np.flatnonzero(status == FLAT):
         aws = available_wrench_set(robot, poses.position[p], poses.rpy[p], validity=validity, k=k,
@@ -127,3 +125,14 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
         margin[p] = aws.margin(R)
         feasible[p] = aws.feasible(R)
     return MarginResult(margin, feasible, status, ell)
+
+
+def _run(robot: Robot, poses: Poses, R, ell: float, kk: float, rows: np.ndarray, sets) -> tuple[np.ndarray, ...]:
+    return margin_kernel(
+        np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,
+        np.ascontiguousarray(robot.weight_per_length, dtype=float),
+        np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
+        kk, rows, wrench_scale(robot, ell), *sets,
+        np.ascontiguousarray(R.centre), np.ascontiguousarray(R.generators.T), np.ascontiguousarray(R.vertices),
+        np.ascontiguousarray(R.force_centre, dtype=float), np.ascontiguousarray(R.force_generators.T, dtype=float),
+        np.ascontiguousarray(R.force_point, dtype=float), tol.flat, _BLOCK)

@@ -119,24 +119,31 @@ class StaticsResult:
     def to_records(self) -> list[dict[str, Any]]:
         """One JSON-ready mapping per pose (SI units; NaN and inf become None)."""
         c = self.cables
-        keys = ("tau_x", "tau_z", "tension_a", "tension_b", "tension_max", "length", "validity_ratio")
+        # Nested lists per field, built once: no numpy scalar handled per value.
+        fields = {k: _plain(getattr(c, k)) for k in RECORD_FIELDS}
+        residual = _plain(self.residual)
+        positions, rpys = self.poses.position.tolist(), self.poses.rpy.tolist()
         records = []
-        labels = self.status_labels()
-        for p in range(len(self.poses)):
-            cables = [{k: _num(getattr(c, k)[p, i]) for k in keys} for i in range(c.tau_x.shape[1])]
+        for p, label in enumerate(self.status_labels()):
+            rows = zip(*(fields[k][p] for k in RECORD_FIELDS))
             records.append({
-                "position": self.poses.position[p].tolist(),
-                "rpy": self.poses.rpy[p].tolist(),
-                "status": labels[p],
-                "residual": _num(self.residual[p]),
-                "cables": cables,
+                "position": positions[p],
+                "rpy": rpys[p],
+                "status": label,
+                "residual": residual[p],
+                "cables": [dict(zip(RECORD_FIELDS, row)) for row in rows],
             })
         return records
 
 
-def _num(x: float) -> float | None:
-    x = float(x)
-    return x if np.isfinite(x) else None
+#: the per-cable fields of :meth:`StaticsResult.to_records`, in order.
+RECORD_FIELDS = ("tau_x", "tau_z", "tension_a", "tension_b", "tension_max", "length", "validity_ratio")
+
+
+def _plain(a: np.ndarray) -> list:
+    """``a.tolist()`` with None where a value is NaN or infinite."""
+    a = np.asarray(a, dtype=float)
+    return np.where(np.isfinite(a), a, None).tolist()
 
 
 class CableModel(ABC):

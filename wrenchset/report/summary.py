@@ -15,7 +15,7 @@ import numpy as np
 from ..sweep import SweepResult
 from ..workspace import RegionLattice
 
-__all__ = ["summarize", "summary_markdown", "position_aggregates"]
+__all__ = ["summarize", "summary_markdown", "position_aggregates", "region_measure"]
 
 
 def position_aggregates(result: SweepResult) -> dict[str, np.ndarray]:
@@ -101,6 +101,16 @@ def _measure_name(lattice: RegionLattice) -> tuple[str, str]:
     return ("volume", "m^3") if flat == 0 else (("area", "m^2") if flat == 1 else ("length", "m"))
 
 
+def region_measure(region) -> float:
+    """[m^3] volume of the region ([m^2] area of a flat one, [m] length of a line)."""
+    from ..robot import CylinderRegion
+
+    if isinstance(region, CylinderRegion):
+        return float(np.pi * region.radius**2 * (region.height if region.height > 0 else 1.0))
+    extent = region.max - region.min
+    return float(np.prod(extent[extent > 0])) if np.any(extent > 0) else 0.0
+
+
 def summarize(result: SweepResult) -> dict[str, Any]:
     """The summary of a sweep (``summary.json``); SI units, angles in degrees.
 
@@ -144,8 +154,8 @@ def summarize(result: SweepResult) -> dict[str, Any]:
             "feasible_fraction": _fraction(feasible),
             "feasible_positions": int(per_point["feasible"].sum()),
             "feasible_position_fraction": _fraction(per_point["feasible"]),
-            f"feasible_{measure}": float(per_point["feasible"].sum() * lattice.cell_volume),
-            f"region_{measure}": float(len(lattice.points) * lattice.cell_volume),
+            f"feasible_{measure}": region_measure(robot.workspace) * _fraction(per_point["feasible"]),
+            f"region_{measure}": region_measure(robot.workspace),
             "measure_unit": unit,
         },
         "margin": {"worst": _extreme(cols, "margin", largest=False), "best": _extreme(cols, "margin", largest=True),
