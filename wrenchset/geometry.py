@@ -18,7 +18,7 @@ import numba as nb
 import numpy as np
 
 from .parallel import threads_for
-from .poses import as_poses, rotation_into
+from .poses import Poses, as_poses, rotation_into
 from .robot import Robot
 
 __all__ = ["ChordGeometry", "chord_geometry"]
@@ -89,7 +89,7 @@ class ChordGeometry:
         return self.chord / self.length[..., None]
 
 
-def chord_geometry(robot: Robot, poses) -> ChordGeometry:
+def chord_geometry(robot: Robot, poses: Poses | np.ndarray) -> ChordGeometry:
     """Chord geometry of every cable of ``robot`` at every pose, batched.
 
     ``poses`` is a :class:`~wrenchset.poses.Poses`, or one position (3,) or a

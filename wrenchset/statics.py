@@ -41,7 +41,7 @@ __all__ = [
 ]
 
 
-def external_wrench(robot: Robot, poses: Poses, payload=None, wrench=None) -> np.ndarray:
+def external_wrench(robot: Robot, poses: Poses | np.ndarray, payload=None, wrench=None) -> np.ndarray:
     """The wrench f_e applied to the platform at O_B, (P, n) [N, N m].
 
     Parameters
@@ -106,7 +106,7 @@ def _rows6(vectors: np.ndarray, arm: np.ndarray) -> np.ndarray:
     return np.concatenate([vectors, np.cross(arm, vectors)], axis=-1)
 
 
-def wrench_matrix(robot: Robot, poses: Poses | None = None, geometry: ChordGeometry | None = None,
+def wrench_matrix(robot: Robot, poses: Poses | np.ndarray | None = None, geometry: ChordGeometry | None = None,
                   basis: str = "tau_x") -> np.ndarray:
     """The wrench matrix of the parabolic (and massless) cables, (P, n, m).
 
@@ -135,7 +135,7 @@ def wrench_matrix(robot: Robot, poses: Poses | None = None, geometry: ChordGeome
     return np.swapaxes(cols, -1, -2)
 
 
-def cable_weight_wrench(robot: Robot, poses: Poses | None = None, geometry: ChordGeometry | None = None,
+def cable_weight_wrench(robot: Robot, poses: Poses | np.ndarray | None = None, geometry: ChordGeometry | None = None,
                         weight_per_length: np.ndarray | None = None) -> np.ndarray:
     """f_cab (Eqs 21, 25), (P, n): half of each chord's weight, rho g L / 2,
     acting upwards on the cable at B_i."""

@@ -160,6 +160,16 @@ def split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN
     return nn
 
 
+@nb.njit(cache=True, inline="always")
+def tableau_scratch(m, n, cmax):
+    """Work arrays of the tableau and the facet loop for m generators in R^n:
+    row_of, col_of_row, done, TN, ref, HB, HN, activeN, nonbasis, minors, y."""
+    nn = max(m - n, 1)
+    return (np.empty(m, dtype=np.int64), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_),
+            np.empty((n, nn)), np.empty(nn), np.empty(n), np.empty(nn), np.empty(nn, dtype=np.bool_),
+            np.empty(nn, dtype=np.int64), np.empty((n + 1, cmax)), np.empty(n + 1))
+
+
 @nb.njit(cache=True)
 def hyperplane_normals(directions, rank_tol, Jall, Joff, rowsets, drop, counts):
     """Normals (S, d) of the facet hyperplanes of the zonotope of the unit
@@ -180,22 +190,11 @@ def hyperplane_normals(directions, rank_tol, Jall, Joff, rowsets, drop, counts):
     for r in range(d):
         X[r, g + r] = 1.0
     active = np.ones(g, dtype=np.bool_)
-    row_of = np.empty(g, dtype=np.int64)
-    col_of_row = np.empty(d, dtype=np.int64)
-    done = np.empty(d, dtype=np.bool_)
+    row_of, col_of_row, done, TN, ref, HB, HN, activeN, nonbasis, minors, y = tableau_scratch(g, d, rowsets.shape[1])
     rank = tableau_into(X, g, active, rank_tol, row_of, col_of_row, done)
     if rank < d:
         return normals, ok, rank
-    nn = max(g - d, 1)
-    TN = np.empty((d, nn))
-    ref = np.empty(nn)
-    HB = np.empty(d)
-    HN = np.empty(nn)
-    activeN = np.empty(nn, dtype=np.bool_)
-    nonbasis = np.empty(nn, dtype=np.int64)
     split_basis(X, g, row_of, col_of_row, np.ones(g), active, TN, ref, HB, HN, activeN, nonbasis)
-    minors = np.empty((d + 1, rowsets.shape[1]))
-    y = np.empty(d + 1)
     q = 0
     for k in range(Joff.shape[0] - 1):
         for jq in range(Joff[k], Joff[k + 1]):
@@ -295,18 +294,9 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
         Mx = np.empty((n, n))
         w6 = np.empty(6)
         f3 = np.empty(3)
-        row_of = np.empty(m, dtype=np.int64)
-        col_of_row = np.empty(n, dtype=np.int64)
-        done = np.empty(n, dtype=np.bool_)
-        TN = np.empty((n, nn))
-        ref = np.empty(nn)
-        HB = np.empty(n)
-        HN = np.empty(nn)
-        activeN = np.empty(nn, dtype=np.bool_)
-        nonbasis = np.empty(nn, dtype=np.int64)
+        row_of, col_of_row, done, TN, ref, HB, HN, activeN, nonbasis, minors, y = tableau_scratch(
+            m, n, rowsets.shape[1])
         inJ = np.zeros(nn, dtype=np.bool_)
-        minors = np.empty((n + 1, rowsets.shape[1]))
-        y = np.empty(n + 1)
         for p in range(blk * block, min(P, (blk + 1) * block)):
             if not pose_cables(position[p], rpy[p], anchors, attachments, w, tmin, tmax, validity_k, rows,
                                R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code):

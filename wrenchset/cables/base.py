@@ -114,7 +114,8 @@ class StaticsResult:
 
     def status_labels(self) -> list[str]:
         """The status of each pose as text (``ok``, ``slack``, ...)."""
-        return [StaticsStatus(int(s)).label for s in self.status]
+        names = [s.label for s in StaticsStatus]
+        return [names[s] for s in self.status.tolist()]
 
     def to_records(self) -> list[dict[str, Any]]:
         """One JSON-ready mapping per pose (SI units; NaN and inf become None)."""

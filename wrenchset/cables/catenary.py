@@ -22,12 +22,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import numba as nb
 import numpy as np
 
 from ..geometry import ChordGeometry, chord_geometry
 from ..tolerances import tol
 from .base import CableModel, CableState, StaticsResult, StaticsStatus
-from .parabolic import ParabolicCable
+from .parabolic import ParabolicCable, asinhc
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..poses import Poses
@@ -42,10 +43,11 @@ __all__ = [
     "equilibrium_columns",
 ]
 
+
+@nb.vectorize(["float64(float64)"], cache=True)
 def _asinhc(x):
-    small = np.abs(x) < 1e-4
-    xs = np.where(small, 1.0, x)
-    return np.where(small, 1.0 - x * x / 6.0 + 3.0 * x**4 / 40.0, np.arcsinh(xs) / xs)
+    """asinh(x) / x elementwise, continuous at 0 (the parabolic model's kernel)."""
+    return asinhc(x)
 
 
 def _divided(vb, va, tau):

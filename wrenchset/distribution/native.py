@@ -48,6 +48,7 @@ import numpy as np
 from ..bounds import BoundCode, cable_bounds_into
 from ..exceptions import DistributionError
 from ..geometry import pose_chords
+from ..parallel import threads_for
 from ..poses import Poses, as_poses
 from ..robot import Robot
 from ..statics import _columns, balance_residual, external_wrench
@@ -556,11 +557,12 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     out = NativeSolution(objective, np.empty((P, m)), np.empty((P, m)), np.empty(P, dtype=np.int8),
                          np.empty(P, dtype=np.int8), np.empty(P, dtype=np.int16), np.empty((P, m), dtype=np.int8),
                          np.empty(P, dtype=np.int16), np.empty(P), np.empty(geo), np.empty(geo), np.empty(geo))
-    _batch_kernel(np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), np.ascontiguousarray(fe),
-                  *_robot_arrays(robot), _validity_k(validity), np.array(robot.wrench_rows, dtype=np.int64), code,
-                  _weights(robot, weights), _reference(robot, reference, P), *_tolerances(), int(block),
-                  out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active, out.iterations,
-                  out.residual, out.length, out.cos_beta, out.sin_beta)
+    args = (np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), np.ascontiguousarray(fe),
+            *_robot_arrays(robot), _validity_k(validity), np.array(robot.wrench_rows, dtype=np.int64), code,
+            _weights(robot, weights), _reference(robot, reference, P), *_tolerances(), int(block))
+    with threads_for(P):
+        _batch_kernel(*args, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active, out.iterations,
+                      out.residual, out.length, out.cos_beta, out.sin_beta)
     if geometry:
         return out
     return NativeSolution(objective, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active,
