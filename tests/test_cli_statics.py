@@ -186,3 +186,19 @@ def test_bad_arguments_are_argparse_errors(capsys, argv, message):
         main(["statics", CONFIG, *argv])
     assert exc.value.code == 2
     assert message in capsys.readouterr().err
+
+
+def test_planar_pose_off_its_plane_is_refused(capsys, tmp_path):
+    robot = {
+        "name": "planar", "motion": "planar", "platform": {"mass": 80.0, "center_of_mass": [0.0, 0.0, -0.4]},
+        "cable": {"linear_density": 0.4, "axial_stiffness": 4e6, "tension": {"min": 0.0, "max": 1e6}},
+        "anchors": [[-12.0, 0, 10.0], [12.0, 0, 10.0], [12.0, 0, 10.0]],
+        "attachments": [[-0.5, 0, 0.0], [0.5, 0, 0.0], [-0.5, 0, 0.0]],
+    }
+    path = tmp_path / "planar.yaml"
+    path.write_text(yaml.safe_dump(robot), encoding="utf-8")
+    assert main(["statics", str(path), "--model", "catenary", "--position", "1", "0", "2", "--rpy", "0", "0.05", "0",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["poses"][0]["status"] == "ok"
+    err = run_error(capsys, "statics", str(path), "--model", "catenary", "--position", "1", "0.5", "2")
+    assert "poses[0]: planar is planar (x-z plane): y, roll and yaw must be 0" in err

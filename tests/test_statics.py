@@ -116,7 +116,7 @@ def test_wrench_matrix_and_cable_weight_are_eqs_20_to_25(robocrane):
         assert np.allclose(Wc[p], W[p] * cos_beta, rtol=1e-13, atol=1e-13)
         half_weight = robocrane.weight_per_length * np.hypot(span, rise) / 2
         assert np.allclose(fcab[p], w3 @ half_weight, rtol=1e-13, atol=1e-12)  # Eqs 21, 25
-    with pytest.raises(ValueError, match="basis"):
+    with pytest.raises(ws.ModelError, match="basis must be .tau_x."):
         ws.wrench_matrix(robocrane, poses, basis="tension")
 
 

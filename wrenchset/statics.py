@@ -130,12 +130,13 @@ def wrench_matrix(robot: Robot, poses: Poses | np.ndarray | None = None, geometr
         with np.errstate(divide="ignore", invalid="ignore"):
             r = g.unit_chord / g.cos_beta[..., None]
     else:
-        raise ValueError(f"basis must be 'tau_x' or 'chord', got {basis!r}")
+        raise ModelError(f"basis must be 'tau_x' (the paper's W_x) or 'chord' (W_x diag(cos beta_0)), got {basis!r}")
     cols = _rows6(r, g.arm)[..., list(robot.wrench_rows)]  # (P, m, n)
     return np.swapaxes(cols, -1, -2)
 
 
-def cable_weight_wrench(robot: Robot, poses: Poses | np.ndarray | None = None, geometry: ChordGeometry | None = None,
+def cable_weight_wrench(robot: Robot, poses: Poses | np.ndarray | None = None,
+                        geometry: ChordGeometry | None = None,
                         weight_per_length: np.ndarray | None = None) -> np.ndarray:
     """f_cab (Eqs 21, 25), (P, n): half of each chord's weight, rho g L / 2,
     acting upwards on the cable at B_i."""
