@@ -85,7 +85,7 @@ def external_wrench(robot: Robot, poses: Poses | np.ndarray, payload=None, wrenc
         f6[:, 3] = arm[:, 1] * fz
         f6[:, 4] = -arm[:, 0] * fz
     rows = list(robot.wrench_rows)
-    fe = f6[:, rows]
+    fe = f6 if robot.n == 6 else f6[:, rows]
     if wrench is not None:
         w = np.asarray(wrench, dtype=float)
         if w.ndim == 1:
