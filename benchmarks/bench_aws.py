@@ -24,11 +24,17 @@ import os
 import time
 from pathlib import Path
 
+import numba as nb
 import numpy as np
 import yaml
 
 import wrenchset as ws
-from wrenchset.aws import available_wrench_set, capacity_margin, force_projection, force_slice
+from wrenchset.aws import as_required, available_wrench_set, capacity_margin, force_projection, force_slice
+from wrenchset.aws import kernels as K
+from wrenchset.aws.available import characteristic_length_for, wrench_scale
+from wrenchset.aws.zonotope import index_sets
+from wrenchset.geometry import pose_chords
+from wrenchset.statics import _columns
 
 ROOT = Path(__file__).resolve().parents[1]
 MASTS = [(20.0, 15.0), (-20.0, 15.0), (-20.0, -15.0), (20.0, -15.0)]
@@ -82,9 +88,106 @@ def pycapacity_facets(robot: ws.Robot, position):
     return lambda: hyper_plane_shift_method(W, lo, hi)
 
 
+#: the stages of the margin kernel, each timed with every stage before it
+STAGES = ("geometry + W_u, f_cab", "chord-force bounds", "scaled AWS + required set", "basis elimination",
+          "facet enumeration + supports")
+
+
+@nb.njit(cache=True)
+def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, rows, dscale, Jall, Joff, rowsets, drop,
+                   counts, req_centre, req_gens, req_verts, force_centre, force_gens, force_point, rank_tol):
+    """The margin kernel's per-pose work on one thread, stopped after stage
+    ``upto`` (index into STAGES); returns a checksum so nothing is optimised away."""
+    P, m = position.shape[0], anchors.shape[0]
+    n = rows.shape[0]
+    ng = req_gens.shape[0] + force_gens.shape[0]
+    kv = req_verts.shape[0]
+    extra = 1 + ng + kv
+    nn = max(m - n, 1)
+    R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = K.cable_scratch(m, n)
+    hlen, active, centre = np.empty(m), np.empty(m, dtype=np.bool_), np.empty(n)
+    X, Mx = np.empty((n, m + extra + n)), np.empty((n, n))
+    row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = K.tableau_scratch(m, n, rowsets.shape[1])
+    TN, weight, acc = np.empty((n, nn + extra)), np.zeros(nn + extra), np.empty(nn + extra)
+    rf = np.empty(n + 1, dtype=np.int64)
+    total = 0.0
+    for p in range(P):
+        if upto == 0:
+            pose_chords(position[p], rpy[p], anchors, attachments, R, arm, chord)
+            _columns(arm, chord, w, rows, W, fcab, L, c, s)
+            total += W[0, 0]
+            continue
+        if not K.pose_cables(position[p], rpy[p], anchors, attachments, w, tmin, tmax, 0.0, rows,
+                             R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code) or upto == 1:
+            total += t_hi[0]
+            continue
+        total += K.scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre)
+        K.required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens,
+                        force_point, X, m)
+        if upto == 2:
+            continue
+        if K.tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) < n or upto == 3:
+            total += X[0, 0]
+            continue
+        K.normal_metric_into(X, m + extra, Mx)
+        nnb = K.split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis)
+        for r in range(n):
+            for e in range(extra):
+                TN[r, nnb + e] = X[r, m + e]
+        total += K.facet_minimum(Joff.shape[0] - 1, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN,
+                                 activeN, Mx, rank_tol, minors, y, weight, acc, rf)
+    return total
+
+
+def stage_profile(robot: ws.Robot, poses: np.ndarray, repeat: int = 5) -> list[float]:
+    """CPU ns per pose of each margin stage on one thread (differences of
+    cumulative timings, medians of ``repeat``)."""
+    R = as_required(robot, None)
+    args = (np.ascontiguousarray(poses), np.zeros_like(poses), robot.anchors, robot.attachments,
+            np.ascontiguousarray(robot.weight_per_length, dtype=float),
+            np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
+            np.array(robot.wrench_rows, dtype=np.int64), wrench_scale(robot, characteristic_length_for(robot)),
+            *index_sets(robot.m, robot.n), np.ascontiguousarray(R.centre), np.ascontiguousarray(R.generators.T),
+            np.ascontiguousarray(R.vertices), np.ascontiguousarray(R.force_centre, dtype=float),
+            np.ascontiguousarray(R.force_generators.T, dtype=float), np.ascontiguousarray(R.force_point, dtype=float),
+            ws.tol.flat)
+    cumulative = []
+    for upto in range(len(STAGES)):
+        cumulative.append(median_cpu(lambda: _margin_stages(upto, *args), repeat) / len(poses) * 1e9)
+    return [cumulative[0]] + [b - a for a, b in zip(cumulative, cumulative[1:])]
+
+
+def median_cpu(fn, repeat: int) -> float:
+    """Median process CPU time [s] (all threads) of ``fn()``, after a warm-up call."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn()
+        times.append(time.process_time() - t0)
+    return float(np.median(times))
+
+
 def workspace_poses(robot: ws.Robot, count: int, seed: int = 0) -> np.ndarray:
     lo, hi = robot.workspace.bounds
     return np.random.default_rng(seed).uniform(lo, hi, size=(count, 3))
+
+
+def side_by_side(fns: dict, repeat: int) -> dict[str, tuple[float, float]]:
+    """Median wall and process-CPU time [s] of each function, run in turn in
+    every round (so that a change of machine load hits them all alike), after
+    a warm-up call of each."""
+    for fn in fns.values():
+        fn()
+    wall = {k: [] for k in fns}
+    cpu = {k: [] for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            c0, t0 = time.process_time(), time.perf_counter()
+            fn()
+            wall[k].append(time.perf_counter() - t0)
+            cpu[k].append(time.process_time() - c0)
+    return {k: (float(np.median(wall[k])), float(np.median(cpu[k]))) for k in fns}
 
 
 def main() -> None:
@@ -95,38 +198,50 @@ def main() -> None:
     args = parser.parse_args()
     robots = [(suspended_8(), args.poses[0], 1e-3, 500_000), (suspended_12(), args.poses[1], 1e-2, 20_000)]
     centre = [0.0, 0.0, 10.0]
-    print(f"machine: {os.cpu_count()} cores, numba threads {ws.aws.kernels.nb.get_num_threads()}")
+    print(f"machine: {os.cpu_count()} cores, numba threads {nb.get_num_threads()}, "
+          f"load average {os.getloadavg()[0]:.2f}")
     print()
-    print("one pose at (0, 0, 10) m from Python, median of "
-          f"{args.repeat} [ms]: the AWS with its facets and vertices, each 3-D mesh from it, and the total")
-    head = (f"{'robot':16} {'m':>3} {'facets':>6} {'verts':>6} {'AWS':>8} {'slice':>8} {'proj.':>8} "
-            f"{'total':>8} {'pycapacity':>11} {'ratio':>6} {'target':>7}")
+    print("one pose at (0, 0, 10) m from Python, medians of "
+          f"{args.repeat} rounds [ms], wall (process CPU): the AWS with its facets and vertices, each 3-D mesh "
+          "from it, and the total")
+    head = (f"{'robot':16} {'m':>3} {'facets':>6} {'verts':>6} {'AWS':>15} {'slice':>15} {'proj.':>15} "
+            f"{'total':>15} {'pycapacity':>11} {'ratio':>6} {'target':>7}")
     print(head)
     print("-" * len(head))
     for robot, _, target, _ in robots:
         aws = polytope(robot, centre)
-        t_aws = median_time(lambda: polytope(robot, centre), args.repeat)
-        t_slice = median_time(lambda: force_slice(aws), args.repeat)
-        t_proj = median_time(lambda: force_projection(aws), args.repeat)
-        t_total = median_time(one_pose(robot, centre, "slice"), args.repeat)
+        t = side_by_side({"aws": lambda: polytope(robot, centre), "slice": lambda: force_slice(aws),
+                          "proj": lambda: force_projection(aws), "total": one_pose(robot, centre, "slice")},
+                         args.repeat)
         t_pyc = median_time(pycapacity_facets(robot, centre), max(5, args.repeat // 10))
-        print(f"{robot.name:16} {robot.m:3d} {len(aws.normals):6d} {len(aws.vertices):6d} {1e3 * t_aws:8.3f} "
-              f"{1e3 * t_slice:8.3f} {1e3 * t_proj:8.3f} {1e3 * t_total:8.3f} {1e3 * t_pyc:11.3f} "
-              f"{t_total / t_pyc:6.3f} {1e3 * target:7.1f}")
+        cells = " ".join(f"{1e3 * t[k][0]:7.3f} ({1e3 * t[k][1]:5.3f})" for k in ("aws", "slice", "proj", "total"))
+        print(f"{robot.name:16} {robot.m:3d} {len(aws.normals):6d} {len(aws.vertices):6d} {cells} "
+              f"{1e3 * t_pyc:11.3f} {t['total'][0] / t_pyc:6.3f} {1e3 * target:7.1f}")
     print("total: AWS + facets + vertices + slice mesh, timed together; "
-          "ratio: total over pycapacity's facets alone (same W_u and bounds)")
+          "ratio: total over pycapacity's facets alone (same W_u and bounds, wall times)")
     print()
     print("capacity margin of the default required set, random poses of the workspace box, median of 5")
-    head = f"{'robot':16} {'m':>3} {'poses':>8} {'time [s]':>9} {'poses/s':>11} {'feasible':>9} {'target':>9}"
+    head = (f"{'robot':16} {'m':>3} {'poses':>8} {'time [s]':>9} {'poses/s':>11} {'CPU ns/pose':>12} "
+            f"{'feasible':>9} {'target':>9}")
     print(head)
     print("-" * len(head))
     for robot, count, _, rate in robots:
         poses = workspace_poses(robot, count)
         capacity_margin(robot, poses[:256])  # compile outside the timing
-        t = median_time(lambda: capacity_margin(robot, poses), 5)
+        t = side_by_side({"margin": lambda: capacity_margin(robot, poses)}, 5)["margin"]
         result = capacity_margin(robot, poses)
-        print(f"{robot.name:16} {robot.m:3d} {count:8d} {t:9.4f} {count / t:11,.0f} "
+        print(f"{robot.name:16} {robot.m:3d} {count:8d} {t[0]:9.4f} {count / t[0]:11,.0f} {1e9 * t[1] / count:12,.0f} "
               f"{np.mean(result.feasible):9.1%} {rate:9,d}")
+    print("CPU ns/pose: process CPU time over every thread / poses (less sensitive to machine load than wall time)")
+    print()
+    print("margin stages on one thread, CPU ns/pose (each stage timed with those before it; differences)")
+    head = f"{'robot':16} " + " ".join(f"{s:>{max(len(s), 8)}}" for s in STAGES) + f" {'sum':>8}"
+    print(head)
+    print("-" * len(head))
+    for robot, count, _, _ in robots:
+        stages = stage_profile(robot, workspace_poses(robot, min(count, 50_000 if robot.m <= 8 else 5_000)))
+        print(f"{robot.name:16} " + " ".join(f"{v:>{max(len(s), 8)},.0f}" for s, v in zip(STAGES, stages))
+              + f" {sum(stages):8,.0f}")
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ import trimesh
 from wrenchset.cli import main
 from wrenchset.progress import ProgressReporter
 from wrenchset.report.html import markdown_to_html
-from wrenchset.report.summary import position_aggregates, summarize
+from wrenchset.report.summary import position_aggregates
 from wrenchset.report.workspace_report import feasible_boundary_mesh, lattice_section, write_workspace_report
 from wrenchset.sweep import SweepSettings, plan_sweep, run_sweep
 from wrenchset.workspace import region_lattice

@@ -42,6 +42,14 @@ __all__ = ["Bounds", "BoundCode", "chord_force_bounds", "tension_bounds"]
 _NEWTON_MAX_ITER = 60
 # Newton stops once the step is this small relative to t: T_A is then exact to rounding.
 _NEWTON_STEP_RTOL = 1e-15
+# Newton from the right on the rising branch of T_A converges quadratically: a step of
+# relative size r leaves an error of about kappa r^2 / 2, kappa = t T_A'' / T_A'.  Sampled
+# over L in [0.5, 80] m, rho g up to 40 N/m, tension.max from 500 N, kappa stays below
+# 64 eps^2 (1 + eps^2), eps = rho g L / (2 t); the step is the last one when that predicts
+# an error below rounding, and at most _QUADRATIC_STEP_MAX whatever kappa is.
+_KAPPA_FACTOR = 64.0
+_QUADRATIC_ERROR = 1e-16
+_QUADRATIC_STEP_MAX = 1e-6
 
 
 class BoundCode(IntEnum):
@@ -95,6 +103,13 @@ def _convex_anchor_root(target, t, c, s, L, w, side):
     monotonically: from the right (``side = 1``, T_A rising) they reach the
     larger root, from the left (``side = -1``, T_A falling) the smaller.  A
     slope of the wrong sign means there is no root on that side: NaN.
+
+    On the rising side the iteration ends with the first step that leaves an
+    error below rounding by the quadratic convergence (see
+    ``_KAPPA_FACTOR``), so that a converged start costs one evaluation, not
+    a second one that only confirms; on the falling side, near the minimum
+    of T_A where the slope vanishes, it ends when the step itself is
+    rounding.
     """
     for _ in range(_NEWTON_MAX_ITER):
         t_a, slope = _anchor_tension_slope(t, c, s, L, w)
@@ -103,8 +118,13 @@ def _convex_anchor_root(target, t, c, s, L, w, side):
         t_new = t - (t_a - target) / slope
         if t_new <= 0.0:
             return np.nan
-        if abs(t_new - t) <= _NEWTON_STEP_RTOL * t:
+        r = abs(t_new - t) / t
+        if r <= _NEWTON_STEP_RTOL:
             return t_new
+        if side > 0.0 and r <= _QUADRATIC_STEP_MAX:
+            eps = 0.5 * w * L / t
+            if _KAPPA_FACTOR * eps * eps * (1.0 + eps * eps) * r * r <= _QUADRATIC_ERROR:
+                return t_new
         t = t_new
     if abs(_anchor_tension_slope(t, c, s, L, w)[0] - target) <= 1e-12 * target:
         return t
@@ -148,9 +168,30 @@ def _least_tension_root(target, hi, c, s, L, w):
 
 
 @nb.njit(cache=True, inline="always")
-def _max_tension(t, c, s, L, w):
+def _max_tension_exceeds(t, c, s, L, w, limit):
+    """max(T_A, T_B) > limit at chord force t > 0.
+
+    Decided first without the arc length: the profile lies in the triangle
+    of its end tangents, which meet above the middle of the span, so
+    L <= l <= L (n_1 + n_2) / 2 (the tangent segments; n_j as in
+    :func:`~wrenchset.cables.parabolic.length_ratio`), and |V_A| = |tau_z -
+    rho g l| is largest at one end of that range.  Only when this bound
+    exceeds ``limit`` is T_A evaluated.
+    """
+    h = 0.5 * w * L
+    eps = h / t
+    m1 = s + eps
+    m2 = s - eps
+    polygon = 0.5 * L * (np.sqrt(c * c + m1 * m1) + np.sqrt(c * c + m2 * m2))
+    tau_x = t * c
+    tau_z = h + t * s
+    v_chord = tau_z - w * L
+    v_polygon = tau_z - w * polygon
+    bound2 = tau_x * tau_x + max(tau_z * tau_z, v_chord * v_chord, v_polygon * v_polygon)
+    if bound2 <= limit * limit:
+        return False
     tau_x, tau_z, length, t_a, t_b = parabolic_cable(t, c, s, L, w)
-    return max(t_a, t_b)
+    return max(t_a, t_b) > limit
 
 
 @nb.njit(cache=True, inline="always")
@@ -229,7 +270,7 @@ def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
         t_lo = max(t_lo, validity_k * w * L / c) if c > 0.0 else np.inf
     if w > 0.0 and t_lo < t_hi:
         start = max(t_lo, 1e-9 * t_hi)
-        if _max_tension(start, c, s, L, w) > tension_max:
+        if _max_tension_exceeds(start, c, s, L, w, tension_max):
             t_lo = _convex_anchor_root(tension_max, start, c, s, L, w, -1.0)
             if not np.isfinite(t_lo):
                 t_lo = np.inf

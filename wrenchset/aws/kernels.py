@@ -250,6 +250,164 @@ def pose_aws(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, row
     return W, fcab, c, t_lo, t_hi, code
 
 
+@nb.njit(cache=True, inline="always")
+def scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre) -> float:
+    """The AWS in the scaled wrench space: unit directions X[:, :m], half-lengths
+    hlen, which are non-zero (active) and the centre ``f_cab + W_u t_mid``;
+    returns its size ``|c| + sum_i h_i``."""
+    n, m = W.shape
+    for r in range(n):
+        centre[r] = fcab[r]
+    total = 0.0
+    for i in range(m):
+        mid = 0.5 * (t_lo[i] + t_hi[i])
+        nrm = 0.0
+        for r in range(n):
+            centre[r] += W[r, i] * mid
+            v = dscale[r] * W[r, i]
+            X[r, i] = v
+            nrm += v * v
+        nrm = np.sqrt(nrm)
+        for r in range(n):
+            X[r, i] /= nrm
+        hlen[i] = 0.5 * (t_hi[i] - t_lo[i]) * nrm
+        active[i] = hlen[i] > 0.0
+        total += hlen[i]
+    cnorm = 0.0
+    for r in range(n):
+        centre[r] *= dscale[r]
+        cnorm += centre[r] * centre[r]
+    return np.sqrt(cnorm) + total
+
+
+@nb.njit(cache=True, inline="always")
+def required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
+                  X, col_d) -> None:
+    """Columns ``col_d ..`` of the tableau X: the scaled required set relative
+    to the AWS centre (``r0 - c``), its generators (its own, then the forces
+    at ``Q force_point``), its vertices, then the identity."""
+    n = rows.shape[0]
+    kq = req_gens.shape[0]
+    kf = force_gens.shape[0]
+    col_q = col_d + 1
+    col_v = col_q + kq + kf
+    col_e = col_v + req_verts.shape[0]
+    ax = R[0, 0] * force_point[0] + R[0, 1] * force_point[1] + R[0, 2] * force_point[2]
+    ay = R[1, 0] * force_point[0] + R[1, 1] * force_point[1] + R[1, 2] * force_point[2]
+    az = R[2, 0] * force_point[0] + R[2, 1] * force_point[1] + R[2, 2] * force_point[2]
+    for g in range(kf + 1):
+        if g == 0:
+            fx, fy, fz = force_centre[0], force_centre[1], force_centre[2]
+        else:
+            fx, fy, fz = force_gens[g - 1, 0], force_gens[g - 1, 1], force_gens[g - 1, 2]
+        w6 = (fx, fy, fz, ay * fz - az * fy, az * fx - ax * fz, ax * fy - ay * fx)
+        for r in range(n):
+            if g == 0:
+                X[r, col_d] = dscale[r] * (req_centre[r] + w6[rows[r]]) - centre[r]
+            else:
+                X[r, col_q + kq + g - 1] = dscale[r] * w6[rows[r]]
+    for r in range(n):
+        for q in range(kq):
+            X[r, col_q + q] = dscale[r] * req_gens[q, r]
+        for v in range(req_verts.shape[0]):
+            X[r, col_v + v] = dscale[r] * req_verts[v, r]
+        for e in range(n):
+            X[r, col_e + e] = 1.0 if e == r else 0.0
+
+
+@nb.njit(cache=True, inline="always")
+def normal_metric_into(X, col_e, Mx) -> None:
+    """``Mx = E E'`` with E = A^-1 (scaled), so that ``|nu|^2 = y' Mx y``."""
+    n = Mx.shape[0]
+    for r1 in range(n):
+        for r2 in range(r1, n):
+            acc = 0.0
+            for e in range(n):
+                acc += X[r1, col_e + e] * X[r2, col_e + e]
+            Mx[r1, r2] = acc
+            Mx[r2, r1] = acc
+
+
+@nb.njit(cache=True, inline="always")
+def facet_minimum(k_count, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN, activeN, Mx, rank_tol,
+                  minors, y, weight, acc, rf) -> float:
+    """``min (h_Z(nu) - h_R(nu)) / |nu|`` over both facets of every hyperplane.
+
+    TN (n, nnb + 1 + ng + kv) holds, in basis coordinates, the non-basis
+    generators, then ``r0 - c``, the required generators and vertices: every
+    dot product a facet needs is one pass over the k + 1 rows of its y, all
+    columns at once.  ``weight`` is HN on the non-basis generators (zero on
+    those of the facet), -1 on the required generators.  A facet whose
+    numerator cannot beat the running minimum skips its square root.
+    """
+    nd = nnb + 1 + ng + kv
+    cd = nnb
+    best = np.inf
+    best2 = np.inf  # best * best when best > 0
+    for j in range(nnb):
+        weight[j] = HN[j]
+    for q in range(ng):
+        weight[cd + 1 + q] = -1.0
+    for k in range(k_count):
+        nf = k + 1
+        for jq in range(Joff[k], Joff[k + 1]):
+            skip = False
+            for a in range(k):
+                if not activeN[Jall[jq, a]]:
+                    skip = True
+            if skip:
+                continue
+            bound = rank_tol
+            for a in range(k):
+                weight[Jall[jq, a]] = 0.0
+                bound *= ref[Jall[jq, a]]
+            column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors)
+            for fi in range(counts[nf]):
+                if not null_vector(k, fi, minors, drop, y, bound):
+                    continue
+                for f in range(nf):
+                    rf[f] = rowsets[nf, fi, f]
+                r = rf[0]
+                yf = y[0]
+                for c in range(nd):
+                    acc[c] = yf * TN[r, c]
+                norm2 = 0.0
+                reach = 0.0
+                for f in range(nf):
+                    r = rf[f]
+                    yf = y[f]
+                    s = 0.5 * Mx[r, r] * yf
+                    for g in range(f + 1, nf):
+                        s += Mx[r, rf[g]] * y[g]
+                    norm2 += yf * s
+                    reach += HB[r] * abs(yf)
+                    if f > 0:
+                        for c in range(nd):
+                            acc[c] += yf * TN[r, c]
+                norm2 *= 2.0
+                for c in range(nnb + 1 + ng):
+                    reach += weight[c] * abs(acc[c])
+                dlt = acc[cd]
+                vmax = 0.0
+                vmin = 0.0
+                for v in range(kv):
+                    a = acc[cd + 1 + ng + v]
+                    if v == 0 or a > vmax:
+                        vmax = a
+                    if v == 0 or a < vmin:
+                        vmin = a
+                num = reach - max(dlt + vmax, -dlt - vmin)
+                if best2 < np.inf and num > 0.0 and num * num >= best2 * norm2:
+                    continue
+                val = num / np.sqrt(norm2)
+                if val < best:
+                    best = val
+                    best2 = val * val if val > 0.0 else np.inf
+            for a in range(k):
+                weight[Jall[jq, a]] = HN[Jall[jq, a]]
+    return best
+
+
 @nb.njit(cache=True, parallel=True)
 def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows, dscale,
                   Jall, Joff, rowsets, drop, counts, req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
@@ -264,21 +422,18 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
     set is ``r0 + Z(req_gens) + conv(req_verts)`` plus the force zonotope
     ``force_centre + Z(force_gens)`` applied at the platform point
     ``force_point``; everything is scaled by ``dscale`` (moments over the
-    characteristic length) before use.
+    characteristic length) before use.  Poses are done in blocks of ``block``,
+    one block per parallel task, with the work arrays of its thread.
 
     Returns margin (P,) [N], status (P,) int8 (OK, EMPTY, FLAT) and the size
     (P,) [N] of the AWS, ``|c| + sum_i h_i |u_i|``, that scales tolerances.
     """
     P, m = position.shape[0], anchors.shape[0]
     n = rows.shape[0]
-    kq = req_gens.shape[0]
-    kf = force_gens.shape[0]
+    ng = req_gens.shape[0] + force_gens.shape[0]
     kv = req_verts.shape[0]
-    ng = kq + kf
-    col_d = m
-    col_q = m + 1
-    col_v = col_q + ng
-    col_e = col_v + kv
+    extra = 1 + ng + kv
+    col_e = m + extra
     ncols = col_e + n
     nn = max(m - n, 1)
     margin = np.empty(P)
@@ -292,11 +447,12 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
         centre = np.empty(n)
         X = np.empty((n, ncols))
         Mx = np.empty((n, n))
-        w6 = np.empty(6)
-        f3 = np.empty(3)
-        row_of, col_of_row, done, TN, ref, HB, HN, activeN, nonbasis, minors, y = tableau_scratch(
+        row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = tableau_scratch(
             m, n, rowsets.shape[1])
-        inJ = np.zeros(nn, dtype=np.bool_)
+        TN = np.empty((n, nn + extra))
+        weight = np.zeros(nn + extra)
+        acc = np.empty(nn + extra)
+        rf = np.empty(n + 1, dtype=np.int64)
         for p in range(blk * block, min(P, (blk + 1) * block)):
             if not pose_cables(position[p], rpy[p], anchors, attachments, w, tmin, tmax, validity_k, rows,
                                R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code):
@@ -304,122 +460,19 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
                 margin[p] = -np.inf
                 size[p] = np.nan
                 continue
-            # centre c = f_cab + W_u t_mid, scaled; unit scaled directions and half-lengths
-            for r in range(n):
-                centre[r] = fcab[r]
-            total = 0.0
-            for i in range(m):
-                mid = 0.5 * (t_lo[i] + t_hi[i])
-                nrm = 0.0
-                for r in range(n):
-                    centre[r] += W[r, i] * mid
-                    v = dscale[r] * W[r, i]
-                    X[r, i] = v
-                    nrm += v * v
-                nrm = np.sqrt(nrm)
-                for r in range(n):
-                    X[r, i] /= nrm
-                hlen[i] = 0.5 * (t_hi[i] - t_lo[i]) * nrm
-                active[i] = hlen[i] > 0.0
-                total += hlen[i]
-            cnorm = 0.0
-            for r in range(n):
-                centre[r] *= dscale[r]
-                cnorm += centre[r] * centre[r]
-            size[p] = np.sqrt(cnorm) + total
-            # the required set at this pose: forces applied at Q force_point
-            ax = R[0, 0] * force_point[0] + R[0, 1] * force_point[1] + R[0, 2] * force_point[2]
-            ay = R[1, 0] * force_point[0] + R[1, 1] * force_point[1] + R[1, 2] * force_point[2]
-            az = R[2, 0] * force_point[0] + R[2, 1] * force_point[1] + R[2, 2] * force_point[2]
-            for g in range(kf + 1):
-                if g == 0:
-                    f3[0], f3[1], f3[2] = force_centre[0], force_centre[1], force_centre[2]
-                else:
-                    f3[0], f3[1], f3[2] = force_gens[g - 1, 0], force_gens[g - 1, 1], force_gens[g - 1, 2]
-                w6[0], w6[1], w6[2] = f3[0], f3[1], f3[2]
-                w6[3] = ay * f3[2] - az * f3[1]
-                w6[4] = az * f3[0] - ax * f3[2]
-                w6[5] = ax * f3[1] - ay * f3[0]
-                for r in range(n):
-                    if g == 0:
-                        X[r, col_d] = dscale[r] * (req_centre[r] + w6[rows[r]]) - centre[r]
-                    else:
-                        X[r, col_q + kq + g - 1] = dscale[r] * w6[rows[r]]
-            for r in range(n):
-                for q in range(kq):
-                    X[r, col_q + q] = dscale[r] * req_gens[q, r]
-                for v in range(kv):
-                    X[r, col_v + v] = dscale[r] * req_verts[v, r]
-                for e in range(n):
-                    X[r, col_e + e] = 1.0 if e == r else 0.0
+            size[p] = scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre)
+            required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens,
+                          force_point, X, m)
             rank = tableau_into(X, m, active, rank_tol, row_of, col_of_row, done)
             if rank < n:
                 status[p] = FLAT
                 margin[p] = np.nan
                 continue
-            # |nu|^2 = y' E E' y with E = A^-1 (scaled)
-            for r1 in range(n):
-                for r2 in range(n):
-                    acc = 0.0
-                    for e in range(n):
-                        acc += X[r1, col_e + e] * X[r2, col_e + e]
-                    Mx[r1, r2] = acc
+            normal_metric_into(X, col_e, Mx)
             nnb = split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis)
-            best = np.inf
-            for k in range(Joff.shape[0] - 1):
-                nf = k + 1
-                for jq in range(Joff[k], Joff[k + 1]):
-                    skip = False
-                    for a in range(k):
-                        if not activeN[Jall[jq, a]]:
-                            skip = True
-                    if skip:
-                        continue
-                    bound = rank_tol
-                    for a in range(k):
-                        inJ[Jall[jq, a]] = True
-                        bound *= ref[Jall[jq, a]]
-                    column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors)
-                    for fi in range(counts[nf]):
-                        if not null_vector(k, fi, minors, drop, y, bound):
-                            continue
-                        norm2 = 0.0
-                        reach = 0.0
-                        dlt = 0.0
-                        for f in range(nf):
-                            rf = rowsets[nf, fi, f]
-                            acc = 0.0
-                            for g in range(nf):
-                                acc += Mx[rf, rowsets[nf, fi, g]] * y[g]
-                            norm2 += y[f] * acc
-                            reach += HB[rf] * abs(y[f])
-                            dlt += y[f] * X[rf, col_d]
-                        for j in range(nnb):
-                            if inJ[j]:
-                                continue
-                            acc = 0.0
-                            for f in range(nf):
-                                acc += y[f] * TN[rowsets[nf, fi, f], j]
-                            reach += HN[j] * abs(acc)
-                        for g in range(ng):
-                            acc = 0.0
-                            for f in range(nf):
-                                acc += y[f] * X[rowsets[nf, fi, f], col_q + g]
-                            reach -= abs(acc)
-                        vmax = 0.0
-                        vmin = 0.0
-                        for v in range(kv):
-                            acc = 0.0
-                            for f in range(nf):
-                                acc += y[f] * X[rowsets[nf, fi, f], col_v + v]
-                            if v == 0 or acc > vmax:
-                                vmax = acc
-                            if v == 0 or acc < vmin:
-                                vmin = acc
-                        val = (reach - max(dlt + vmax, -dlt - vmin)) / np.sqrt(norm2)
-                        if val < best:
-                            best = val
-                    for a in range(k):
-                        inJ[Jall[jq, a]] = False
-            margin[p] = best
+            for r in range(n):
+                for e in range(extra):
+                    TN[r, nnb + e] = X[r, m + e]
+            margin[p] = facet_minimum(Joff.shape[0] - 1, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref,
+                                      HB, HN, activeN, Mx, rank_tol, minors, y, weight, acc, rf)
     return margin, status, size

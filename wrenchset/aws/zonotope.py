@@ -119,26 +119,26 @@ def _facet_keys(D: np.ndarray, normals: np.ndarray, on: np.ndarray) -> tuple[np.
         plus = base[:, None] + bits[F] @ _corner_bits(d - 1).T  # (H, 2^(d-1))
         keys = np.stack([plus, full ^ plus], axis=1)
         return keys.ravel(), np.full(2 * H, plus.shape[1])
-    per: list[np.ndarray] = [np.zeros(0, dtype=np.int64)] * H
+    # facets of the same generator count together: keys (H, C) of every corner, and which are vertices
+    width = 1 << int(count.max())
+    table = np.zeros((H, width), dtype=np.int64)
+    keep = np.zeros((H, width), dtype=bool)
     for size in np.unique(count):
         rows = np.flatnonzero(count == size)
         F = np.nonzero(on[rows])[1].reshape(len(rows), size)
         corner = _corner_bits(size)
-        if size == d - 1:
-            keep = np.ones((len(rows), len(corner)), dtype=bool)
-        elif size == d:
-            keep = _one_excess_vertices(D, F, corner)
-        else:
-            keep = None
-        for a, h in enumerate(rows):
-            if keep is not None:
-                per[h] = base[h] + corner[keep[a]] @ bits[F[a]]
-            else:  # the facet is the (d-1)-zonotope of its generators, in its hyperplane
-                basis = null_space(normals[h][None, :])
-                sub = _vertex_signs(_unit_columns(basis.T @ D[:, F[a]]))
-                per[h] = base[h] + (sub > 0).astype(np.int64) @ bits[F[a]]
-    out = [k for plus in per for k in (plus, full ^ plus)]
-    return np.concatenate(out), np.array([len(k) for k in out])
+        if size <= d:
+            table[rows, :len(corner)] = base[rows, None] + (bits[F] @ corner.T)
+            keep[rows, :len(corner)] = True if size == d - 1 else _one_excess_vertices(D, F, corner)
+            continue
+        for a, h in enumerate(rows):  # the facet is the (d-1)-zonotope of its generators, in its hyperplane
+            basis = null_space(normals[h][None, :])
+            sub = _vertex_signs(_unit_columns(basis.T @ D[:, F[a]]))
+            table[h, :len(sub)] = base[h] + (sub > 0).astype(np.int64) @ bits[F[a]]
+            keep[h, :len(sub)] = True
+    both = np.stack([table, full ^ table], axis=1)  # (H, 2, C): facet 2h, then 2h + 1
+    mask = np.stack([keep, keep], axis=1)
+    return both[mask], mask.sum(axis=2).ravel()
 
 
 def _one_excess_vertices(D: np.ndarray, F: np.ndarray, corner: np.ndarray) -> np.ndarray:

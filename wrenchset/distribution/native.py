@@ -146,7 +146,7 @@ def _views(work, m, n):
             G.reshape((d, d)), a, J.reshape((d, d)), Rg.reshape((d, d)), y, t, dv, z, r, u, active, in_set)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _solve_pose(position, rpy, fe, weight, com, anchors, attachments, w, tmin, tmax, validity_k, rows,
                 objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t_out, tau_out,
                 active_out):
@@ -264,7 +264,7 @@ def _far_point(a, radius, J, y) -> None:
             J[k, l] = 1.0 if k == l else 0.0
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def _batch_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, validity_k, rows, objective, weights,
                   ref, feas_rtol, pivot_rtol, singular_tol, max_iter, block, t, tau_x, status, code, cable, active,
                   iterations, residual, length, cos_beta, sin_beta):
@@ -312,7 +312,7 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
                            [weight, validity_k, objective, feas, pivot, singular, max_iter]])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def solve_pose_into(pose, wrench, model, rows, fwork, iwork, bwork, out, active, info):
     """The single-pose entry point for planning code: compiled, allocation-free.
 

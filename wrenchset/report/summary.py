@@ -133,7 +133,7 @@ def summarize(result: SweepResult) -> dict[str, Any]:
     largest = _extreme(cols, "tension_peak_heavy", largest=True)
     if largest is not None:
         tensions = np.stack([cols[f"tension_heavy_{i + 1}"] for i in range(robot.m)], axis=1)
-        p = largest["pose"] - int(cols["pose"][0])
+        p = largest["pose"]
         cable = int(np.nanargmax(tensions[p]))
         largest["cable"] = robot.cable_names[cable]
         largest["payload_kg"] = robot.payload_max
@@ -223,10 +223,10 @@ def summary_markdown(summary: dict[str, Any]) -> str:
         f"| wrench-feasible poses | {f['feasible_poses']:,} ({_pct(f['feasible_fraction'])}) |",
         f"| wrench-feasible {measure} (every orientation) | {f['feasible_' + measure]:.4g} {unit} of "
         f"{f['region_' + measure]:.4g} {unit} ({_pct(f['feasible_position_fraction'])} of the positions) |",
-        f"| worst capacity margin | " + (f"{worst['value']:.4g} N {_pose_text(worst)}" if worst else "n/a")
+        "| worst capacity margin | " + (f"{worst['value']:.4g} N {_pose_text(worst)}" if worst else "n/a")
         + (f"; the AWS is empty at {m['empty_aws_poses']:,} poses" if m["empty_aws_poses"] else "") + " |",
-        f"| best capacity margin | " + (f"{best['value']:.4g} N {_pose_text(best)}" if best else "n/a") + " |",
-        f"| largest tension (heaviest payload) | " + (
+        "| best capacity margin | " + (f"{best['value']:.4g} N {_pose_text(best)}" if best else "n/a") + " |",
+        "| largest tension (heaviest payload) | " + (
             f"{largest['value']:.5g} N in {largest['cable']} {_pose_text(largest)}" if largest else "n/a") + " |",
         f"| parabolic model valid (Eq 13) | {_pct(v['valid_fraction'])} of the poses; smallest ratio "
         + (f"{v['smallest']['value']:.3g} {_pose_text(v['smallest'])}" if v["smallest"] else "n/a") + " |",
