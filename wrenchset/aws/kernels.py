@@ -367,24 +367,20 @@ def facet_minimum(k_count, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, r
                     continue
                 for f in range(nf):
                     rf[f] = rowsets[nf, fi, f]
-                r = rf[0]
-                yf = y[0]
                 for c in range(nd):
-                    acc[c] = yf * TN[r, c]
+                    acc[c] = 0.0
                 norm2 = 0.0
                 reach = 0.0
                 for f in range(nf):
                     r = rf[f]
                     yf = y[f]
-                    s = 0.5 * Mx[r, r] * yf
-                    for g in range(f + 1, nf):
+                    s = 0.0
+                    for g in range(nf):
                         s += Mx[r, rf[g]] * y[g]
                     norm2 += yf * s
                     reach += HB[r] * abs(yf)
-                    if f > 0:
-                        for c in range(nd):
-                            acc[c] += yf * TN[r, c]
-                norm2 *= 2.0
+                    for c in range(nd):
+                        acc[c] += yf * TN[r, c]
                 for c in range(nnb + 1 + ng):
                     reach += weight[c] * abs(acc[c])
                 dlt = acc[cd]

@@ -45,7 +45,7 @@ SOLVER_ERROR = 4
 _TINY = 1e-13
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def null_space(W, r, U, b, perm, X, Z, t0) -> float:
     """A solution t0 of ``W t = r`` and a basis Z (m, d) of ker W.
 
@@ -116,7 +116,7 @@ def null_space(W, r, U, b, perm, X, Z, t0) -> float:
     return ratio
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def reduced_objective(Z, t0, h, g, G, a) -> None:
     """G = Z^T diag(h) Z and a = Z^T (h t0 + g): the objective in y."""
     m, d = Z.shape
@@ -133,7 +133,7 @@ def reduced_objective(Z, t0, h, g, G, a) -> None:
             G[l, k] = acc
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def inverse_cholesky(G, J, pivot_rtol) -> bool:
     """J = L^-T for G = L L^T (d x d), L written into the lower triangle of G.
 
@@ -240,7 +240,7 @@ def _drop_active(J, R, active, u, in_set, k, q) -> None:
         _rotate_columns(J, j, cs, sn)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def dual_active_set(Z, t0, lo, hi, J, R, y, t, dv, z, r, u, active, in_set, feas_tol, max_iter):
     """Goldfarb-Idnani from the unconstrained minimum y (with its J = L^-T).
 

@@ -264,32 +264,48 @@ def _far_point(a, radius, J, y) -> None:
             J[k, l] = 1.0 if k == l else 0.0
 
 
+@nb.njit(cache=True, error_model="numpy")
+def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, tmax, validity_k, rows, objective,
+                 weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t, tau_x, status, code, cable, active,
+                 iterations, residual, length, cos_beta, sin_beta):
+    """Poses ``first`` to ``last - 1`` of :func:`_batch_kernel` on one thread.
+
+    The pose solve is inlined here, in a plain loop: calling it once per
+    pose with its forty arrays, or inlining it into the parallel loop
+    itself, costs more (argument passing, or compile time) than the solve.
+    """
+    m = t.shape[1]
+    geometry = length.shape[0] == t.shape[0]
+    com = np.zeros(3)
+    for p in range(first, last):
+        st, cd, cb, it, res = _solve_pose(position[p], rpy[p], fe[p], 0.0, com, anchors, attachments, w, tmin,
+                                          tmax, validity_k, rows, objective, weights, ref[p % ref.shape[0]],
+                                          feas_rtol, pivot_rtol, singular_tol, max_iter, S, t[p], tau_x[p],
+                                          active[p])
+        status[p] = st
+        code[p] = cd
+        cable[p] = cb
+        iterations[p] = it
+        residual[p] = res
+        if geometry:
+            for i in range(m):
+                length[p, i] = S[5][i]
+                cos_beta[p, i] = S[6][i]
+                sin_beta[p, i] = S[7][i]
+
+
 @nb.njit(cache=True, parallel=True, error_model="numpy")
 def _batch_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, validity_k, rows, objective, weights,
                   ref, feas_rtol, pivot_rtol, singular_tol, max_iter, block, t, tau_x, status, code, cable, active,
                   iterations, residual, length, cos_beta, sin_beta):
     P, m = t.shape
     n = rows.shape[0]
-    geometry = length.shape[0] == P
     nblocks = (P + block - 1) // block
-    com = np.zeros(3)
     for blk in nb.prange(nblocks):
         S = _views(_scratch(m, n), m, n)
-        for p in range(blk * block, min(P, (blk + 1) * block)):
-            st, cd, cb, it, res = _solve_pose(position[p], rpy[p], fe[p], 0.0, com, anchors, attachments, w, tmin,
-                                              tmax, validity_k, rows, objective, weights, ref[p % ref.shape[0]],
-                                              feas_rtol, pivot_rtol, singular_tol, max_iter, S, t[p], tau_x[p],
-                                              active[p])
-            status[p] = st
-            code[p] = cd
-            cable[p] = cb
-            iterations[p] = it
-            residual[p] = res
-            if geometry:
-                for i in range(m):
-                    length[p, i] = S[5][i]
-                    cos_beta[p, i] = S[6][i]
-                    sin_beta[p, i] = S[7][i]
+        _solve_block(blk * block, min(P, (blk + 1) * block), position, rpy, fe, anchors, attachments, w, tmin, tmax,
+                     validity_k, rows, objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t,
+                     tau_x, status, code, cable, active, iterations, residual, length, cos_beta, sin_beta)
 
 
 _WEIGHT = -7  # index in the packed model of the weight [N], the one entry that changes after packing
