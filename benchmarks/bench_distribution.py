@@ -39,7 +39,11 @@ import numpy as np
 import wrenchset as ws
 from wrenchset.bounds import tension_bounds
 from wrenchset.distribution import TensionSolver
-from wrenchset.distribution.native import solve_native
+from wrenchset.bounds import cable_bounds_into
+from wrenchset.distribution import _kernels as K
+from wrenchset.distribution.native import _robot_arrays, _scratch, _unconstrained_minimum, _views, solve_native
+from wrenchset.geometry import pose_chords
+from wrenchset.statics import _columns, balance_residual
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "suspended_8x6.yaml"
@@ -144,7 +148,11 @@ def planning_call_us(robot, pose6: np.ndarray, repeat: int) -> float:
 _MEMORY_SCRIPT = """
 import tracemalloc
 import numpy as np, wrenchset as ws
-from wrenchset.distribution.native import solve_native
+from wrenchset.bounds import cable_bounds_into
+from wrenchset.distribution import _kernels as K
+from wrenchset.distribution.native import _robot_arrays, _scratch, _unconstrained_minimum, _views, solve_native
+from wrenchset.geometry import pose_chords
+from wrenchset.statics import _columns, balance_residual
 
 def peak_rss_mb():  # VmHWM: this process's peak resident set (ru_maxrss would include the parent's)
     with open("/proc/self/status") as f:
@@ -176,6 +184,59 @@ elapsed = time.perf_counter() - start
 misses = sum(_batch_kernel.stats.cache_misses.values()) + sum(solve_pose_into.stats.cache_misses.values())
 print({{"seconds": elapsed, "cache_misses": misses}})
 """
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, upto, block):
+    """The stages of the native pose solve, cumulatively up to ``upto`` (0: geometry and W_u;
+    1: + bounds; 2: + elimination; 3: + reduced QP and its Cholesky; 4: + dual active set;
+    5: + residual), in the kernel's own loop, so that differences of CPU time give each stage."""
+    P, m, n = position.shape[0], anchors.shape[0], rows.shape[0]
+    sink = np.zeros(P)
+    for blk in numba.prange((P + block - 1) // block):
+        (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
+         active, in_set) = _views(_scratch(m, n), m, n)
+        for p in range(blk * block, min(P, (blk + 1) * block)):
+            pose_chords(position[p], rpy[p], anchors, attachments, R3, arm, chord)
+            for k in range(n):
+                rhs[k] = fe[p, k]
+            _columns(arm, chord, w, rows, W, rhs, L, c, s)
+            x = W[0, 0]
+            if upto >= 1:
+                cable_bounds_into(L, c, s, w, tmin, tmax, 0.0, lo, hi, bcode)
+                x += hi[0]
+            if upto >= 2:
+                x += K.null_space(W, rhs, U, b, perm, X, Z, t0)
+            if upto >= 3:
+                for i in range(m):
+                    h[i] = c[i] * c[i]
+                    g[i] = -c[i] * c[i] * 0.5 * (lo[i] + hi[i])
+                K.reduced_objective(Z, t0, h, g, G, a)
+                K.inverse_cholesky(G, J, 1e-12)
+                _unconstrained_minimum(J, a, y)
+                x += y[0]
+            if upto >= 4:
+                K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, 1e-9 * hi[0], 100)
+                x += t[0]
+            if upto >= 5:
+                x += balance_residual(W, t, rhs, fe[p])
+            sink[p] = x
+    return sink
+
+
+STAGES = ("geometry and W_u (pose_chords, _columns)", "bounds (cable_bounds_into)", "elimination (null_space)",
+          "reduced QP and Cholesky", "dual active set", "equilibrium residual")
+
+
+def stage_costs(robot, poses, fe, repeat: int) -> list[float]:
+    """CPU ns per pose of each stage of the pose solve (differences of cumulative runs)."""
+    args = (np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), np.ascontiguousarray(fe),
+            *_robot_arrays(robot)[:5], np.array(robot.wrench_rows, dtype=np.int64))
+    cumulative = []
+    for upto in range(len(STAGES)):
+        _stage_kernel(*(a[:64] if k < 3 else a for k, a in enumerate(args)), upto, 256)
+        cumulative.append(time_batch(lambda: _stage_kernel(*args, upto, 256), repeat)[1] / len(poses) * 1e9)
+    return list(np.diff(cumulative, prepend=0.0))
 
 
 def subprocess_dict(code: str) -> dict:
@@ -227,6 +288,12 @@ def main(argv=None) -> None:
     row("  worst equilibrium residual (relative)", f"{np.nanmax(sol.residual):.1e}")
     row("bounds alone (tension_bounds), for comparison", f"{args.poses / b_wall:,.0f} /s",
         f"CPU {b_cpu / args.poses * 1e9:,.0f} ns per pose")
+
+    stage_poses = min(args.poses, 200_000)
+    print(f"\nstages of the pose solve, CPU per pose over all threads ({stage_poses:,} poses; "
+          "the difference from the full solve is writing the results)")
+    for name, ns in zip(STAGES, stage_costs(robot, poses[:stage_poses], fe[:stage_poses], args.repeat)):
+        row(f"  {name}", f"{ns:,.0f} ns")
 
     count = min(args.subset, args.poses)
     native_per_pose = wall / args.poses

@@ -75,15 +75,20 @@ def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
         done[br] = True
         row_of[bc] = br
         col_of_row[br] = bc
+        # earlier basis columns are unit vectors off row br: the update leaves them
+        # unchanged, so it starts at the first column not yet in the basis
+        first = 0
+        while first < m and row_of[first] >= 0 and first != bc:
+            first += 1
         inv = 1.0 / X[br, bc]
-        for k in range(ncols):
+        for k in range(first, ncols):
             X[br, k] *= inv
         X[br, bc] = 1.0
         for r in range(n):
             if r != br:
                 f = X[r, bc]
                 if f != 0.0:
-                    for k in range(ncols):
+                    for k in range(first, ncols):
                         X[r, k] -= f * X[br, k]
                     X[r, bc] = 0.0
     return n

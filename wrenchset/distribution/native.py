@@ -274,19 +274,34 @@ def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, 
     pose with its forty arrays, or inlining it into the parallel loop
     itself, costs more (argument passing, or compile time) than the solve.
     """
-    m = t.shape[1]
+    m, n = t.shape[1], fe.shape[1]
     geometry = length.shape[0] == t.shape[0]
     com = np.zeros(3)
+    # The pose's inputs and outputs go through thread-owned copies: a view such as t[p] would
+    # count a reference on the batch array, an atomic operation on memory every thread shares.
+    pos, ang, f, r = np.empty(3), np.empty(3), np.empty(n), np.empty(m)
+    t_p, tau_p, active_p = np.empty(m), np.empty(m), np.empty(m, dtype=np.int8)
     for p in range(first, last):
-        st, cd, cb, it, res = _solve_pose(position[p], rpy[p], fe[p], 0.0, com, anchors, attachments, w, tmin,
-                                          tmax, validity_k, rows, objective, weights, ref[p % ref.shape[0]],
-                                          feas_rtol, pivot_rtol, singular_tol, max_iter, S, t[p], tau_x[p],
-                                          active[p])
+        for k in range(3):
+            pos[k] = position[p, k]
+            ang[k] = rpy[p, k]
+        for k in range(n):
+            f[k] = fe[p, k]
+        q = p % ref.shape[0]
+        for i in range(m):
+            r[i] = ref[q, i]
+        st, cd, cb, it, res = _solve_pose(pos, ang, f, 0.0, com, anchors, attachments, w, tmin, tmax, validity_k,
+                                          rows, objective, weights, r, feas_rtol, pivot_rtol, singular_tol, max_iter,
+                                          S, t_p, tau_p, active_p)
         status[p] = st
         code[p] = cd
         cable[p] = cb
         iterations[p] = it
         residual[p] = res
+        for i in range(m):
+            t[p, i] = t_p[i]
+            tau_x[p, i] = tau_p[i]
+            active[p, i] = active_p[i]
         if geometry:
             for i in range(m):
                 length[p, i] = S[5][i]
@@ -635,6 +650,18 @@ class PoseSolver:
         self._args = (self._model, np.array(robot.wrench_rows, dtype=np.int64), *_scratch(m, n), self._out,
                       self.active, self.info)
         self.set_payload(robot.payload_min if payload is None else payload)
+        self._call = self._compiled_call()
+
+    def _compiled_call(self):
+        """The compiled :func:`solve_pose_into` for this object's argument types, called
+        without numba's type dispatch (a float64 C-contiguous pose and wrench: see
+        :meth:`_as_pose` and :meth:`_as_wrench`)."""
+        args = (self._pose, self._zero_wrench, *self._args)
+        solve_pose_into(*args)  # compiles it or loads it from the cache
+        try:
+            return solve_pose_into.get_overload(tuple(nb.typeof(a) for a in args))
+        except KeyError:  # pragma: no cover - the overload has other types than typeof says
+            return solve_pose_into
 
     def set_payload(self, payload: float) -> None:
         """[kg] the payload carried from the next :meth:`solve` on."""
@@ -655,7 +682,7 @@ class PoseSolver:
         """
         pose = self._as_pose(pose)
         w = self._zero_wrench if wrench is None else self._as_wrench(wrench)
-        status = solve_pose_into(pose, w, *self._args)
+        status = self._call(pose, w, *self._args)
         if status < 0:
             raise DistributionError(f"pose {pose.tolist()} or wrench {w.tolist()}: non-finite value")
         return status
@@ -666,7 +693,8 @@ class PoseSolver:
         return NativeStatus(int(self.info[0]))
 
     def _as_pose(self, pose) -> np.ndarray:
-        if type(pose) is np.ndarray and pose.shape == (6,) and pose.dtype == np.float64:
+        if (type(pose) is np.ndarray and pose.shape == (6,) and pose.dtype == np.float64
+                and pose.flags.c_contiguous and pose.flags.writeable):
             return pose  # the compiled call checks that it is finite
         p = np.asarray(pose, dtype=float).ravel()
         if p.shape not in ((3,), (6,)):
@@ -682,4 +710,4 @@ class PoseSolver:
             w = w[self._rows]
         if w.shape != (n,):
             raise DistributionError(f"wrench: expected 6 or {n} finite numbers [N, N m], got {wrench!r}")
-        return np.ascontiguousarray(w)
+        return np.require(w, np.float64, ("C", "W"))  # the types the compiled call was bound to
