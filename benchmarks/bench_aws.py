@@ -13,8 +13,17 @@ Run:  .venv/bin/python benchmarks/bench_aws.py [--repeat N] [--poses P8 P12]
    poses of the workspace box (``capacity_margin``, one compiled kernel).
    Targets: 500,000 poses/s (m = 8), 20,000 poses/s (m = 12).
 
+3. The margin kernel's stages on one thread, in CPU ns per pose: geometry
+   and W_u, chord-force bounds, the scaled AWS and required set, the basis
+   elimination, the facet enumeration with the support functions.
+
 Every figure is a median over repeats, after a warm-up call (JIT compile,
-caches); the pycapacity column is measured in the same run.
+caches).  The one-pose columns are run in turn in every round, so that a
+change of machine load hits them alike, and shown as wall (process CPU)
+time; the pycapacity column is measured in the same run.  The margin rates
+are wall time; their CPU ns/pose (process CPU over every thread, divided by
+the poses) is less sensitive to other work on the machine: on an idle
+machine with c cores the rate is at most c / (CPU time per pose).
 """
 
 from __future__ import annotations
@@ -55,16 +64,6 @@ def suspended_12() -> ws.Robot:
         data["cables"].append({"name": f"M{k + 1}-3", "anchor": [x, y, 24.0],
                                "attachment": [0.8 * np.sign(x), 0.6 * np.sign(y), -0.5]})
     return ws.robot_from_mapping(data, source="<bench 12-cable>")
-
-
-def median_time(fn, repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
 
 
 def polytope(robot: ws.Robot, position):
@@ -153,19 +152,9 @@ def stage_profile(robot: ws.Robot, poses: np.ndarray, repeat: int = 5) -> list[f
             ws.tol.flat)
     cumulative = []
     for upto in range(len(STAGES)):
-        cumulative.append(median_cpu(lambda: _margin_stages(upto, *args), repeat) / len(poses) * 1e9)
+        cpu = side_by_side({"stage": lambda: _margin_stages(upto, *args)}, repeat)["stage"][1]
+        cumulative.append(cpu / len(poses) * 1e9)
     return [cumulative[0]] + [b - a for a, b in zip(cumulative, cumulative[1:])]
-
-
-def median_cpu(fn, repeat: int) -> float:
-    """Median process CPU time [s] (all threads) of ``fn()``, after a warm-up call."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.process_time()
-        fn()
-        times.append(time.process_time() - t0)
-    return float(np.median(times))
 
 
 def workspace_poses(robot: ws.Robot, count: int, seed: int = 0) -> np.ndarray:
@@ -213,7 +202,7 @@ def main() -> None:
         t = side_by_side({"aws": lambda: polytope(robot, centre), "slice": lambda: force_slice(aws),
                           "proj": lambda: force_projection(aws), "total": one_pose(robot, centre, "slice")},
                          args.repeat)
-        t_pyc = median_time(pycapacity_facets(robot, centre), max(5, args.repeat // 10))
+        t_pyc = side_by_side({"pyc": pycapacity_facets(robot, centre)}, max(5, args.repeat // 10))["pyc"][0]
         cells = " ".join(f"{1e3 * t[k][0]:7.3f} ({1e3 * t[k][1]:5.3f})" for k in ("aws", "slice", "proj", "total"))
         print(f"{robot.name:16} {robot.m:3d} {len(aws.normals):6d} {len(aws.vertices):6d} {cells} "
               f"{1e3 * t_pyc:11.3f} {t['total'][0] / t_pyc:6.3f} {1e3 * target:7.1f}")

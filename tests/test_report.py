@@ -13,7 +13,7 @@ import pytest
 import trimesh
 
 from wrenchset.cli import main
-from wrenchset.progress import ProgressReporter
+from wrenchset.cli.progress import ProgressReporter
 from wrenchset.report.html import markdown_to_html
 from wrenchset.report.summary import position_aggregates
 from wrenchset.report.workspace_report import feasible_boundary_mesh, lattice_section, write_workspace_report

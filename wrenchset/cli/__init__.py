@@ -19,7 +19,7 @@ from ..exceptions import WrenchsetError
 __all__ = ["main", "build_parser"]
 
 #: sub-command modules, in the order ``--help`` lists them.
-COMMANDS = ("check", "statics", "compare", "aws", "report", "distribute")
+COMMANDS = ("check", "statics", "compare", "distribute", "aws", "report")
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:

@@ -15,7 +15,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..exceptions import SweepError
-from ..progress import ProgressReporter
+from .progress import ProgressReporter
 
 _SETTING_OPTIONS = ("resolution", "orientations", "chunk_size", "elastic_samples")
 

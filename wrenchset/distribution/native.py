@@ -148,18 +148,19 @@ def _views(work, m, n):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _solve_pose(position, rpy, fe, weight, com, anchors, attachments, w, tmin, tmax, validity_k, rows,
-                objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t_out, tau_out,
-                active_out):
+                objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, t_out, tau_out, active_out,
+                R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z,
+                r, u, active, in_set):
     """Distribution at one pose; writes t_out, tau_out (tau_x) and active_out (m,).
 
     ``fe`` (n,) is the external wrench at O_B; ``weight`` [N] > 0 adds the
     gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, to it.
     ``ref`` (m,) is the min-norm reference of tau_x, NaN for the middle of
-    the bounds.  Returns (status, code, cable, iterations, residual); the
-    chord lengths, cos and sin of beta_0 are left in S[5], S[6], S[7].
+    the bounds.  The work arrays of :func:`_views` follow, as separate
+    arguments (unpacking their tuple at every pose costs a reference count
+    per array).  Returns (status, code, cable, iterations, residual); the
+    chord lengths, cos and sin of beta_0 are left in L, c and s.
     """
-    (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
-     active, in_set) = S
     m = anchors.shape[0]
     n = rows.shape[0]
     d = m - n
@@ -281,6 +282,7 @@ def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, 
     # count a reference on the batch array, an atomic operation on memory every thread shares.
     pos, ang, f, r = np.empty(3), np.empty(3), np.empty(n), np.empty(m)
     t_p, tau_p, active_p = np.empty(m), np.empty(m), np.empty(m, dtype=np.int8)
+    L, c, s = S[5], S[6], S[7]
     for p in range(first, last):
         for k in range(3):
             pos[k] = position[p, k]
@@ -292,7 +294,7 @@ def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, 
             r[i] = ref[q, i]
         st, cd, cb, it, res = _solve_pose(pos, ang, f, 0.0, com, anchors, attachments, w, tmin, tmax, validity_k,
                                           rows, objective, weights, r, feas_rtol, pivot_rtol, singular_tol, max_iter,
-                                          S, t_p, tau_p, active_p)
+                                          t_p, tau_p, active_p, *S)
         status[p] = st
         code[p] = cd
         cable[p] = cb
@@ -304,9 +306,9 @@ def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, 
             active[p, i] = active_p[i]
         if geometry:
             for i in range(m):
-                length[p, i] = S[5][i]
-                cos_beta[p, i] = S[6][i]
-                sin_beta[p, i] = S[7][i]
+                length[p, i] = L[i]
+                cos_beta[p, i] = c[i]
+                sin_beta[p, i] = s[i]
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
@@ -399,7 +401,7 @@ def solve_pose_into(pose, wrench, model, rows, fwork, iwork, bwork, out, active,
     st, cd, cb, it, res = _solve_pose(pose[:3], pose[3:], wrench, weight, com, anchors.reshape((m, 3)),
                                       attachments.reshape((m, 3)), w, tmin, tmax, validity_k, rows, int(objective),
                                       weights, ref, feas, pivot, singular, int(max_iter),
-                                      _views((fwork, iwork, bwork), m, n), out[0], out[1], active)
+                                      out[0], out[1], active, *_views((fwork, iwork, bwork), m, n))
     info[0] = st
     info[1] = cd
     info[2] = cb
