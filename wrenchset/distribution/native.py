@@ -282,7 +282,8 @@ def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, 
     # count a reference on the batch array, an atomic operation on memory every thread shares.
     pos, ang, f, r = np.empty(3), np.empty(3), np.empty(n), np.empty(m)
     t_p, tau_p, active_p = np.empty(m), np.empty(m), np.empty(m, dtype=np.int8)
-    L, c, s = S[5], S[6], S[7]
+    (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, tw, dv, z, rw, u,
+     act, in_set) = S
     for p in range(first, last):
         for k in range(3):
             pos[k] = position[p, k]
@@ -294,7 +295,8 @@ def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, 
             r[i] = ref[q, i]
         st, cd, cb, it, res = _solve_pose(pos, ang, f, 0.0, com, anchors, attachments, w, tmin, tmax, validity_k,
                                           rows, objective, weights, r, feas_rtol, pivot_rtol, singular_tol, max_iter,
-                                          t_p, tau_p, active_p, *S)
+                                          t_p, tau_p, active_p, R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode,
+                                          h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, tw, dv, z, rw, u, act, in_set)
         status[p] = st
         code[p] = cd
         cable[p] = cb
@@ -398,10 +400,13 @@ def solve_pose_into(pose, wrench, model, rows, fwork, iwork, bwork, out, active,
     weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
                                                                       model[o + 3], model[o + 4], model[o + 5],
                                                                       model[o + 6])
+    (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, act,
+     in_set) = _views((fwork, iwork, bwork), m, n)
     st, cd, cb, it, res = _solve_pose(pose[:3], pose[3:], wrench, weight, com, anchors.reshape((m, 3)),
                                       attachments.reshape((m, 3)), w, tmin, tmax, validity_k, rows, int(objective),
                                       weights, ref, feas, pivot, singular, int(max_iter),
-                                      out[0], out[1], active, *_views((fwork, iwork, bwork), m, n))
+                                      out[0], out[1], active, R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h,
+                                      g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, act, in_set)
     info[0] = st
     info[1] = cd
     info[2] = cb
