@@ -148,19 +148,19 @@ def _views(work, m, n):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _solve_pose(position, rpy, fe, weight, com, anchors, attachments, w, tmin, tmax, validity_k, rows,
-                objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, t_out, tau_out, active_out,
-                R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z,
-                r, u, active, in_set):
+                objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t_out, tau_out,
+                active_out):
     """Distribution at one pose; writes t_out, tau_out (tau_x) and active_out (m,).
 
     ``fe`` (n,) is the external wrench at O_B; ``weight`` [N] > 0 adds the
     gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, to it.
     ``ref`` (m,) is the min-norm reference of tau_x, NaN for the middle of
-    the bounds.  The work arrays of :func:`_views` follow, as separate
-    arguments (unpacking their tuple at every pose costs a reference count
-    per array).  Returns (status, code, cable, iterations, residual); the
-    chord lengths, cos and sin of beta_0 are left in L, c and s.
+    the bounds.  ``S`` holds the work arrays of :func:`_views`.  Returns
+    (status, code, cable, iterations, residual); the chord lengths, cos and
+    sin of beta_0 are left in S[5], S[6], S[7].
     """
+    (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
+     active, in_set) = S
     m = anchors.shape[0]
     n = rows.shape[0]
     d = m - n
@@ -271,9 +271,10 @@ def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, 
                  iterations, residual, length, cos_beta, sin_beta):
     """Poses ``first`` to ``last - 1`` of :func:`_batch_kernel` on one thread.
 
-    The pose solve is inlined here, in a plain loop: calling it once per
-    pose with its forty arrays, or inlining it into the parallel loop
-    itself, costs more (argument passing, or compile time) than the solve.
+    The pose solve is inlined here, in a plain loop: called as a function
+    once per pose, passing its forty arrays took about as long as the solve
+    itself; inlined into the parallel loop instead, it multiplies the
+    compile time of the parfor passes.
     """
     m, n = t.shape[1], fe.shape[1]
     geometry = length.shape[0] == t.shape[0]
@@ -282,8 +283,7 @@ def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, 
     # count a reference on the batch array, an atomic operation on memory every thread shares.
     pos, ang, f, r = np.empty(3), np.empty(3), np.empty(n), np.empty(m)
     t_p, tau_p, active_p = np.empty(m), np.empty(m), np.empty(m, dtype=np.int8)
-    (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, tw, dv, z, rw, u,
-     act, in_set) = S
+    L, c, s = S[5], S[6], S[7]
     for p in range(first, last):
         for k in range(3):
             pos[k] = position[p, k]
@@ -295,8 +295,7 @@ def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, 
             r[i] = ref[q, i]
         st, cd, cb, it, res = _solve_pose(pos, ang, f, 0.0, com, anchors, attachments, w, tmin, tmax, validity_k,
                                           rows, objective, weights, r, feas_rtol, pivot_rtol, singular_tol, max_iter,
-                                          t_p, tau_p, active_p, R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode,
-                                          h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, tw, dv, z, rw, u, act, in_set)
+                                          S, t_p, tau_p, active_p)
         status[p] = st
         code[p] = cd
         cable[p] = cb
@@ -400,13 +399,10 @@ def solve_pose_into(pose, wrench, model, rows, fwork, iwork, bwork, out, active,
     weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
                                                                       model[o + 3], model[o + 4], model[o + 5],
                                                                       model[o + 6])
-    (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, act,
-     in_set) = _views((fwork, iwork, bwork), m, n)
     st, cd, cb, it, res = _solve_pose(pose[:3], pose[3:], wrench, weight, com, anchors.reshape((m, 3)),
                                       attachments.reshape((m, 3)), w, tmin, tmax, validity_k, rows, int(objective),
                                       weights, ref, feas, pivot, singular, int(max_iter),
-                                      out[0], out[1], active, R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h,
-                                      g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, act, in_set)
+                                      _views((fwork, iwork, bwork), m, n), out[0], out[1], active)
     info[0] = st
     info[1] = cd
     info[2] = cb

@@ -38,24 +38,23 @@ OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraint
 
 
 @nb.njit(cache=True, inline="always")
-def _mean_tension(tau_x, v_a, v_b):
-    """Mean of T = sqrt(tau_x^2 + V^2) over V from v_a to v_b (V is linear along the cable).
+def _tension_antiderivative(a, v, t):
+    """2 int_0^v sqrt(a^2 + V^2) dV = v t + a^2 asinh(v / a), with t = sqrt(a^2 + v^2)."""
+    return v * t + a * a * np.arcsinh(v / a) if a > 0.0 else v * t
 
-    int sqrt(a^2 + V^2) dV = (V sqrt(a^2 + V^2) + a^2 asinh(V / a)) / 2; where
-    the range is tiny against the tension (a nearly weightless cable) the
-    mean is the end tension.
+
+@nb.njit(cache=True, inline="always")
+def _mean_tension(a, v_a, v_b, t_b, upper):
+    """Mean of T = sqrt(a^2 + V^2), a = |tau_x|, over V from v_a to v_b (V is linear along the cable).
+
+    ``t_b`` is the tension at v_b and ``upper`` its :func:`_tension_antiderivative`, which do not
+    change from one fixed-point step to the next; where the range is tiny against the tension
+    (a nearly weightless cable) the mean is the end tension.
     """
-    a = abs(tau_x)
-    t_b = np.sqrt(a * a + v_b * v_b)
     span = v_b - v_a
     if not abs(span) > 1e-6 * t_b:
         return t_b
-    upper = v_b * t_b
-    lower = v_a * np.sqrt(a * a + v_a * v_a)
-    if a > 0.0:
-        upper += a * a * np.arcsinh(v_b / a)
-        lower += a * a * np.arcsinh(v_a / a)
-    return 0.5 * (upper - lower) / span
+    return 0.5 * (upper - _tension_antiderivative(a, v_a, np.sqrt(a * a + v_a * v_a))) / span
 
 
 @nb.njit(cache=True, parallel=True)
@@ -64,9 +63,13 @@ def _unstrained_kernel(length, tau_x, tau_z, w, ea):
     out = np.empty((P, m))
     for p in nb.prange(P):
         for i in range(m):
+            a = abs(tau_x[p, i])
+            v_b = tau_z[p, i]
+            t_b = np.sqrt(a * a + v_b * v_b)
+            upper = _tension_antiderivative(a, v_b, t_b)
             l0 = length[p, i]
             for _ in range(3):  # each step gains the strain's factor, ~1e-4: 3 steps reach rounding
-                l0 = length[p, i] / (1.0 + _mean_tension(tau_x[p, i], tau_z[p, i] - w[i] * l0, tau_z[p, i]) / ea[i])
+                l0 = length[p, i] / (1.0 + _mean_tension(a, v_b - w[i] * l0, v_b, t_b, upper) / ea[i])
             out[p, i] = l0
     return out
 
