@@ -79,7 +79,7 @@ _MESSAGES = {
 }
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _anchor_tension_slope(t, c, s, L, w):
     """T_A and dT_A/dt of the parabolic cable at chord force t > 0."""
     tau_x, tau_z, length, t_a, t_b = parabolic_cable(t, c, s, L, w)
@@ -94,7 +94,7 @@ def _anchor_tension_slope(t, c, s, L, w):
     return t_a, (t * c * c + v_a * (s - w * dl_dt)) / t_a
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _convex_anchor_root(target, t, c, s, L, w, side):
     """Root of T_A(t) = target by Newton's method from t > 0 on one side of it.
 
@@ -131,7 +131,7 @@ def _convex_anchor_root(target, t, c, s, L, w, side):
     return np.nan
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _least_tension_slope(t, c, s, L, w):
     """The smallest tension along the cable and its derivative in t."""
     tau_x, tau_z, length, t_a, t_b = parabolic_cable(t, c, s, L, w)
@@ -142,7 +142,7 @@ def _least_tension_slope(t, c, s, L, w):
     return tau_x, c
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _least_tension_root(target, hi, c, s, L, w):
     """Smallest t in (0, hi] with least tension >= target, by safeguarded Newton.
 
@@ -167,7 +167,7 @@ def _least_tension_root(target, hi, c, s, L, w):
     return hi
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _max_tension_exceeds(t, c, s, L, w, limit):
     """max(T_A, T_B) > limit at chord force t > 0.
 
@@ -194,7 +194,7 @@ def _max_tension_exceeds(t, c, s, L, w, limit):
     return max(t_a, t_b) > limit
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _upper(L, c, s, w, tension_max):
     """Largest t with max(T_A, T_B) <= tension_max; NaN when there is none."""
     h = 0.5 * w * L
@@ -215,7 +215,7 @@ def _upper(L, c, s, w, tension_max):
     return _convex_anchor_root(tension_max, t_b, c, s, L, w, 1.0)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _lower(L, c, s, w, tension_min):
     """Smallest t >= 0 whose least tension along the cable is >= tension_min."""
     if tension_min <= 0.0:
@@ -232,7 +232,7 @@ def _lower(L, c, s, w, tension_min):
     return _least_tension_root(tension_min, tension_min / c if c > 0.0 else tension_min + h, c, s, L, w)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
     """Feasible interval (t_lo, t_hi) [N] of one parabolic cable's chord force.
 
@@ -277,7 +277,7 @@ def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
     return t_lo, t_hi
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
     """Bounds and :class:`BoundCode` of the m cables of one pose (arrays (m,))."""
     for i in range(L.shape[0]):
@@ -297,7 +297,7 @@ def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
             code[i] = 0
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def _bounds_from_poses(position, rpy, anchors, attachments, w, tmin, tmax, k, block):
     P, m = position.shape[0], anchors.shape[0]
     t_lo = np.empty((P, m))
@@ -322,7 +322,7 @@ def _bounds_from_poses(position, rpy, anchors, attachments, w, tmin, tmax, k, bl
     return t_lo, t_hi, cos_beta, code
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def _bounds_from_chords(L, c, s, w, tmin, tmax, k):
     P, m = L.shape
     t_lo = np.empty((P, m))

@@ -14,7 +14,7 @@ import numpy as np
 __all__ = ["lu_solve_inplace"]
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def lu_solve_inplace(A: np.ndarray, b: np.ndarray) -> float:
     """Solve ``A x = b`` by Gaussian elimination with partial pivoting.
 

@@ -98,7 +98,7 @@ def _as_batch(value, name: str) -> np.ndarray:
     return a
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def rotation_into(roll: float, pitch: float, yaw: float, R: np.ndarray) -> None:
     """Write ``Rz(yaw) Ry(pitch) Rx(roll)`` into the 3x3 array R (the one
     implementation of the convention, shared by the compiled kernels)."""
@@ -116,7 +116,7 @@ def rotation_into(roll: float, pitch: float, yaw: float, R: np.ndarray) -> None:
     R[2, 2] = cp * cr
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _rotations(rpy: np.ndarray) -> np.ndarray:
     R = np.empty((rpy.shape[0], 3, 3))
     for p in range(rpy.shape[0]):

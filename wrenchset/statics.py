@@ -159,7 +159,7 @@ def equilibrium_residual(W: np.ndarray, x: np.ndarray, offset: np.ndarray, fe: n
     return np.abs(res).max(-1) / scale
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
     """Chord-basis columns W (n, m) and rhs -= f_cab for one pose."""
     m = arm.shape[0]
@@ -181,7 +181,7 @@ def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
             rhs[r] -= fcab[rows[r]]
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def balance_residual(W, t, rhs, fe) -> float:
     """|W t - rhs|_inf over the largest term of the balance, for one pose.
 
@@ -200,7 +200,7 @@ def balance_residual(W, t, rhs, fe) -> float:
     return worst / scale
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def pose_scratch(m, n):
     """Per-thread scratch of :func:`solve_square_pose` for m cables and n DOF:
     R, arm, chord, W, A, rhs, t, L, c, s."""
@@ -208,7 +208,7 @@ def pose_scratch(m, n):
             np.empty(n), np.empty(m), np.empty(m), np.empty(m), np.empty(m))
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular_tol,
                       R, arm, chord, W, A, rhs, t, L, c, s):
     """Eq 26 at one pose, in chord forces: fills t, L, c, s (m,), returns (status, residual).
@@ -236,7 +236,7 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     return status, balance_residual(W, t, rhs, fe)
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def _linear_square_kernel(position, rpy, anchors, attachments, w, fe, rows, singular_tol, block):
     P, m = position.shape[0], anchors.shape[0]
     n = rows.shape[0]

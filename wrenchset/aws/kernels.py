@@ -34,7 +34,7 @@ from ..statics import _columns
 OK, EMPTY, FLAT = 0, 1, 2
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
     """Gauss-Jordan elimination of X (n, m + e) with complete pivoting over the
     active columns among its first m; returns the rank found.
@@ -94,7 +94,7 @@ def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
     return n
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors) -> None:
     """Every s x s minor of the non-basis columns ``J = Jall[jq]``, s = 1..k.
 
@@ -117,7 +117,7 @@ def column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors) -> None:
             minors[sz, i] = acc
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def null_vector(k, fi, minors, drop, y, bound) -> bool:
     """The normal of one facet hyperplane in basis coordinates.
 
@@ -141,7 +141,7 @@ def null_vector(k, fi, minors, drop, y, bound) -> bool:
     return big > bound
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis) -> int:
     """Copy the non-basis generator columns of the tableau X into TN (n, m - n)
     with their sizes ``ref`` (max(1, max |entry|)), half-lengths HN and
@@ -165,7 +165,7 @@ def split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN
     return nn
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def tableau_scratch(m, n, cmax):
     """Work arrays of the tableau and the facet loop for m generators in R^n:
     row_of, col_of_row, done, TN, ref, HB, HN, activeN, nonbasis, minors, y."""
@@ -175,7 +175,7 @@ def tableau_scratch(m, n, cmax):
             np.empty(nn, dtype=np.int64), np.empty((n + 1, cmax)), np.empty(n + 1))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def hyperplane_normals(directions, rank_tol, Jall, Joff, rowsets, drop, counts):
     """Normals (S, d) of the facet hyperplanes of the zonotope of the unit
     generator directions (d, g), one per subset in the order of
@@ -219,7 +219,7 @@ def hyperplane_normals(directions, rank_tol, Jall, Joff, rowsets, drop, counts):
     return normals, ok, rank
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows,
                 R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code) -> bool:
     """One pose's unit-chord wrench matrix W (n, m), f_cab (n,), chords
@@ -238,14 +238,14 @@ def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, 
     return True
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def cable_scratch(m, n):
     """Work arrays of :func:`pose_cables`: R, arm, chord, W, f_cab, L, c, s, t_lo, t_hi, code."""
     return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(m),
             np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.zeros(m, dtype=np.int8))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def pose_aws(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows):
     """W_u (n, m), f_cab (n,), cos(beta_0) (m,), t_lo, t_hi (m,) [N] and the
     bound codes (m,) of one pose (a scalar path: no thread start-up)."""
@@ -255,7 +255,7 @@ def pose_aws(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, row
     return W, fcab, c, t_lo, t_hi, code
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre) -> float:
     """The AWS in the scaled wrench space: unit directions X[:, :m], half-lengths
     hlen, which are non-zero (active) and the centre ``f_cab + W_u t_mid``;
@@ -285,7 +285,7 @@ def scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre) -
     return np.sqrt(cnorm) + total
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
                   X, col_d) -> None:
     """Columns ``col_d ..`` of the tableau X: the scaled required set relative
@@ -320,7 +320,7 @@ def required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, forc
             X[r, col_e + e] = 1.0 if e == r else 0.0
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def normal_metric_into(X, col_e, Mx) -> None:
     """``Mx = E E'`` with E = A^-1 (scaled), so that ``|nu|^2 = y' Mx y``."""
     n = Mx.shape[0]
@@ -333,7 +333,7 @@ def normal_metric_into(X, col_e, Mx) -> None:
             Mx[r2, r1] = acc
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def facet_minimum(k_count, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN, activeN, Mx, rank_tol,
                   minors, y, weight, acc, rf) -> float:
     """``min (h_Z(nu) - h_R(nu)) / |nu|`` over both facets of every hyperplane.
@@ -409,7 +409,7 @@ def facet_minimum(k_count, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, r
     return best
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows, dscale,
                   Jall, Joff, rowsets, drop, counts, req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
                   rank_tol, block):

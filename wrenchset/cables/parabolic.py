@@ -32,7 +32,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["ParabolicCable", "parabolic_cable", "parabolic_state", "parabolic_profile", "length_ratio"]
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def asinhc(x: float) -> float:
     """asinh(x) / x, continuous at 0."""
     if abs(x) < 1e-4:
@@ -41,7 +41,7 @@ def asinhc(x: float) -> float:
     return np.arcsinh(x) / x
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def length_ratio(c: float, s: float, eps: float) -> float:
     """Parabolic cable length over chord length, l / L (Section V.D).
 
@@ -80,7 +80,7 @@ def length_ratio(c: float, s: float, eps: float) -> float:
     return (m1 * n1 - m2 * n2 + logs) / (4.0 * eps)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def parabolic_cable(t, c, s, L, w):
     """End forces and length of one parabolic cable from its chord force.
 
@@ -100,7 +100,7 @@ def parabolic_cable(t, c, s, L, w):
     return tau_x, tau_z, length, np.sqrt(tau_x * tau_x + v_a * v_a), np.sqrt(tau_x * tau_x + tau_z * tau_z)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def _store_state(out, p, i, t, c, s, L, w, validity_weight) -> None:
     """Write the nine state fields of cable i at pose p into out (9, P, m)."""
     tx, tz, ln, ta, tb = parabolic_cable(t, c, s, L, w)
@@ -116,7 +116,7 @@ def _store_state(out, p, i, t, c, s, L, w, validity_weight) -> None:
     out[8, p, i] = t
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def _state_kernel(t, c, s, L, w, validity_weight):
     P, m = t.shape
     out = np.empty((9, P, m))
@@ -126,7 +126,7 @@ def _state_kernel(t, c, s, L, w, validity_weight):
     return out
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def _square_state_kernel(position, rpy, anchors, attachments, w, validity_weight, fe, rows, singular_tol, block):
     """Eq 26 and the cable states in one pass over the poses (no (P, m) temporaries)."""
     P, m = position.shape[0], anchors.shape[0]

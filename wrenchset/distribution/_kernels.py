@@ -167,7 +167,7 @@ def inverse_cholesky(G, J, pivot_rtol) -> bool:
     return True
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def _forces(Z, t0, y, t) -> None:
     """t = t0 + Z y."""
     m, d = Z.shape
@@ -178,7 +178,7 @@ def _forces(Z, t0, y, t) -> None:
         t[i] = acc
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def _normal_in_j(Z, J, j, dv) -> None:
     """dv = J^T n_j for constraint j (n_j = +-Z_i)."""
     d = J.shape[0]
@@ -191,7 +191,7 @@ def _normal_in_j(Z, J, j, dv) -> None:
         dv[k] = sign * acc
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def _rotate_columns(J, k, cs, sn) -> None:
     for l in range(J.shape[0]):
         x, y = J[l, k], J[l, k + 1]

@@ -91,7 +91,7 @@ _UNBOUNDED = 2
 
 
 # --------------------------------------------------------------------------- kernel
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _scratch(m, n):
     """Work buffers of one pose solve (float64, int64, int8), allocated once per thread."""
     d = m - n
@@ -99,12 +99,12 @@ def _scratch(m, n):
     return np.empty(floats), np.empty(m + d + 1, dtype=np.int64), np.zeros(3 * m, dtype=np.int8)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _take(buf, start, size):
     return buf[start:start + size], start + size
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _views(work, m, n):
     """The named work arrays of :func:`_solve_pose`, as views of the buffers of :func:`_scratch`."""
     fbuf, ibuf, bbuf = work
@@ -236,7 +236,7 @@ def _solve_pose(position, rpy, fe, weight, com, anchors, attachments, w, tmin, t
     return K.OPTIMAL, 0, -1, iters, balance_residual(W, t, rhs, fe)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _unconstrained_minimum(J, a, y) -> None:
     """y = -G^-1 a = -J J^T a."""
     d = J.shape[0]
@@ -250,7 +250,7 @@ def _unconstrained_minimum(J, a, y) -> None:
         y[l] = -acc
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _far_point(a, radius, J, y) -> None:
     """J = I and y = -radius a / |a|: a point beyond the feasible set along the
     LP's descent direction, whose projection lies on or near the optimal face."""
