@@ -23,13 +23,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import IntEnum
 
 import numpy as np
 
 from ..parallel import threads_for
 from ..poses import Poses, as_poses
 from ..robot import Robot
+from ..status import PoseStatus
 from ..tolerances import tol
 from .available import available_wrench_set, characteristic_length_for, wrench_scale
 from .kernels import EMPTY, FLAT, OK, margin_kernel
@@ -42,7 +42,7 @@ __all__ = ["MarginResult", "MarginStatus", "capacity_margin"]
 _BLOCK = 256
 
 
-class MarginStatus(IntEnum):
+class MarginStatus(PoseStatus):
     """How the margin of a pose was obtained."""
 
     #: the AWS is full-dimensional: facets from the compiled kernel.
@@ -51,10 +51,6 @@ class MarginStatus(IntEnum):
     EMPTY = EMPTY
     #: the AWS is flat (rank-deficient W_u): margin <= 0 from the exact polytope.
     FLAT = FLAT
-
-    @property
-    def label(self) -> str:
-        return self.name.lower()
 
 
 @dataclass(frozen=True, eq=False)

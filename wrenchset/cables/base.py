@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from enum import IntEnum
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
+
+from ..status import PoseStatus
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..poses import Poses
@@ -16,7 +17,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["CableState", "CableModel", "StaticsResult", "StaticsStatus"]
 
 
-class StaticsStatus(IntEnum):
+class StaticsStatus(PoseStatus):
     """Outcome of the statics of one pose."""
 
     OK = 0
@@ -27,10 +28,6 @@ class StaticsStatus(IntEnum):
     #: the catenary Newton iteration did not reach its tolerance.
     NOT_CONVERGED = 3
 
-    @property
-    def label(self) -> str:
-        """The status as written in results and on the command line (``not-converged``)."""
-        return self.name.lower().replace("_", "-")
 
 
 @dataclass(frozen=True, eq=False)

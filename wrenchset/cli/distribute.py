@@ -12,9 +12,8 @@ import sys
 import numpy as np
 
 from ..distribution import OBJECTIVES, DistributionResult, DistributionStatus, distribute
-from ..exceptions import PoseError
-from ..poses import as_poses, read_poses_csv
 from ..robot import Robot, load_robot
+from ._poses_args import add_pose_arguments, poses_from_args
 from .statics import payload_kg
 
 __all__ = ["add_parser", "run", "distribution_json", "distribution_table"]
@@ -26,12 +25,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description="Cable forces that hold the platform within the tension limits (parabolic cables, Eq 22), "
                     "chosen by an objective, at one pose or at the poses of a CSV file (SI units).")
     p.add_argument("config", help="robot file (YAML)")
-    where = p.add_mutually_exclusive_group(required=True)
-    where.add_argument("--position", type=float, nargs=3, metavar=("X", "Y", "Z"), help="platform position [m]")
-    where.add_argument("--poses", metavar="FILE.csv",
-                       help="CSV file with a header and columns x, y, z [m], optionally roll, pitch, yaw [rad]")
-    p.add_argument("--rpy", type=float, nargs=3, metavar=("R", "P", "Y"),
-                   help="roll, pitch, yaw [rad] with --position (default 0 0 0)")
+    add_pose_arguments(p)
     p.add_argument("--payload", type=payload_kg, metavar="KG",
                    help="payload at the centre of mass [kg] (default: the robot's minimal payload)")
     p.add_argument("--wrench", type=float, nargs=6, metavar=("FX", "FY", "FZ", "MX", "MY", "MZ"),
@@ -51,13 +45,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     robot = load_robot(args.config)
-    if args.poses is not None:
-        if args.rpy is not None:
-            raise PoseError("--rpy goes with --position; with --poses give the orientation in the CSV's "
-                            "roll, pitch, yaw columns")
-        poses = read_poses_csv(args.poses)
-    else:
-        poses = as_poses(args.position, args.rpy)
+    poses = poses_from_args(args)
     # A pose that fails gets its status; the floating-point warnings it raises on the way say no more.
     # Some solver libraries print banners on the C side: keep them off the standard output (JSON).
     with np.errstate(all="ignore"), _native_stdout_to_stderr():

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import IntEnum
 from typing import Any
 
 import numba as nb
@@ -11,12 +10,13 @@ import numpy as np
 
 from ..cables.parabolic import parabolic_state
 from ..statics import equilibrium_residual
+from ..status import PoseStatus
 from ..tolerances import tol
 
 __all__ = ["DistributionResult", "DistributionStatus", "unstrained_length"]
 
 
-class DistributionStatus(IntEnum):
+class DistributionStatus(PoseStatus):
     """Outcome of the distribution at one pose."""
 
     OPTIMAL = 0
@@ -27,9 +27,6 @@ class DistributionStatus(IntEnum):
     #: the solver failed (iteration cap, numerical trouble); see the reason.
     SOLVER_ERROR = 3
 
-    @property
-    def label(self) -> str:
-        return self.name.lower().replace("_", "-")
 
 
 #: the reason of an infeasible pose whose bounds are not empty and that has no user constraints.
