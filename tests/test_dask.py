@@ -33,3 +33,12 @@ def test_cluster_at_an_address_with_two_workers_matches_a_local_run(tmp_path):
         on_cluster = run_sweep(plan, tmp_path / "dask", dask=cluster.scheduler_address)
     assert plan.chunks >= 4 and on_cluster.computed == list(range(plan.chunks))
     assert_same(local, on_cluster)
+
+
+def test_dask_local_starts_its_own_cluster_and_matches_a_local_run(tmp_path):
+    """``--dask local``: the sweep starts a LocalCluster itself and gives the local result."""
+    plan = plan_sweep(CONFIG, SweepSettings(resolution=5, chunk_size=40, elastic_samples=4))
+    local = run_sweep(plan, tmp_path / "local", workers=1)
+    own = run_sweep(plan, tmp_path / "own", dask="local")
+    assert plan.chunks >= 2 and own.computed == list(range(plan.chunks))
+    assert_same(local, own)
