@@ -32,7 +32,7 @@ from enum import IntEnum
 import numba as nb
 import numpy as np
 
-from .cables.parabolic import parabolic_cable
+from .cables.parabolic import length_ratio_from, parabolic_cable
 from .geometry import ChordGeometry, pose_chords
 from .poses import Poses
 from .robot import Robot
@@ -82,16 +82,20 @@ _MESSAGES = {
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _anchor_tension_slope(t, c, s, L, w):
     """T_A and dT_A/dt of the parabolic cable at chord force t > 0."""
-    tau_x, tau_z, length, t_a, t_b = parabolic_cable(t, c, s, L, w)
     h = 0.5 * w * L
     eps = h / t
     m1 = s + eps
     m2 = s - eps
-    mean_n = 0.5 * (np.sqrt(c * c + m1 * m1) + np.sqrt(c * c + m2 * m2))
+    c2 = c * c
+    n1 = np.sqrt(c2 + m1 * m1)
+    n2 = np.sqrt(c2 + m2 * m2)
+    ratio = length_ratio_from(c, s, eps, m1, m2, n1, n2)
+    tau_x = t * c
+    v_a = h + t * s - w * L * ratio
+    t_a = np.sqrt(tau_x * tau_x + v_a * v_a)
     # d(l/L)/d(eps) = ((n1 + n2)/2 - l/L) / eps and d(eps)/dt = -eps/t
-    dl_dt = -L * (mean_n - length / L) / t
-    v_a = tau_z - w * length
-    return t_a, (t * c * c + v_a * (s - w * dl_dt)) / t_a
+    dl_dt = -L * (0.5 * (n1 + n2) - ratio) / t
+    return t_a, (t * c2 + v_a * (s - w * dl_dt)) / t_a
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -109,8 +113,10 @@ def _convex_anchor_root(target, t, c, s, L, w, side):
     ``_KAPPA_FACTOR``), so that a converged start costs one evaluation, not
     a second one that only confirms; on the falling side, near the minimum
     of T_A where the slope vanishes, it ends when the step itself is
-    rounding.
+    rounding.  (The tests are written without divisions: they are on the
+    path of every bound.)
     """
+    h = 0.5 * w * L
     for _ in range(_NEWTON_MAX_ITER):
         t_a, slope = _anchor_tension_slope(t, c, s, L, w)
         if not slope * side > 0.0:
@@ -118,12 +124,13 @@ def _convex_anchor_root(target, t, c, s, L, w, side):
         t_new = t - (t_a - target) / slope
         if t_new <= 0.0:
             return np.nan
-        r = abs(t_new - t) / t
-        if r <= _NEWTON_STEP_RTOL:
+        step = abs(t_new - t)
+        if step <= _NEWTON_STEP_RTOL * t:
             return t_new
-        if side > 0.0 and r <= _QUADRATIC_STEP_MAX:
-            eps = 0.5 * w * L / t
-            if _KAPPA_FACTOR * eps * eps * (1.0 + eps * eps) * r * r <= _QUADRATIC_ERROR:
+        if side > 0.0 and step <= _QUADRATIC_STEP_MAX * t:
+            # kappa r^2 with r = step / t and eps = h / t, times t^6
+            t2 = t * t
+            if _KAPPA_FACTOR * h * h * (t2 + h * h) * step * step <= _QUADRATIC_ERROR * t2 * t2 * t2:
                 return t_new
         t = t_new
     if abs(_anchor_tension_slope(t, c, s, L, w)[0] - target) <= 1e-12 * target:
@@ -277,7 +284,7 @@ def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
     return t_lo, t_hi
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, error_model="numpy")
 def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
     """Bounds and :class:`BoundCode` of the m cables of one pose (arrays (m,))."""
     for i in range(L.shape[0]):

@@ -29,7 +29,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..poses import Poses
     from ..robot import Robot
 
-__all__ = ["ParabolicCable", "parabolic_cable", "parabolic_state", "parabolic_profile", "length_ratio"]
+__all__ = ["ParabolicCable", "parabolic_cable", "parabolic_state", "parabolic_profile", "length_ratio",
+           "length_ratio_from"]
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -59,16 +60,23 @@ def length_ratio(c: float, s: float, eps: float) -> float:
     Writing m_{1,2} = s +- eps = k_{1,2} cos(beta_0) and
     n_j = sqrt(c^2 + m_j^2) = c_j cos(beta_0) gives
     l / L = [m1 n1 - m2 n2 + c^2 (asinh k1 - asinh k2)] / (4 eps), which is
-    rationalised below when m1 and m2 have the same sign (the lowest point of
-    the profile outside the span), the case where the differences cancel.
+    rationalised (:func:`length_ratio_from`) when m1 and m2 have the same
+    sign (the lowest point of the profile outside the span), the case where
+    the differences cancel.
     """
-    if eps == 0.0:
-        return 1.0
     m1 = s + eps
     m2 = s - eps
     c2 = c * c
-    n1 = np.sqrt(c2 + m1 * m1)
-    n2 = np.sqrt(c2 + m2 * m2)
+    return length_ratio_from(c, s, eps, m1, m2, np.sqrt(c2 + m1 * m1), np.sqrt(c2 + m2 * m2))
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def length_ratio_from(c, s, eps, m1, m2, n1, n2):
+    """:func:`length_ratio` from m_j = s +- eps and n_j = sqrt(c^2 + m_j^2),
+    for callers that need n_j too (the slope of the anchor tension)."""
+    if eps == 0.0:
+        return 1.0
+    c2 = c * c
     if m1 * m2 > 0.0:
         den = m1 * n2 + m2 * n1
         first = s * (c2 + m1 * m1 + m2 * m2) / (m1 * n1 + m2 * n2)

@@ -60,7 +60,7 @@ def null_space(W, r, U, b, perm, X, Z, t0) -> float:
     """
     n, m = W.shape
     d = m - n
-    ratio = 1.0
+    norms2 = 1.0  # the product of the squared row norms: one square root, not n
     for k in range(n):
         norm2 = 0.0
         for i in range(m):
@@ -68,8 +68,9 @@ def null_space(W, r, U, b, perm, X, Z, t0) -> float:
             norm2 += W[k, i] * W[k, i]
         if norm2 == 0.0:
             return 0.0
-        ratio /= np.sqrt(norm2)
+        norms2 *= norm2
         b[k] = r[k]
+    ratio = 1.0 / np.sqrt(norms2)
     for i in range(m):
         perm[i] = i
     for k in range(n):

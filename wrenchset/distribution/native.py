@@ -106,7 +106,7 @@ def _take(buf, start, size):
 
 @nb.njit(cache=True, error_model="numpy")
 def _views(work, m, n):
-    """The named work arrays of :func:`_solve_pose`, as views of the buffers of :func:`_scratch`."""
+    """The named work arrays of :func:`_solve_block`, as views of the buffers of :func:`_scratch`."""
     fbuf, ibuf, bbuf = work
     d = m - n
     o = 0
@@ -146,94 +146,143 @@ def _views(work, m, n):
             G.reshape((d, d)), a, J.reshape((d, d)), Rg.reshape((d, d)), y, t, dv, z, r, u, active, in_set)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def _solve_pose(position, rpy, fe, weight, com, anchors, attachments, w, tmin, tmax, validity_k, rows,
-                objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t_out, tau_out,
-                active_out):
-    """Distribution at one pose; writes t_out, tau_out (tau_x) and active_out (m,).
+@nb.njit(cache=True, error_model="numpy")
+def _fail(p, st, cd, cb, it, status, code, cable, iterations, residual, t_out, tau_out, active_out) -> None:
+    """Record a pose without a distribution: its status, NaN forces, no active bound."""
+    status[p] = st
+    code[p] = cd
+    cable[p] = cb
+    iterations[p] = it
+    residual[p] = np.nan
+    for i in range(t_out.shape[1]):
+        t_out[p, i] = np.nan
+        tau_out[p, i] = np.nan
+        active_out[p, i] = 0
 
-    ``fe`` (n,) is the external wrench at O_B; ``weight`` [N] > 0 adds the
+
+@nb.njit(cache=True, error_model="numpy")
+def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachments, w, tmin, tmax, validity_k, rows,
+                 objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t_out, tau_out, status,
+                 code, cable, active_out, iterations, residual, length, cos_beta, sin_beta):
+    """Distributions at poses ``first`` to ``last - 1``, written into the (P, ...) outputs.
+
+    ``fe`` (P, n) is the external wrench at O_B; ``weight`` [N] >= 0 adds the
     gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, to it.
-    ``ref`` (m,) is the min-norm reference of tau_x, NaN for the middle of
-    the bounds.  ``S`` holds the work arrays of :func:`_views`.  Returns
-    (status, code, cable, iterations, residual); the chord lengths, cos and
-    sin of beta_0 are left in S[5], S[6], S[7].
+    ``ref`` (1 or P, m) is the min-norm reference of tau_x, NaN for the middle
+    of the bounds.  ``S`` holds the work arrays of :func:`_views`; the chord
+    lengths, cos and sin of beta_0 are also written to ``length``,
+    ``cos_beta`` and ``sin_beta`` when these have P rows.
+
+    The work arrays are unpacked once and the pose solve is written out in the
+    loop rather than called: numba counts a reference on every array a
+    function binds, an atomic operation per array and per pose that cost as
+    much as the geometry and the bounds together.
     """
     (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
      active, in_set) = S
-    m = anchors.shape[0]
-    n = rows.shape[0]
-    d = m - n
-    for i in range(m):
-        t_out[i] = np.nan
-        tau_out[i] = np.nan
-        active_out[i] = 0
-    pose_chords(position, rpy, anchors, attachments, R3, arm, chord)
-    for i in range(m):
-        if chord[i, 0] == 0.0 and chord[i, 1] == 0.0 and chord[i, 2] == 0.0:
-            return K.INFEASIBLE_BOUNDS, _ZERO_CHORD, i, 0, np.nan
-    for k in range(n):
-        rhs[k] = fe[k]
-    if weight != 0.0:
-        # [0, 0, -weight] at arm Q com: moment (arm_y F_z, -arm_x F_z, 0)
-        ax = R3[0, 0] * com[0] + R3[0, 1] * com[1] + R3[0, 2] * com[2]
-        ay = R3[1, 0] * com[0] + R3[1, 1] * com[1] + R3[1, 2] * com[2]
+    m, n = anchors.shape[0], rows.shape[0]
+    geometry = length.shape[0] > 0
+    pos, ang = np.empty(3), np.empty(3)
+    for p in range(first, last):
+        for k in range(3):
+            pos[k] = position[p, k]
+            ang[k] = rpy[p, k]
+        pose_chords(pos, ang, anchors, attachments, R3, arm, chord)
+        zero = -1
+        for i in range(m):
+            if chord[i, 0] == 0.0 and chord[i, 1] == 0.0 and chord[i, 2] == 0.0:
+                zero = i
+                break
+        if zero >= 0:
+            _fail(p, K.INFEASIBLE_BOUNDS, _ZERO_CHORD, zero, 0, status, code, cable, iterations, residual, t_out,
+                  tau_out, active_out)
+            if geometry:
+                for i in range(m):
+                    length[p, i] = cos_beta[p, i] = sin_beta[p, i] = np.nan
+            continue
         for k in range(n):
-            row = rows[k]
-            if row == 2:
-                rhs[k] -= weight
-            elif row == 3:
-                rhs[k] -= ay * weight
-            elif row == 4:
-                rhs[k] += ax * weight
-    _columns(arm, chord, w, rows, W, rhs, L, c, s)
-    cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, lo, hi, bcode)
-    for i in range(m):
-        if bcode[i] != 0:
-            return K.INFEASIBLE_BOUNDS, bcode[i], i, 0, np.nan
-    if not K.null_space(W, rhs, U, b, perm, X, Z, t0) >= singular_tol:
-        return K.SINGULAR, _RANK_DEFICIENT, -1, 0, np.nan
-    scale = 0.0
-    for i in range(m):
-        scale = max(scale, abs(t0[i]), lo[i])
-        if hi[i] < np.inf:
-            scale = max(scale, hi[i])
-    feas_tol = feas_rtol * scale
-    if objective == _MIN_NORM:
+            rhs[k] = fe[p, k]
+        if weight != 0.0:
+            # [0, 0, -weight] at arm Q com: moment (arm_y F_z, -arm_x F_z, 0)
+            ax = R3[0, 0] * com[0] + R3[0, 1] * com[1] + R3[0, 2] * com[2]
+            ay = R3[1, 0] * com[0] + R3[1, 1] * com[1] + R3[1, 2] * com[2]
+            for k in range(n):
+                row = rows[k]
+                if row == 2:
+                    rhs[k] -= weight
+                elif row == 3:
+                    rhs[k] -= ay * weight
+                elif row == 4:
+                    rhs[k] += ax * weight
+        _columns(arm, chord, w, rows, W, rhs, L, c, s)
+        if geometry:
+            for i in range(m):
+                length[p, i] = L[i]
+                cos_beta[p, i] = c[i]
+                sin_beta[p, i] = s[i]
+        cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, lo, hi, bcode)
+        empty = -1
         for i in range(m):
-            target = ref[i]
-            if target != target:  # NaN: the middle of the bounds of tau_x
-                target = c[i] * (0.5 * (lo[i] + hi[i]) if hi[i] < np.inf else lo[i])
-            h[i] = weights[i] * c[i] * c[i]
-            g[i] = -weights[i] * c[i] * target
-        K.reduced_objective(Z, t0, h, g, G, a)
-        if not K.inverse_cholesky(G, J, pivot_rtol):
-            return K.SINGULAR, _UNDETERMINED_VERTICAL, -1, 0, np.nan
-        _unconstrained_minimum(J, a, y)
-        status, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set,
-                                             feas_tol, max_iter)
-    else:
+            if bcode[i] != 0:
+                empty = i
+                break
+        if empty >= 0:
+            _fail(p, K.INFEASIBLE_BOUNDS, bcode[empty], empty, 0, status, code, cable, iterations, residual, t_out,
+                  tau_out, active_out)
+            continue
+        if not K.null_space(W, rhs, U, b, perm, X, Z, t0) >= singular_tol:
+            _fail(p, K.SINGULAR, _RANK_DEFICIENT, -1, 0, status, code, cable, iterations, residual, t_out, tau_out,
+                  active_out)
+            continue
+        scale = 0.0
         for i in range(m):
-            h[i] = 0.0
-            g[i] = c[i]
-        K.reduced_objective(Z, t0, h, g, G, a)
-        _far_point(a, 4.0 * np.sqrt(m) * scale, J, y)
-        status, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set,
-                                             feas_tol, max_iter)
-        if status == K.OPTIMAL:
-            status, q, more = K.primal_lp_pass(Z, t0, lo, hi, a, J, Rg, y, t, dv, z, r, u, active, in_set, q,
+            scale = max(scale, abs(t0[i]), lo[i])
+            if hi[i] < np.inf:
+                scale = max(scale, hi[i])
+        feas_tol = feas_rtol * scale
+        q_ref = p % ref.shape[0]
+        if objective == _MIN_NORM:
+            for i in range(m):
+                target = ref[q_ref, i]
+                if target != target:  # NaN: the middle of the bounds of tau_x
+                    target = c[i] * (0.5 * (lo[i] + hi[i]) if hi[i] < np.inf else lo[i])
+                h[i] = weights[i] * c[i] * c[i]
+                g[i] = -weights[i] * c[i] * target
+            K.reduced_objective(Z, t0, h, g, G, a)
+            if not K.inverse_cholesky(G, J, pivot_rtol):
+                _fail(p, K.SINGULAR, _UNDETERMINED_VERTICAL, -1, 0, status, code, cable, iterations, residual, t_out,
+                      tau_out, active_out)
+                continue
+            _unconstrained_minimum(J, a, y)
+            st, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, feas_tol,
+                                             max_iter)
+        else:
+            for i in range(m):
+                h[i] = 0.0
+                g[i] = c[i]
+            K.reduced_objective(Z, t0, h, g, G, a)
+            _far_point(a, 4.0 * np.sqrt(m) * scale, J, y)
+            st, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, feas_tol,
+                                             max_iter)
+            if st == K.OPTIMAL:
+                st, q, more = K.primal_lp_pass(Z, t0, lo, hi, a, J, Rg, y, t, dv, z, r, u, active, in_set, q,
                                                max_iter)
-            iters += more
-    if status == K.INFEASIBLE:
-        return status, 0, -1, iters, np.nan
-    if status == K.SOLVER_ERROR:
-        return status, _ITERATION_CAP if iters > max_iter else _UNBOUNDED, -1, iters, np.nan
-    for i in range(m):
-        t_out[i] = t[i]
-        tau_out[i] = t[i] * c[i]
-    for k in range(q):
-        active_out[active[k] >> 1] = -1 if (active[k] & 1) == 0 else 1
-    return K.OPTIMAL, 0, -1, iters, balance_residual(W, t, rhs, fe)
+                iters += more
+        if st != K.OPTIMAL:
+            cd = 0 if st == K.INFEASIBLE else (_ITERATION_CAP if iters > max_iter else _UNBOUNDED)
+            _fail(p, st, cd, -1, iters, status, code, cable, iterations, residual, t_out, tau_out, active_out)
+            continue
+        status[p] = K.OPTIMAL
+        code[p] = 0
+        cable[p] = -1
+        iterations[p] = iters
+        for i in range(m):
+            t_out[p, i] = t[i]
+            tau_out[p, i] = t[i] * c[i]
+            active_out[p, i] = 0
+        for k in range(q):
+            active_out[p, active[k] >> 1] = -1 if (active[k] & 1) == 0 else 1
+        residual[p] = balance_residual(W, t, rhs, fe[p])
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -265,65 +314,20 @@ def _far_point(a, radius, J, y) -> None:
             J[k, l] = 1.0 if k == l else 0.0
 
 
-@nb.njit(cache=True, error_model="numpy")
-def _solve_block(first, last, position, rpy, fe, anchors, attachments, w, tmin, tmax, validity_k, rows, objective,
-                 weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t, tau_x, status, code, cable, active,
-                 iterations, residual, length, cos_beta, sin_beta):
-    """Poses ``first`` to ``last - 1`` of :func:`_batch_kernel` on one thread.
-
-    The pose solve is inlined here, in a plain loop: called as a function
-    once per pose, passing its forty arrays took about as long as the solve
-    itself; inlined into the parallel loop instead, it multiplies the
-    compile time of the parfor passes.
-    """
-    m, n = t.shape[1], fe.shape[1]
-    geometry = length.shape[0] == t.shape[0]
-    com = np.zeros(3)
-    # The pose's inputs and outputs go through thread-owned copies: a view such as t[p] would
-    # count a reference on the batch array, an atomic operation on memory every thread shares.
-    pos, ang, f, r = np.empty(3), np.empty(3), np.empty(n), np.empty(m)
-    t_p, tau_p, active_p = np.empty(m), np.empty(m), np.empty(m, dtype=np.int8)
-    L, c, s = S[5], S[6], S[7]
-    for p in range(first, last):
-        for k in range(3):
-            pos[k] = position[p, k]
-            ang[k] = rpy[p, k]
-        for k in range(n):
-            f[k] = fe[p, k]
-        q = p % ref.shape[0]
-        for i in range(m):
-            r[i] = ref[q, i]
-        st, cd, cb, it, res = _solve_pose(pos, ang, f, 0.0, com, anchors, attachments, w, tmin, tmax, validity_k,
-                                          rows, objective, weights, r, feas_rtol, pivot_rtol, singular_tol, max_iter,
-                                          S, t_p, tau_p, active_p)
-        status[p] = st
-        code[p] = cd
-        cable[p] = cb
-        iterations[p] = it
-        residual[p] = res
-        for i in range(m):
-            t[p, i] = t_p[i]
-            tau_x[p, i] = tau_p[i]
-            active[p, i] = active_p[i]
-        if geometry:
-            for i in range(m):
-                length[p, i] = L[i]
-                cos_beta[p, i] = c[i]
-                sin_beta[p, i] = s[i]
-
-
 @nb.njit(cache=True, parallel=True, error_model="numpy")
 def _batch_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, validity_k, rows, objective, weights,
                   ref, feas_rtol, pivot_rtol, singular_tol, max_iter, block, t, tau_x, status, code, cable, active,
                   iterations, residual, length, cos_beta, sin_beta):
     P, m = t.shape
     n = rows.shape[0]
+    com = np.zeros(3)
     nblocks = (P + block - 1) // block
     for blk in nb.prange(nblocks):
         S = _views(_scratch(m, n), m, n)
-        _solve_block(blk * block, min(P, (blk + 1) * block), position, rpy, fe, anchors, attachments, w, tmin, tmax,
-                     validity_k, rows, objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t,
-                     tau_x, status, code, cable, active, iterations, residual, length, cos_beta, sin_beta)
+        _solve_block(blk * block, min(P, (blk + 1) * block), position, rpy, fe, 0.0, com, anchors, attachments, w,
+                     tmin, tmax, validity_k, rows, objective, weights, ref, feas_rtol, pivot_rtol, singular_tol,
+                     max_iter, S, t, tau_x, status, code, cable, active, iterations, residual, length, cos_beta,
+                     sin_beta)
 
 
 _WEIGHT = -7  # index in the packed model of the weight [N], the one entry that changes after packing
@@ -347,7 +351,15 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
 
 
 @nb.njit(cache=True, error_model="numpy")
-def solve_pose_into(pose, wrench, model, rows, fwork, iwork, bwork, out, active, info):
+def pose_work(m, n):
+    """Work arrays of :func:`solve_pose_into`: the pose solve's buffers and one-pose outputs."""
+    fbuf, ibuf, bbuf = _scratch(m, n)
+    return (fbuf, ibuf, bbuf, np.zeros(1, dtype=np.int8), np.zeros(1, dtype=np.int8), np.zeros(1, dtype=np.int16),
+            np.zeros(1, dtype=np.int16), np.zeros(1), np.empty((0, m)))
+
+
+@nb.njit(cache=True, error_model="numpy")
+def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     """The single-pose entry point for planning code: compiled, allocation-free.
 
     Parameters
@@ -363,8 +375,8 @@ def solve_pose_into(pose, wrench, model, rows, fwork, iwork, bwork, out, active,
         added to ``wrench``.
     rows : int64 (n,)
         The robot's wrench rows.
-    fwork, iwork, bwork
-        Work buffers from ``_scratch(m, n)``, allocated once and reused.
+    work : tuple
+        Work arrays from :func:`pose_work`, allocated once and reused.
     out : float64 (2, m)
         Receives the chord forces t [N] (row 0) and tau_x [N] (row 1); NaN
         unless the status is optimal.
@@ -399,16 +411,18 @@ def solve_pose_into(pose, wrench, model, rows, fwork, iwork, bwork, out, active,
     weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
                                                                       model[o + 3], model[o + 4], model[o + 5],
                                                                       model[o + 6])
-    st, cd, cb, it, res = _solve_pose(pose[:3], pose[3:], wrench, weight, com, anchors.reshape((m, 3)),
-                                      attachments.reshape((m, 3)), w, tmin, tmax, validity_k, rows, int(objective),
-                                      weights, ref, feas, pivot, singular, int(max_iter),
-                                      _views((fwork, iwork, bwork), m, n), out[0], out[1], active)
-    info[0] = st
-    info[1] = cd
-    info[2] = cb
-    info[3] = it
-    info[4] = res
-    return st
+    fbuf, ibuf, bbuf, status, code, cable, iterations, residual, no_geometry = work
+    _solve_block(0, 1, pose[:3].reshape((1, 3)), pose[3:].reshape((1, 3)), wrench.reshape((1, n)), weight, com,
+                 anchors.reshape((m, 3)), attachments.reshape((m, 3)), w, tmin, tmax, validity_k, rows,
+                 int(objective), weights, ref.reshape((1, m)), feas, pivot, singular, int(max_iter),
+                 _views((fbuf, ibuf, bbuf), m, n), out[0].reshape((1, m)), out[1].reshape((1, m)), status, code,
+                 cable, active.reshape((1, m)), iterations, residual, no_geometry, no_geometry, no_geometry)
+    info[0] = status[0]
+    info[1] = code[0]
+    info[2] = cable[0]
+    info[3] = iterations[0]
+    info[4] = residual[0]
+    return status[0]
 
 
 # --------------------------------------------------------------------------- Python API
@@ -650,7 +664,7 @@ class PoseSolver:
         self._rows = list(robot.wrench_rows)
         self._model = pack_model(robot, _objective_code(objective), _weights(robot, weights), ref,
                                  _validity_k(validity), 0.0)
-        self._args = (self._model, np.array(robot.wrench_rows, dtype=np.int64), *_scratch(m, n), self._out,
+        self._args = (self._model, np.array(robot.wrench_rows, dtype=np.int64), pose_work(m, n), self._out,
                       self.active, self.info)
         self.set_payload(robot.payload_min if payload is None else payload)
         self._call = self._compiled_call()
