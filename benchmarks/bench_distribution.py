@@ -6,7 +6,9 @@ Poses are drawn uniformly in the workspace box of ``configs/suspended_8x6.yaml``
 side by side in one run, medians over ``--repeat`` runs:
 
 * the native batch (W_u, f_cab and the bounds built inside the compiled
-  kernel), its CPU time per pose, and the bounds alone for comparison;
+  kernel), its CPU time per pose, the whole ``ws.distribute()`` result
+  (cable states and unstrained lengths computed in the same pass), and the
+  bounds alone for comparison;
 * a cvxpy (DPP) and a qpsolvers/daqp per-pose loop on the first ``--subset``
   poses (their problem data prepared in batch beforehand and not timed), with
   their ratio to native and their largest difference from it, then the same
@@ -276,6 +278,8 @@ def main(argv=None) -> None:
     tension_bounds(robot, poses[:4096])
     wall, cpu, sol = time_batch(lambda: solve_native(robot, poses, fe, objective="min-norm"), args.repeat)
     b_wall, b_cpu, _ = time_batch(lambda: tension_bounds(robot, poses), args.repeat)
+    ws.distribute(robot, poses[:4096])
+    d_wall, d_cpu, _ = time_batch(lambda: ws.distribute(robot, poses), args.repeat)
     status = np.bincount(sol.status, minlength=5)
     native_rate = args.poses / wall
     print("\nnative batch (median of %d runs)" % args.repeat)
@@ -286,6 +290,8 @@ def main(argv=None) -> None:
     row("  poses optimal / infeasible / singular", f"{status[0]} / {status[1] + status[2]} / {status[3]}")
     row("  active-set iterations: mean / max", f"{sol.iterations.mean():.2f} / {sol.iterations.max()}")
     row("  worst equilibrium residual (relative)", f"{np.nanmax(sol.residual):.1e}")
+    row("ws.distribute(): the whole DistributionResult", f"{args.poses / d_wall:,.0f} /s",
+        f"CPU {d_cpu / args.poses * 1e9:,.0f} ns per pose (+ tau_z, tensions, arc and unstrained lengths)")
     row("bounds alone (tension_bounds), for comparison", f"{args.poses / b_wall:,.0f} /s",
         f"CPU {b_cpu / args.poses * 1e9:,.0f} ns per pose")
 

@@ -23,6 +23,8 @@ from scipy.optimize import linprog
 import wrenchset as ws
 from conftest import CONFIGS
 from wrenchset.bounds import BoundCode, tension_bounds
+from wrenchset.cables.parabolic import parabolic_state
+from wrenchset.distribution.solution import unstrained_length
 from wrenchset.distribution.native import NativeStatus, PoseSolver, solve_native
 from wrenchset.exceptions import DistributionError
 
@@ -327,6 +329,40 @@ def test_infeasible_poses_and_their_reasons(suspended):
     assert np.isnan(sol.chord_force[1:]).all() and (sol.active[1:] == 0).all()
     alone = solve_native(suspended, poses[:1], fe[:1])
     np.testing.assert_array_equal(alone.chord_force[0], sol.chord_force[0])  # bad poses cost the others nothing
+
+
+def test_states_of_the_same_pass_match_the_separate_computation(suspended):
+    """The cable states and unstrained lengths written by the kernel equal those computed
+    afterwards from its chord forces by the batched parabolic and elastic paths."""
+    rng = np.random.default_rng(5)
+    lo, hi = suspended.workspace.bounds
+    poses = ws.as_poses(np.vstack([rng.uniform(lo, hi, (400, 3)), [[30.0, 0.0, 10.0]]]),
+                        np.vstack([rng.uniform(-0.05, 0.05, (400, 3)), [[0.0, 0.0, 0.0]]]))
+    fe = ws.external_wrench(suspended, poses)
+    fe[-1, 0] += 1e6  # one pose outside the available set: NaN states
+    sol = solve_native(suspended, poses, fe, states=True, geometry=True)
+    ok = sol.optimal
+    assert ok[:-1].mean() > 0.9 and not ok[-1]
+    ref = parabolic_state(sol.chord_force, sol.length, sol.cos_beta, sol.sin_beta, suspended.weight_per_length)
+    for field in ("tau_x", "tau_z", "length", "tension_a", "tension_b", "tension_max", "validity_ratio", "sag"):
+        got, want = getattr(sol.state, field), getattr(ref, field)
+        np.testing.assert_array_equal(got[ok], want[ok], err_msg=field)
+        assert np.isnan(got[~ok]).all(), field
+    l0 = unstrained_length(ref.length, ref.tau_x, ref.tau_z, suspended.weight_per_length, suspended.axial_stiffness)
+    np.testing.assert_array_equal(sol.unstrained_length[ok], l0[ok])
+    np.testing.assert_array_equal(sol.state.chord_force, sol.chord_force)
+    plain = solve_native(suspended, poses, fe)
+    np.testing.assert_array_equal(plain.chord_force, sol.chord_force)
+    assert plain.state is None and plain.unstrained_length is None
+
+
+def test_reasons_of_a_batch_are_the_reason_of_each_pose(suspended):
+    poses = ws.as_poses([[0, 0, 10], [30, 0, 10], suspended.anchors[2] - suspended.attachments[2], [0, 0, 10],
+                         suspended.anchors[5] - suspended.attachments[5]])
+    fe = ws.external_wrench(suspended, poses, [0.0, 0.0, 0.0, 1e5, 0.0])
+    sol = solve_native(suspended, poses, fe)
+    assert sol.reasons().tolist() == [sol.reason(p) for p in range(len(poses))]
+    assert sol.reasons()[4] == "cable 5: the attachment point is on the anchor (zero chord)"
 
 
 def test_empty_bounds(suspended):

@@ -46,6 +46,8 @@ import numba as nb
 import numpy as np
 
 from ..bounds import BoundCode, cable_bounds_into
+from ..cables.base import CableState
+from ..cables.parabolic import _state_from, _store_state
 from ..exceptions import DistributionError
 from ..geometry import pose_chords
 from ..parallel import threads_for
@@ -54,6 +56,7 @@ from ..robot import Robot
 from ..statics import _columns, balance_residual, external_wrench
 from ..tolerances import tol
 from . import _kernels as K
+from .solution import unstrained_one
 
 __all__ = ["NATIVE_OBJECTIVES", "NativeStatus", "NativeSolution", "PoseSolver", "solve_native"]
 
@@ -147,8 +150,9 @@ def _views(work, m, n):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _fail(p, st, cd, cb, it, status, code, cable, iterations, residual, t_out, tau_out, active_out) -> None:
-    """Record a pose without a distribution: its status, NaN forces, no active bound."""
+def _fail(p, st, cd, cb, it, status, code, cable, iterations, residual, t_out, tau_out, active_out, state,
+          slack) -> None:
+    """Record a pose without a distribution: its status, NaN forces and states, no active bound."""
     status[p] = st
     code[p] = cd
     cable[p] = cb
@@ -158,12 +162,17 @@ def _fail(p, st, cd, cb, it, status, code, cable, iterations, residual, t_out, t
         t_out[p, i] = np.nan
         tau_out[p, i] = np.nan
         active_out[p, i] = 0
+    if state.shape[1] > 0:
+        for i in range(t_out.shape[1]):
+            slack[p, i] = np.nan
+            for f in range(state.shape[0]):
+                state[f, p, i] = np.nan
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachments, w, tmin, tmax, validity_k, rows,
                  objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t_out, tau_out, status,
-                 code, cable, active_out, iterations, residual, length, cos_beta, sin_beta):
+                 code, cable, active_out, iterations, residual, length, cos_beta, sin_beta, ea, state, slack):
     """Distributions at poses ``first`` to ``last - 1``, written into the (P, ...) outputs.
 
     ``fe`` (P, n) is the external wrench at O_B; ``weight`` [N] >= 0 adds the
@@ -171,7 +180,11 @@ def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachmen
     ``ref`` (1 or P, m) is the min-norm reference of tau_x, NaN for the middle
     of the bounds.  ``S`` holds the work arrays of :func:`_views`; the chord
     lengths, cos and sin of beta_0 are also written to ``length``,
-    ``cos_beta`` and ``sin_beta`` when these have P rows.
+    ``cos_beta`` and ``sin_beta`` when these have P rows, and the cable
+    states at the optimum to ``state`` (9, P, m; the fields of
+    :func:`wrenchset.cables.parabolic._store_state`) and the unstrained
+    lengths for the axial stiffnesses ``ea`` (m,) [N] to ``slack`` (P, m)
+    when these have P columns / rows (NaN where EA is not finite).
 
     The work arrays are unpacked once and the pose solve is written out in the
     loop rather than called: numba counts a reference on every array a
@@ -195,7 +208,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachmen
                 break
         if zero >= 0:
             _fail(p, K.INFEASIBLE_BOUNDS, _ZERO_CHORD, zero, 0, status, code, cable, iterations, residual, t_out,
-                  tau_out, active_out)
+                  tau_out, active_out, state, slack)
             if geometry:
                 for i in range(m):
                     length[p, i] = cos_beta[p, i] = sin_beta[p, i] = np.nan
@@ -228,11 +241,11 @@ def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachmen
                 break
         if empty >= 0:
             _fail(p, K.INFEASIBLE_BOUNDS, bcode[empty], empty, 0, status, code, cable, iterations, residual, t_out,
-                  tau_out, active_out)
+                  tau_out, active_out, state, slack)
             continue
         if not K.null_space(W, rhs, U, b, perm, X, Z, t0) >= singular_tol:
             _fail(p, K.SINGULAR, _RANK_DEFICIENT, -1, 0, status, code, cable, iterations, residual, t_out, tau_out,
-                  active_out)
+                  active_out, state, slack)
             continue
         scale = 0.0
         for i in range(m):
@@ -251,7 +264,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachmen
             K.reduced_objective(Z, t0, h, g, G, a)
             if not K.inverse_cholesky(G, J, pivot_rtol):
                 _fail(p, K.SINGULAR, _UNDETERMINED_VERTICAL, -1, 0, status, code, cable, iterations, residual, t_out,
-                      tau_out, active_out)
+                      tau_out, active_out, state, slack)
                 continue
             _unconstrained_minimum(J, a, y)
             st, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, feas_tol,
@@ -270,7 +283,8 @@ def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachmen
                 iters += more
         if st != K.OPTIMAL:
             cd = 0 if st == K.INFEASIBLE else (_ITERATION_CAP if iters > max_iter else _UNBOUNDED)
-            _fail(p, st, cd, -1, iters, status, code, cable, iterations, residual, t_out, tau_out, active_out)
+            _fail(p, st, cd, -1, iters, status, code, cable, iterations, residual, t_out, tau_out, active_out, state,
+                  slack)
             continue
         status[p] = K.OPTIMAL
         code[p] = 0
@@ -283,6 +297,11 @@ def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachmen
         for k in range(q):
             active_out[p, active[k] >> 1] = -1 if (active[k] & 1) == 0 else 1
         residual[p] = balance_residual(W, t, rhs, fe[p])
+        if state.shape[1] > 0:
+            for i in range(m):
+                _store_state(state, p, i, t[i], c[i], s[i], L[i], w[i], w[i])
+                slack[p, i] = (unstrained_one(state[2, p, i], state[0, p, i], state[1, p, i], w[i], ea[i])
+                               if ea[i] < np.inf else np.nan)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -317,7 +336,7 @@ def _far_point(a, radius, J, y) -> None:
 @nb.njit(cache=True, parallel=True, error_model="numpy")
 def _batch_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, validity_k, rows, objective, weights,
                   ref, feas_rtol, pivot_rtol, singular_tol, max_iter, block, t, tau_x, status, code, cable, active,
-                  iterations, residual, length, cos_beta, sin_beta):
+                  iterations, residual, length, cos_beta, sin_beta, ea, state, slack):
     P, m = t.shape
     n = rows.shape[0]
     com = np.zeros(3)
@@ -327,7 +346,7 @@ def _batch_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, validi
         _solve_block(blk * block, min(P, (blk + 1) * block), position, rpy, fe, 0.0, com, anchors, attachments, w,
                      tmin, tmax, validity_k, rows, objective, weights, ref, feas_rtol, pivot_rtol, singular_tol,
                      max_iter, S, t, tau_x, status, code, cable, active, iterations, residual, length, cos_beta,
-                     sin_beta)
+                     sin_beta, ea, state, slack)
 
 
 _WEIGHT = -7  # index in the packed model of the weight [N], the one entry that changes after packing
@@ -355,7 +374,7 @@ def pose_work(m, n):
     """Work arrays of :func:`solve_pose_into`: the pose solve's buffers and one-pose outputs."""
     fbuf, ibuf, bbuf = _scratch(m, n)
     return (fbuf, ibuf, bbuf, np.zeros(1, dtype=np.int8), np.zeros(1, dtype=np.int8), np.zeros(1, dtype=np.int16),
-            np.zeros(1, dtype=np.int16), np.zeros(1), np.empty((0, m)))
+            np.zeros(1, dtype=np.int16), np.zeros(1), np.empty((0, m)), np.empty((9, 0, m)))
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -411,12 +430,13 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
                                                                       model[o + 3], model[o + 4], model[o + 5],
                                                                       model[o + 6])
-    fbuf, ibuf, bbuf, status, code, cable, iterations, residual, no_geometry = work
+    fbuf, ibuf, bbuf, status, code, cable, iterations, residual, no_geometry, no_state = work
     _solve_block(0, 1, pose[:3].reshape((1, 3)), pose[3:].reshape((1, 3)), wrench.reshape((1, n)), weight, com,
                  anchors.reshape((m, 3)), attachments.reshape((m, 3)), w, tmin, tmax, validity_k, rows,
                  int(objective), weights, ref.reshape((1, m)), feas, pivot, singular, int(max_iter),
                  _views((fbuf, ibuf, bbuf), m, n), out[0].reshape((1, m)), out[1].reshape((1, m)), status, code,
-                 cable, active.reshape((1, m)), iterations, residual, no_geometry, no_geometry, no_geometry)
+                 cable, active.reshape((1, m)), iterations, residual, no_geometry, no_geometry, no_geometry, w,
+                 no_state, no_geometry)
     info[0] = status[0]
     info[1] = code[0]
     info[2] = cable[0]
@@ -454,6 +474,13 @@ class NativeSolution:
         |W_u t + f_cab - f_e|_inf over the largest term of the balance.
     length, cos_beta, sin_beta : ndarray (P, m) or None
         Chord length L [m], cos and sin of beta_0, when asked for.
+    state : CableState or None
+        The parabolic cables at the optimum (tau_z, end and maximal
+        tensions, arc length, validity ratio, sag), when asked for; NaN
+        where the pose is not optimal.
+    unstrained_length : ndarray (P, m) or None
+        [m] With ``state``: the unstrained length of each elastic cable that
+        has that arc length (NaN without EA).
     """
 
     objective: str
@@ -468,6 +495,8 @@ class NativeSolution:
     length: np.ndarray | None = None
     cos_beta: np.ndarray | None = None
     sin_beta: np.ndarray | None = None
+    state: CableState | None = None
+    unstrained_length: np.ndarray | None = None
 
     @property
     def optimal(self) -> np.ndarray:
@@ -476,18 +505,33 @@ class NativeSolution:
 
     def reason(self, p: int) -> str:
         """Why pose ``p`` has no distribution ("" when it has one)."""
-        st = NativeStatus(int(self.status[p]))
-        code = int(self.code[p])
-        if st == NativeStatus.INFEASIBLE_BOUNDS:
-            return f"cable {int(self.cable[p])}: {BoundCode(code).message}"
-        if st == NativeStatus.INFEASIBLE:
-            return "no cable forces within the bounds balance the wrench"
-        if st == NativeStatus.SINGULAR:
-            return ("the wrench matrix is rank-deficient at this pose" if code == _RANK_DEFICIENT else
-                    "min-norm does not determine the forces of vertical cables with dependent columns")
-        if st == NativeStatus.SOLVER_ERROR:
-            return "active-set iteration cap reached" if code == _ITERATION_CAP else "unbounded LP direction"
-        return ""
+        return _reason_of(int(self.status[p]), int(self.code[p]), int(self.cable[p]))
+
+    def reasons(self) -> np.ndarray:
+        """(P,) object: :meth:`reason` of every pose, built once per distinct outcome."""
+        out = np.full(self.status.shape[0], "", dtype=object)
+        bad = np.flatnonzero(self.status != NativeStatus.OPTIMAL)
+        if bad.size:
+            keys = np.stack([self.status[bad], self.code[bad], self.cable[bad]], axis=1).astype(np.int64)
+            distinct, which = np.unique(keys, axis=0, return_inverse=True)
+            texts = np.array([_reason_of(*map(int, key)) for key in distinct], dtype=object)
+            out[bad] = texts[which.ravel()]
+        return out
+
+
+def _reason_of(status: int, code: int, cable: int) -> str:
+    """Why a pose with this native status, code and cable has no distribution."""
+    st = NativeStatus(status)
+    if st == NativeStatus.INFEASIBLE_BOUNDS:
+        return f"cable {cable}: {BoundCode(code).message}"
+    if st == NativeStatus.INFEASIBLE:
+        return "no cable forces within the bounds balance the wrench"
+    if st == NativeStatus.SINGULAR:
+        return ("the wrench matrix is rank-deficient at this pose" if code == _RANK_DEFICIENT else
+                "min-norm does not determine the forces of vertical cables with dependent columns")
+    if st == NativeStatus.SOLVER_ERROR:
+        return "active-set iteration cap reached" if code == _ITERATION_CAP else "unbounded LP direction"
+    return ""
 
 
 def _objective_code(objective: str) -> int:
@@ -550,7 +594,7 @@ def _tolerances():
 
 def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None, *, objective: str = "min-norm",
                  weights=None, reference=None, validity: bool | float = False, geometry: bool = False,
-                 block: int = 256) -> NativeSolution:
+                 states: bool = False, block: int = 256) -> NativeSolution:
     """Exact tension distributions at a batch of poses (Eq 22 with bounds).
 
     Parameters
@@ -575,6 +619,9 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
         Also impose Eq 13, tau_x >= k rho g L (``True``: k = 1; a number: k).
     geometry : bool
         Also return the chord lengths and the cos and sin of beta_0 (P, m).
+    states : bool
+        Also return the cable states at the optimum and the unstrained
+        lengths, computed in the same pass over the poses.
     block : int
         Poses per parallel work item.
 
@@ -602,19 +649,25 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     if not np.all(np.isfinite(fe)):
         raise DistributionError("external: non-finite value")
     geo = (P, m) if geometry else (0, m)
-    out = NativeSolution(objective, np.empty((P, m)), np.empty((P, m)), np.empty(P, dtype=np.int8),
-                         np.empty(P, dtype=np.int8), np.empty(P, dtype=np.int16), np.empty((P, m), dtype=np.int8),
-                         np.empty(P, dtype=np.int16), np.empty(P), np.empty(geo), np.empty(geo), np.empty(geo))
+    state = np.empty((9, P if states else 0, m))
+    slack = np.empty((P, m) if states else (0, m))
+    # with states, the chord forces and tau_x are written once, as rows of the state
+    t_out, tau_out = (state[8], state[0]) if states else (np.empty((P, m)), np.empty((P, m)))
+    out = NativeSolution(objective, t_out, tau_out, np.empty(P, dtype=np.int8), np.empty(P, dtype=np.int8),
+                         np.empty(P, dtype=np.int16), np.empty((P, m), dtype=np.int8), np.empty(P, dtype=np.int16),
+                         np.empty(P), np.empty(geo), np.empty(geo), np.empty(geo))
+    anchors, attachments, w, tmin, tmax = _robot_arrays(robot)
+    ea = np.ascontiguousarray(robot.axial_stiffness, dtype=float)
     args = (np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), np.ascontiguousarray(fe),
-            *_robot_arrays(robot), _validity_k(validity), np.array(robot.wrench_rows, dtype=np.int64), code,
-            _weights(robot, weights), _reference(robot, reference, P), *_tolerances(), int(block))
+            anchors, attachments, w, tmin, tmax, _validity_k(validity), np.array(robot.wrench_rows, dtype=np.int64),
+            code, _weights(robot, weights), _reference(robot, reference, P), *_tolerances(), int(block))
     with threads_for(P):
         _batch_kernel(*args, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active, out.iterations,
-                      out.residual, out.length, out.cos_beta, out.sin_beta)
-    if geometry:
-        return out
+                      out.residual, out.length, out.cos_beta, out.sin_beta, ea, state, slack)
     return NativeSolution(objective, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active,
-                          out.iterations, out.residual)
+                          out.iterations, out.residual, *((out.length, out.cos_beta, out.sin_beta) if geometry else
+                                                         (None, None, None)),
+                          _state_from(state) if states else None, slack if states else None)
 
 
 class PoseSolver:

@@ -13,7 +13,7 @@ from ..statics import equilibrium_residual
 from ..status import PoseStatus
 from ..tolerances import tol
 
-__all__ = ["DistributionResult", "DistributionStatus", "unstrained_length"]
+__all__ = ["DistributionResult", "DistributionStatus", "unstrained_length", "unstrained_one"]
 
 
 class DistributionStatus(PoseStatus):
@@ -54,20 +54,25 @@ def _mean_tension(a, v_a, v_b, t_b, upper):
     return 0.5 * (upper - _tension_antiderivative(a, v_a, np.sqrt(a * a + v_a * v_a))) / span
 
 
+@nb.njit(cache=True, error_model="numpy")
+def unstrained_one(length, tau_x, tau_z, w, ea):
+    """[m] Unstrained length of one elastic cable of arc length ``length`` (see :func:`unstrained_length`)."""
+    a = abs(tau_x)
+    t_b = np.sqrt(a * a + tau_z * tau_z)
+    upper = _tension_antiderivative(a, tau_z, t_b)
+    l0 = length
+    for _ in range(3):  # each step gains the strain's factor, ~1e-4: 3 steps reach rounding
+        l0 = length / (1.0 + _mean_tension(a, tau_z - w * l0, tau_z, t_b, upper) / ea)
+    return l0
+
+
 @nb.njit(cache=True, parallel=True, error_model="numpy")
 def _unstrained_kernel(length, tau_x, tau_z, w, ea):
     P, m = length.shape
     out = np.empty((P, m))
     for p in nb.prange(P):
         for i in range(m):
-            a = abs(tau_x[p, i])
-            v_b = tau_z[p, i]
-            t_b = np.sqrt(a * a + v_b * v_b)
-            upper = _tension_antiderivative(a, v_b, t_b)
-            l0 = length[p, i]
-            for _ in range(3):  # each step gains the strain's factor, ~1e-4: 3 steps reach rounding
-                l0 = length[p, i] / (1.0 + _mean_tension(a, v_b - w[i] * l0, v_b, t_b, upper) / ea[i])
-            out[p, i] = l0
+            out[p, i] = unstrained_one(length[p, i], tau_x[p, i], tau_z[p, i], w[i], ea[i])
     return out
 
 
@@ -182,22 +187,15 @@ class DistributionResult:
                    np.broadcast_to(np.asarray(solve_time, dtype=float), (P,)).copy(), its, state.validity_ratio)
 
     @classmethod
-    def assemble(cls, parts, total: int) -> "DistributionResult":
-        """One result from consecutive parts (an iterable of results), filled part by part.
-
-        Only the output and the part being copied are in memory at once, so
-        that a large batch solved in chunks needs little more than its result.
-        """
-        out = None
-        start = 0
-        for part in parts:
-            if out is None:
-                arrays = {k: np.empty((total, *v.shape[1:]), dtype=v.dtype) for k, v in _arrays(part).items()}
-                out = cls(part.objective, part.solver, **arrays)
-            for k, v in _arrays(part).items():
-                getattr(out, k)[start:start + len(part)] = v
-            start += len(part)
-        return out
+    def from_states(cls, problem, state, unstrained, status, reason, solve_time, *, solver: str, active, residual,
+                    iterations) -> "DistributionResult":
+        """A result from cable states computed by the backend (:class:`~wrenchset.cables.base.CableState`
+        (P, m), NaN where the pose is not optimal) and the unstrained lengths (P, m)."""
+        P = len(problem)
+        return cls(problem.objective, solver, np.asarray(status, dtype=np.int8), np.asarray(reason, dtype=object),
+                   state.chord_force, state.tau_x, state.tau_z, state.tension_a, state.tension_b, state.tension_max,
+                   state.length, unstrained, np.asarray(active, dtype=np.int8), residual,
+                   np.full(P, float(solve_time)), np.asarray(iterations, dtype=np.int64), state.validity_ratio)
 
     def with_check(self, check) -> "DistributionResult":
         """The same result carrying an a-posteriori model check."""
@@ -221,11 +219,6 @@ class DistributionResult:
                 rec["check"] = self.check.record(p)
             out.append(rec)
         return out
-
-
-def _arrays(result: DistributionResult) -> dict[str, np.ndarray]:
-    """The per-pose arrays of a result, by field name."""
-    return {k: getattr(result, k) for k in result.__dataclass_fields__ if k not in ("objective", "solver", "check")}
 
 
 def _json(value):

@@ -1,7 +1,8 @@
 """``solver="native"``: the compiled exact solver of :mod:`wrenchset.distribution.native`.
 
 It handles ``min-norm`` and ``min-sum`` without user constraints, batched
-over poses on every core; this module only turns its arrays into a
+over poses on every core, and computes the cable states at the optimum in
+the same pass; this module only wraps its arrays into a
 :class:`~wrenchset.distribution.solution.DistributionResult`.
 """
 
@@ -37,36 +38,21 @@ def check_native(objective: str, has_constraints: bool) -> None:
                                 "or 'qpsolvers:SOLVER' for them")
 
 
-#: poses per call of the compiled solver: bounds the memory of the per-pose temporaries.
-CHUNK = 1 << 17
-
-
 def solve(problem, option: str | None) -> DistributionResult:
-    """All poses of ``problem`` with the native solver, in chunks of :data:`CHUNK` poses."""
+    """All poses of ``problem`` with the native solver, in one pass that also computes the cable states."""
     if option:
         raise DistributionError(f"solver 'native' takes no option, got 'native:{option}'")
     check_native(problem.objective, problem.has_constraints)
-    P = len(problem)
-    if P <= CHUNK:
-        return _solve_chunk(problem)
-    parts = (_solve_chunk(problem.take(slice(s, s + CHUNK))) for s in range(0, P, CHUNK))
-    return DistributionResult.assemble(parts, P)
-
-
-def _solve_chunk(problem) -> DistributionResult:
     start = time.perf_counter()
     sol = solve_native(problem.robot, problem.poses, problem.wrench, objective=problem.objective,
                        weights=problem.weights, reference=problem.reference if problem.reference_given else None,
-                       validity=problem.validity, geometry=True)
+                       validity=problem.validity, states=True)
     elapsed = time.perf_counter() - start
-    status = STATUS_OF_NATIVE[sol.status]
-    reason = np.full(len(problem), "", dtype=object)
-    for p in np.flatnonzero(sol.status != NativeStatus.OPTIMAL):
-        reason[p] = OUTSIDE_AWS if sol.status[p] == NativeStatus.INFEASIBLE else sol.reason(p)
-    return DistributionResult.from_chord_forces(problem, sol.chord_force, status, reason, elapsed / max(len(problem), 1),
-                                                solver="native", active=sol.active, residual=sol.residual,
-                                                iterations=sol.iterations,
-                                                chords=(sol.length, sol.cos_beta, sol.sin_beta))
+    reason = sol.reasons()
+    reason[sol.status == NativeStatus.INFEASIBLE] = OUTSIDE_AWS
+    return DistributionResult.from_states(problem, sol.state, sol.unstrained_length, STATUS_OF_NATIVE[sol.status],
+                                          reason, elapsed / max(len(problem), 1), solver="native", active=sol.active,
+                                          residual=sol.residual, iterations=sol.iterations)
 
 
 register_backend("native", solve)
