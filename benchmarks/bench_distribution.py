@@ -197,7 +197,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
     sink = np.zeros(P)
     for blk in numba.prange((P + block - 1) // block):
         (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
-         active, in_set) = _views(_scratch(m, n), m, n)
+         active, in_set, _, _) = _views(_scratch(m, n), m, n)
         for p in range(blk * block, min(P, (blk + 1) * block)):
             pose_chords(position[p], rpy[p], anchors, attachments, R3, arm, chord)
             for k in range(n):

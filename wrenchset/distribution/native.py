@@ -98,7 +98,7 @@ _UNBOUNDED = 2
 def _scratch(m, n):
     """Work buffers of one pose solve (float64, int64, int8), allocated once per thread."""
     d = m - n
-    floats = 9 + 15 * m + 2 * n * m + 2 * n + n * (d + 1) + m * d + 3 * d * d + 6 * d + 1
+    floats = 15 + 15 * m + 2 * n * m + 2 * n + n * (d + 1) + m * d + 3 * d * d + 6 * d + 1
     return np.empty(floats), np.empty(m + d + 1, dtype=np.int64), np.zeros(3 * m, dtype=np.int8)
 
 
@@ -140,13 +140,16 @@ def _views(work, m, n):
     z, o = _take(fbuf, o, d)
     r, o = _take(fbuf, o, d)
     u, o = _take(fbuf, o, d + 1)
+    pos, o = _take(fbuf, o, 3)
+    ang, o = _take(fbuf, o, 3)
     perm, o = _take(ibuf, 0, m)
     active, o = _take(ibuf, m, d + 1)
     bcode, o = _take(bbuf, 0, m)
     in_set, o = _take(bbuf, m, 2 * m)
     return (R3.reshape((3, 3)), arm.reshape((m, 3)), chord.reshape((m, 3)), W.reshape((n, m)), rhs, L, c, s, lo,
             hi, bcode, h, g, U.reshape((n, m)), b, perm, X.reshape((n, d + 1)), Z.reshape((m, d)), t0,
-            G.reshape((d, d)), a, J.reshape((d, d)), Rg.reshape((d, d)), y, t, dv, z, r, u, active, in_set)
+            G.reshape((d, d)), a, J.reshape((d, d)), Rg.reshape((d, d)), y, t, dv, z, r, u, active, in_set, pos,
+            ang)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -170,10 +173,16 @@ def _fail(p, st, cd, cb, it, status, code, cable, iterations, residual, t_out, t
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachments, w, tmin, tmax, validity_k, rows,
-                 objective, weights, ref, feas_rtol, pivot_rtol, singular_tol, max_iter, S, t_out, tau_out, status,
-                 code, cable, active_out, iterations, residual, length, cos_beta, sin_beta, ea, state, slack):
+def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k, rows, objective, weights, ref, tols,
+                 S, outputs, extras):
     """Distributions at poses ``first`` to ``last - 1``, written into the (P, ...) outputs.
+
+    ``cables`` = (anchors, attachments, rho g, tension_min, tension_max, EA),
+    ``tols`` = (feasibility, pivot, singular, iteration cap), ``outputs`` =
+    (t, tau_x, status, code, cable, active, iterations, residual) and
+    ``extras`` = (length, cos_beta, sin_beta, state, slack): grouped so that
+    the call has few enough arguments to be inlined (a call of more than 30
+    arguments goes through a tuple, which numba cannot inline).
 
     ``fe`` (P, n) is the external wrench at O_B; ``weight`` [N] >= 0 adds the
     gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, to it.
@@ -192,10 +201,13 @@ def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachmen
     much as the geometry and the bounds together.
     """
     (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
-     active, in_set) = S
+     active, in_set, pos, ang) = S
+    anchors, attachments, w, tmin, tmax, ea = cables
+    feas_rtol, pivot_rtol, singular_tol, max_iter = tols
+    t_out, tau_out, status, code, cable, active_out, iterations, residual = outputs
+    length, cos_beta, sin_beta, state, slack = extras
     m, n = anchors.shape[0], rows.shape[0]
     geometry = length.shape[0] > 0
-    pos, ang = np.empty(3), np.empty(3)
     for p in range(first, last):
         for k in range(3):
             pos[k] = position[p, k]
@@ -304,6 +316,11 @@ def _solve_block(first, last, position, rpy, fe, weight, com, anchors, attachmen
                                if ea[i] < np.inf else np.nan)
 
 
+#: the same code inlined into the one-pose entry point, where a call with its work arrays
+#: would cost as much as the solve.
+_solve_one_block = nb.njit(cache=True, error_model="numpy", inline="always")(_solve_block.py_func)
+
+
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _unconstrained_minimum(J, a, y) -> None:
     """y = -G^-1 a = -J J^T a."""
@@ -341,12 +358,14 @@ def _batch_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, validi
     n = rows.shape[0]
     com = np.zeros(3)
     nblocks = (P + block - 1) // block
+    cables = (anchors, attachments, w, tmin, tmax, ea)
+    tols = (feas_rtol, pivot_rtol, singular_tol, max_iter)
+    outputs = (t, tau_x, status, code, cable, active, iterations, residual)
+    extras = (length, cos_beta, sin_beta, state, slack)
     for blk in nb.prange(nblocks):
         S = _views(_scratch(m, n), m, n)
-        _solve_block(blk * block, min(P, (blk + 1) * block), position, rpy, fe, 0.0, com, anchors, attachments, w,
-                     tmin, tmax, validity_k, rows, objective, weights, ref, feas_rtol, pivot_rtol, singular_tol,
-                     max_iter, S, t, tau_x, status, code, cable, active, iterations, residual, length, cos_beta,
-                     sin_beta, ea, state, slack)
+        _solve_block(blk * block, min(P, (blk + 1) * block), position, rpy, fe, 0.0, com, cables, validity_k, rows,
+                     objective, weights, ref, tols, S, outputs, extras)
 
 
 _WEIGHT = -7  # index in the packed model of the weight [N], the one entry that changes after packing
@@ -373,8 +392,7 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
 def pose_work(m, n):
     """Work arrays of :func:`solve_pose_into`: the pose solve's buffers and one-pose outputs."""
     fbuf, ibuf, bbuf = _scratch(m, n)
-    return (fbuf, ibuf, bbuf, np.zeros(1, dtype=np.int8), np.zeros(1, dtype=np.int8), np.zeros(1, dtype=np.int16),
-            np.zeros(1, dtype=np.int16), np.zeros(1), np.empty((0, m)), np.empty((9, 0, m)))
+    return fbuf, ibuf, bbuf, np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -430,13 +448,15 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
                                                                       model[o + 3], model[o + 4], model[o + 5],
                                                                       model[o + 6])
-    fbuf, ibuf, bbuf, status, code, cable, iterations, residual, no_geometry, no_state = work
-    _solve_block(0, 1, pose[:3].reshape((1, 3)), pose[3:].reshape((1, 3)), wrench.reshape((1, n)), weight, com,
-                 anchors.reshape((m, 3)), attachments.reshape((m, 3)), w, tmin, tmax, validity_k, rows,
-                 int(objective), weights, ref.reshape((1, m)), feas, pivot, singular, int(max_iter),
-                 _views((fbuf, ibuf, bbuf), m, n), out[0].reshape((1, m)), out[1].reshape((1, m)), status, code,
-                 cable, active.reshape((1, m)), iterations, residual, no_geometry, no_geometry, no_geometry, w,
-                 no_state, no_geometry)
+    fbuf, ibuf, bbuf, codes, counts, residual = work
+    status, code, cable, iterations = codes[0:1], codes[1:2], counts[0:1], counts[1:2]
+    no_geometry, no_state = fbuf[:0].reshape((0, m)), fbuf[:0].reshape((9, 0, m))
+    _solve_one_block(0, 1, pose[:3].reshape((1, 3)), pose[3:].reshape((1, 3)), wrench.reshape((1, n)), weight, com,
+                     (anchors.reshape((m, 3)), attachments.reshape((m, 3)), w, tmin, tmax, w), validity_k, rows,
+                     int(objective), weights, ref.reshape((1, m)), (feas, pivot, singular, int(max_iter)),
+                     _views((fbuf, ibuf, bbuf), m, n),
+                     (out[0].reshape((1, m)), out[1].reshape((1, m)), status, code, cable, active.reshape((1, m)),
+                      iterations, residual), (no_geometry, no_geometry, no_geometry, no_state, no_geometry))
     info[0] = status[0]
     info[1] = code[0]
     info[2] = cable[0]
