@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import base64
+import gzip
 import io
 import json
 import re
@@ -116,7 +118,18 @@ def test_html_is_self_contained(report):
     assert not re.search(r"<link[^>]+href=", page)
     assert not re.search(r"<img[^>]+src=\"(?!data:)", page)
     assert page.count('<img alt=') == len(files.maps)
-    assert page.count('class="plotly-graph-div"') >= 1
+    # plotly.js travels compressed and unpacks to exactly the library's own file
+    from plotly.offline import get_plotlyjs
+
+    packed = re.search(r'<script id="plotly-gzip" type="application/octet-stream">([^<]+)</script>', page).group(1)
+    assert gzip.decompress(base64.b64decode(packed)).decode() == get_plotlyjs()
+    assert len(page) < 0.6 * len(get_plotlyjs())
+    # every view: a div and its figure as JSON that parses and holds the traces
+    specs = re.findall(r'<div id="(view-\d+)"[^>]*></div><script type="application/json" class="wrenchset-figure" '
+                       r'data-view="(view-\d+)">(.*?)</script>', page)
+    assert len(specs) >= 1
+    for div, view, spec in specs:
+        assert div == view and json.loads(spec)["data"]
 
 
 def test_markdown_tables_become_html():

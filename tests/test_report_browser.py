@@ -50,6 +50,8 @@ RENDER_CHECK = """
     allImages: document.images.length,
     title: document.title,
     plotly: typeof Plotly !== 'undefined',
+    figures: document.querySelectorAll('script.wrenchset-figure').length,
+    notes: Array.from(document.querySelectorAll('.view-note')).map(n => n.textContent),
   });
 })()
 """
@@ -125,11 +127,11 @@ def inspect_page(html: Path, profile: Path) -> dict:
         dt.wait_for("Page.loadEventFired")
         state = {}
         deadline = time.monotonic() + 20
-        while time.monotonic() < deadline:  # plotly draws after load
+        while time.monotonic() < deadline:  # plotly is unpacked, then draws, after load
             state = json.loads(dt.call("Runtime.evaluate", expression=RENDER_CHECK, returnByValue=True)
                                ["result"]["value"])
             drawn = state["views"] and state["scenes"] == state["views"] and state["gl"] == state["views"]
-            if drawn or not state["plotly"]:
+            if drawn or not state["figures"]:
                 break
             time.sleep(0.2)
         time.sleep(0.5)
@@ -161,6 +163,7 @@ def test_report_renders_offline_without_script_errors(report_html: Path, tmp_pat
     assert state["views"] >= 1
     assert state["svg"] == state["views"], state
     assert state["scenes"] == state["views"] and state["gl"] == state["views"], state
+    assert state["views"] == state["figures"] and state["notes"] == [], state  # every view drawn, no note left
     assert not state["nogl"]
     assert state["allImages"] >= 3 and state["images"] == state["allImages"], state
 

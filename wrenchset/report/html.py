@@ -1,20 +1,25 @@
 """A self-contained HTML page: everything embedded, nothing fetched.
 
-Images are embedded as base64 ``data:`` URIs and plotly's JavaScript is
-written into the page once, so the file opens offline, from a mail
-attachment, in any browser.
+Images are embedded as base64 ``data:`` URIs, so the file opens offline,
+from a mail attachment, in any browser.  plotly's JavaScript (4.8 MB) is
+embedded once, gzip-compressed (about 1.9 MB in base64), and unpacked by the
+browser's own ``DecompressionStream`` (Chrome 80, Firefox 113, Safari 16.4
+and later) before the interactive views are drawn from their embedded JSON;
+a browser without it shows a note in place of each view, and the images.
 """
 
 from __future__ import annotations
 
 import base64
+import gzip
 import html
+import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from string import Template
 
-__all__ = ["Section", "write_html", "markdown_to_html"]
+__all__ = ["Section", "write_html", "markdown_to_html", "packed_plotlyjs"]
 
 _PAGE = Template("""<!DOCTYPE html>
 <html lang="en">
@@ -44,6 +49,7 @@ $sections
 <h2>Files</h2>
 <ul>$files</ul>
 <footer>Made by wrenchset. Heavy cables by Irvine's parabolic model (Gouttefarde et al. 2011).</footer>
+$loader
 </body>
 </html>
 """)
@@ -96,15 +102,56 @@ def _image(path: Path) -> str:
     return f'<img alt="{alt}" title="{alt}" src="data:image/png;base64,{data}">'
 
 
+#: Unpacks plotly.js, runs it, then draws every view from its JSON.
+_LOADER = """<script>
+(async () => {
+  const views = Array.from(document.querySelectorAll('script.wrenchset-figure'));
+  const say = (text) => views.forEach(v => { v.parentElement.querySelector('.view-note').textContent = text; });
+  if (typeof DecompressionStream === 'undefined') {
+    say('This browser cannot unpack the embedded 3-D viewer (it needs DecompressionStream: Chrome 80, '
+        + 'Firefox 113, Safari 16.4 or newer). The maps above are complete.');
+    return;
+  }
+  const packed = Uint8Array.from(atob(document.getElementById('plotly-gzip').textContent.trim()),
+                                 c => c.charCodeAt(0));
+  const stream = new Blob([packed]).stream().pipeThrough(new DecompressionStream('gzip'));
+  const code = document.createElement('script');
+  code.textContent = await new Response(stream).text();
+  document.head.appendChild(code);
+  for (const v of views) {
+    const spec = JSON.parse(v.textContent);
+    const div = document.getElementById(v.dataset.view);
+    v.parentElement.querySelector('.view-note').remove();
+    await Plotly.newPlot(div, spec.data, spec.layout, {displaylogo: false, responsive: true});
+  }
+})();
+</script>"""
+
+
+def packed_plotlyjs() -> str:
+    """plotly.js, gzip-compressed (reproducibly: no time stamp) and base64-encoded."""
+    from plotly.offline import get_plotlyjs
+
+    return base64.b64encode(gzip.compress(get_plotlyjs().encode("utf-8"), compresslevel=9, mtime=0)).decode("ascii")
+
+
+def _figure(fig, div_id: str) -> str:
+    """A view's div and its figure as JSON ("</" escaped so that it cannot close the script)."""
+    spec = json.dumps(json.loads(fig.to_json()), separators=(",", ":")).replace("</", "<\\/")
+    height = fig.layout.height or 450
+    return (f'<div class="view"><p class="view-note">Drawing the 3-D view...</p>'
+            f'<div id="{div_id}" style="height:{height}px"></div>'
+            f'<script type="application/json" class="wrenchset-figure" data-view="{div_id}">{spec}</script></div>')
+
+
 def write_html(path: str | Path, *, title: str, summary_md: str, sections: list[Section], files: list[str],
                notes: list[str] = ()) -> Path:
-    """Write the page to ``path``; plotly.js is embedded when a section has figures."""
+    """Write the page to ``path``; plotly.js is embedded (compressed) when a section has figures."""
     has_figures = any(s.figures for s in sections)
-    scripts = ""
+    scripts = loader = ""
     if has_figures:
-        from plotly.offline import get_plotlyjs
-
-        scripts = f'<script type="text/javascript">{get_plotlyjs()}</script>'
+        scripts = f'<script id="plotly-gzip" type="application/octet-stream">{packed_plotlyjs()}</script>'
+        loader = _LOADER
     parts = []
     count = 0
     for s in sections:
@@ -113,13 +160,11 @@ def write_html(path: str | Path, *, title: str, summary_md: str, sections: list[
             parts.append('<div class="maps">' + "".join(_image(p) for p in s.images) + "</div>")
         for fig in s.figures:
             count += 1
-            parts.append('<div class="view">' + fig.to_html(full_html=False, include_plotlyjs=False,
-                                                             div_id=f"view-{count}",
-                                                             config={"displaylogo": False}) + "</div>")
+            parts.append(_figure(fig, f"view-{count}"))
     note_html = ("<ul class=\"notes\">" + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>"
                  if notes else "")
     page = _PAGE.substitute(title=html.escape(title), scripts=scripts, summary=markdown_to_html(summary_md),
-                            notes=note_html, sections="\n".join(parts),
+                            notes=note_html, sections="\n".join(parts), loader=loader,
                             files="".join(f"<li><code>{html.escape(f)}</code></li>" for f in files))
     path = Path(path)
     path.write_text(page, encoding="utf-8")
