@@ -186,12 +186,17 @@ def _max_tension_exceeds(t, c, s, L, w, limit):
     exceeds ``limit`` is T_A evaluated.
     """
     h = 0.5 * w * L
+    tau_x = t * c
+    tau_z = h + t * s
+    # first without square roots: n_j <= 1 + eps, so the tangents are at most L (1 + h / t) long,
+    # and |V| over l in [0, that] is largest at an end
+    v_far = tau_z - w * L - h * w * L / t
+    if tau_x * tau_x + max(tau_z * tau_z, v_far * v_far) <= limit * limit:
+        return False
     eps = h / t
     m1 = s + eps
     m2 = s - eps
     polygon = 0.5 * L * (np.sqrt(c * c + m1 * m1) + np.sqrt(c * c + m2 * m2))
-    tau_x = t * c
-    tau_z = h + t * s
     v_chord = tau_z - w * L
     v_polygon = tau_z - w * polygon
     bound2 = tau_x * tau_x + max(tau_z * tau_z, v_chord * v_chord, v_polygon * v_polygon)

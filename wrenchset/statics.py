@@ -167,10 +167,11 @@ def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
         dx, dy, dz = chord[i, 0], chord[i, 1], chord[i, 2]
         span = np.sqrt(dx * dx + dy * dy)
         length = np.sqrt(span * span + dz * dz)
+        inv = 1.0 / length  # one division, not five
         L[i] = length
-        c[i] = span / length
-        s[i] = dz / length
-        ex, ey, ez = dx / length, dy / length, dz / length
+        c[i] = span * inv
+        s[i] = dz * inv
+        ex, ey, ez = dx * inv, dy * inv, dz * inv
         ax, ay, az = arm[i, 0], arm[i, 1], arm[i, 2]
         # Tuples, not arrays: no allocation per pose inside the parallel loops.
         col = (ex, ey, ez, ay * ez - az * ey, az * ex - ax * ez, ax * ey - ay * ex)
