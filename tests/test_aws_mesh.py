@@ -12,7 +12,11 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
+import wrenchset as ws
+from aws_cases import same_rows, twelve_robot
+from conftest import CONFIGS
 from wrenchset.aws import available_wrench_set
+from wrenchset.aws._polytope_kernels import facet_mesh
 from wrenchset.aws.mesh import (
     axis_metadata,
     chebyshev_center,
@@ -24,6 +28,7 @@ from wrenchset.aws.mesh import (
     wrench_set_view,
     zonotope_mesh,
 )
+from wrenchset.aws.mesh import _slice_mesh
 from wrenchset.aws.zonotope import Zonotope
 from wrenchset.exceptions import EmptySetError, ExportError, FlatSetError, WrenchSetError
 from wrenchset.exchange import FORMATS, export_mesh, export_scene, units_line
@@ -283,6 +288,102 @@ def test_force_slice_support_matches_a_linear_programme(seed, m):
         assert lp.status == 0
         want = d @ c[:3] - lp.fun
         assert (mesh.vertices @ d).max() == pytest.approx(want, rel=1e-7, abs=1e-7 * np.abs(G).sum())
+
+
+# --------------------------------------------------------------------------- slices read off the facets
+def halfspace_route(Z: Zonotope, moment) -> trimesh.Trimesh:
+    """Oracle: the slice's halfspaces intersected by qhull about their Chebyshev centre."""
+    return halfspace_mesh(*slice_halfspaces(Z.normals, Z.offsets, (3, 4, 5), np.asarray(moment, dtype=float)))
+
+
+def assert_same_slice(Z: Zonotope, moment) -> trimesh.Trimesh:
+    """The slice from the zonotope's facets is taken (no fallback) and is the oracle's polytope."""
+    mesh = _slice_mesh(Z, np.asarray(moment, dtype=float), {})
+    assert mesh is not None
+    assert_closed_outward(mesh)
+    want = halfspace_route(Z, moment)
+    size = np.abs(want.vertices).max()
+    # qhull may list a vertex where more than three facets meet more than once: same points, maybe not as many
+    assert same_rows(mesh.vertices / size, want.vertices / size, 1e-9, count=False)
+    assert len(mesh.vertices) <= len(want.vertices)
+    assert mesh.volume == pytest.approx(want.volume, rel=1e-9)
+    np.testing.assert_array_equal(force_slice(Z, moment).vertices, mesh.vertices)
+    return mesh
+
+
+@pytest.mark.parametrize("config, position, rpy", [
+    ("suspended_8x6", (0.0, 0.0, 10.0), (0.0, 0.0, 0.0)),  # symmetric: vertices on up to 16 planes
+    ("suspended_8x6", (3.0, -2.0, 12.0), (0.05, -0.03, 0.2)),
+    ("robocrane_6x6", (0.5, -0.3, 2.0), (0.0, 0.0, 0.0)),  # m = n: the slice of a parallelotope
+    ("twelve", (0.0, 0.0, 10.0), (0.0, 0.0, 0.0)),  # facets of seven generators
+    ("twelve", (3.0, 2.0, 12.0), (0.0, 0.1, 0.0)),
+])
+def test_slice_from_facets_is_the_halfspace_intersection(config, position, rpy):
+    rob = twelve_robot() if config == "twelve" else ws.load_robot(CONFIGS / f"{config}.yaml")
+    Z = available_wrench_set(rob, position, rpy).zonotope
+    assert_same_slice(Z, np.zeros(3))
+    half = np.abs(Z.generators[3:]).sum(axis=1)
+    assert_same_slice(Z, Z.centre[3:] + 0.4 * half * [1.0, -0.5, 0.25])
+
+
+@settings(max_examples=30)
+@given(seed=st.integers(0, 2**31 - 1), m=st.integers(6, 10), twist=st.sampled_from(["none", "parallel", "coplanar"]))
+def test_slice_from_facets_of_random_zonotopes(seed, m, twist):
+    rng = np.random.default_rng(seed)
+    G = rng.normal(size=(6, m)) * np.r_[[1e3] * 3, [1e2] * 3][:, None]
+    if twist == "parallel":
+        G = np.c_[G, -0.5 * G[:, 0]]
+    elif twist == "coplanar":  # three generators in a plane: facets of six generators
+        G = np.c_[G, 0.3 * G[:, 1] + 0.7 * G[:, 2]]
+    c = rng.normal(size=6) * 100.0
+    assert_same_slice(Zonotope(c, G), c[3:] + 0.3 * G[3:] @ rng.uniform(-1.0, 1.0, G.shape[1]))
+
+
+def test_slice_beyond_the_moments_falls_back_to_the_empty_error():
+    Z = Zonotope(np.zeros(6), np.random.default_rng(4).normal(size=(6, 8)))
+    beyond = 1.5 * np.abs(Z.generators[3:]).sum(axis=1)
+    assert _slice_mesh(Z, beyond, {}) is None
+    with pytest.raises(EmptySetError, match="cannot balance that moment"):
+        force_slice(Z, beyond)
+
+
+def test_slice_on_the_moment_boundary_is_flat():
+    # the moment of the largest Mz the cables can make: the slice is one point, the vertex reaching it
+    Z = Zonotope(np.zeros(6), np.random.default_rng(6).normal(size=(6, 8)))
+    corner = Z.generators[3:] @ np.sign(Z.generators[5])
+    assert _slice_mesh(Z, corner, {}) is None
+    with pytest.raises(FlatSetError, match="flat"):
+        force_slice(Z, corner)
+
+
+CUBE = (np.vstack([np.eye(3), -np.eye(3)]), np.ones(6))
+CORNERS = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+
+
+def test_facet_mesh_keeps_the_vertices_and_drops_other_points():
+    extra = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.2, -1.0, 0.3]])  # inside, face, edges
+    points = np.r_[extra[:2], CORNERS, extra[2:]]
+    ok, vertices, faces = facet_mesh(points, *CUBE, 1e-9, 1e-9)
+    assert ok
+    np.testing.assert_array_equal(np.sort(vertices), np.arange(2, 10))
+    mesh = trimesh.Trimesh(points[vertices], faces, process=False)
+    assert mesh.volume == pytest.approx(8.0, rel=1e-12)
+    assert_closed_outward(mesh)
+    assert len(faces) == 12
+
+
+@pytest.mark.parametrize("case", ["missing corner", "outside", "flat"])
+def test_facet_mesh_refuses_what_is_not_the_polytope(case):
+    normals, offsets = CUBE
+    points = CORNERS
+    if case == "missing corner":
+        points = CORNERS[1:]
+    elif case == "outside":
+        points = np.r_[CORNERS, [[0.0, 0.0, 1.5]]]
+    else:  # the square z = 1: a polytope without interior
+        offsets = np.r_[1.0, 1.0, 1.0, 1.0, 1.0, -1.0]
+        points = CORNERS[CORNERS[:, 2] > 0]
+    assert not facet_mesh(points, normals, offsets, 1e-9, 1e-9)[0]
 
 
 def test_views_refuse_what_they_cannot_show():

@@ -12,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pycapacity.algorithms import hyper_plane_shift_method
 from scipy.optimize import linprog
+from scipy.spatial import ConvexHull
 
 import wrenchset as ws
 from aws_cases import (corners, hull_facets, lp_feasible, point_robot, robot, same_rows, singular_cube_robot,
@@ -197,6 +198,37 @@ def test_zonotope_of_coplanar_generators_has_polygon_facets():
     sizes = sorted(len(on) for on in z.incidence)
     assert sizes == [4] * 6 + [6, 6]
     assert len(z.vertices) == 12
+
+
+@settings(max_examples=30)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(3, 4), more=st.integers(0, 2),
+       twists=st.sets(st.sampled_from(["parallel", "opposite", "zero", "three in a plane", "four in a plane"])))
+def test_degenerate_random_zonotopes_against_the_corner_hull(seed, n, more, twists):
+    """Parallel (either sense) and zero generators merged; three or four in a plane give facets of
+    d or more generators (one linear relation, or recursion into the facet): the facets are the
+    corner hull's, and the vertices are exactly the extreme corners."""
+    rng = np.random.default_rng(seed)
+    G = rng.normal(size=(n, n + more))
+    extra = {"parallel": [2.0 * G[:, 0]], "opposite": [-0.5 * G[:, 1]], "zero": [np.zeros(n)],
+             "three in a plane": [0.6 * G[:, 1] - 0.8 * G[:, 2]],
+             "four in a plane": [0.6 * G[:, 1] + 0.3 * G[:, 2], 0.2 * G[:, 1] - 0.9 * G[:, 2]]}
+    G = np.column_stack([G] + [col for t in sorted(twists) for col in extra[t]])
+    z = Zonotope(rng.normal(size=n), G)
+    signs = np.array(np.unravel_index(np.arange(2 ** G.shape[1]), (2,) * G.shape[1])).T * 2.0 - 1.0
+    pts = z.centre + signs @ G.T
+    normals, offsets, _ = hull_facets(pts)
+    assert same_rows(np.c_[z.normals, z.offsets], np.c_[normals, offsets], 1e-9)
+    ours = ConvexHull(z.vertices)
+    assert len(ours.vertices) == len(z.vertices)  # every vertex is extreme
+    assert ours.volume == pytest.approx(ConvexHull(pts).volume, rel=1e-9)
+    np.testing.assert_allclose(z.centre + z.sign_vectors @ G.T, z.vertices, atol=1e-12)
+
+
+def test_results_are_read_only(suspended):
+    aws = available_wrench_set(suspended, [0.0, 0.0, 12.0])
+    for values in (aws.normals, aws.offsets, aws.vertices, aws.vertex_signs, aws.incidence[0]):
+        with pytest.raises(ValueError, match="read-only"):
+            values[0] = 0
 
 
 def test_zero_width_bounds_and_a_point_set():

@@ -259,6 +259,7 @@ def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool = F
     ell = characteristic_length_for(robot, characteristic_length)
     zono = None
     if not np.any(codes):
-        zono = Zonotope(fcab + W @ (0.5 * (t_lo + t_hi)), W * (0.5 * (t_hi - t_lo)), wrench_scale(robot, ell))
+        zono = Zonotope._of_checked(fcab + W @ (0.5 * (t_lo + t_hi)), W * (0.5 * (t_hi - t_lo)),
+                                    wrench_scale(robot, ell))
     return AvailableWrenchSet(robot, poses.position[0], poses.rpy[0], ell, W, fcab, t_lo, t_hi,
                               t_lo * cos_beta, t_hi * cos_beta, codes, zono)

@@ -7,7 +7,10 @@ shown through two 3-D sets of forces:
 * the **slice** at a moment M0 (default zero: the *available force set*), the
   forces f such that (f, M0) is in the AWS.  Substituting M = M0 in the 6-D
   facets ``n_f . f + n_m . M <= d`` gives the 3-D halfspaces
-  ``n_f . f <= d - n_m . M0``, intersected about their Chebyshev centre;
+  ``n_f . f <= d - n_m . M0``; the slice's vertices are read off the
+  zonotope's facets and each halfspace holding three of them or more not on
+  a line is a polygon of the mesh (checked to close up), else the
+  halfspaces are intersected about their Chebyshev centre;
 * the **projection** onto the force subspace, every force the cables can
   produce whatever the moment: the 3-D zonotope of the force parts of the
   generators, built directly from them.
@@ -33,6 +36,7 @@ from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from ..exceptions import EmptySetError, FlatSetError, WrenchSetError
 from ..tolerances import tol
+from ._polytope_kernels import facet_mesh, outward_faces, polygon_fans, slice_polytope
 
 __all__ = [
     "AXES",
@@ -115,17 +119,8 @@ def convex_hull_mesh(points: np.ndarray, metadata: dict[str, Any] | None = None)
     except QhullError:
         raise FlatSetError(f"the {len(pts)} points span less than 3 dimensions: their hull has no volume, "
                            "so no closed mesh can be made (look at a lower-dimensional view)") from None
-    faces = hull.simplices.copy()
-    a, b, c = (hull.points[faces[:, k]] for k in range(3))
-    u, v = b - a, c - a
-    normal = hull.equations[:, :3]
-    # (u x v) . normal, written out: np.cross costs more than the arithmetic here
-    turn = ((u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]) * normal[:, 0] + (u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]) * normal[:, 1]
-            + (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]) * normal[:, 2])
-    faces[turn < 0] = faces[turn < 0][:, ::-1]
-    index = np.full(len(pts), -1, dtype=np.int64)
-    index[hull.vertices] = np.arange(len(hull.vertices))
-    return trimesh.Trimesh(hull.points[hull.vertices], index[faces], process=False, metadata=dict(metadata or {}))
+    faces = outward_faces(hull.points, hull.simplices, hull.equations, hull.vertices)
+    return trimesh.Trimesh(hull.points[hull.vertices], faces, process=False, metadata=dict(metadata or {}))
 
 
 def halfspace_mesh(normals: np.ndarray, offsets: np.ndarray, metadata: dict[str, Any] | None = None,
@@ -198,25 +193,13 @@ def polygon_faces(vertices: np.ndarray, facets: Sequence[np.ndarray], normals: n
     about their outward ``normals`` (F, 3).
 
     Each facet, a list of indices into ``vertices`` in any order, is sorted
-    by angle about its centroid in its own plane and split into a fan.
-    Facets with the same number of corners are done together.
+    by angle about its centroid in its own plane and split into a fan
+    (:func:`~wrenchset.aws._polytope_kernels.polygon_fans`).
     """
-    V = np.asarray(vertices, dtype=float)
-    sizes = np.array([len(f) for f in facets])
-    out = []
-    for k in np.unique(sizes):
-        which = np.flatnonzero(sizes == k)
-        idx = np.array([facets[h] for h in which], dtype=np.int64)  # (H, k)
-        pts = V[idx]
-        rel = pts - pts.mean(axis=1, keepdims=True)
-        u = rel[:, 0] / np.linalg.norm(rel[:, 0], axis=1)[:, None]
-        w = np.cross(normals[which], u)
-        order = np.argsort(np.arctan2(np.einsum("hkd,hd->hk", rel, w), np.einsum("hkd,hd->hk", rel, u)), axis=1)
-        ring = np.take_along_axis(idx, order, axis=1)
-        fan = np.arange(1, k - 1)
-        out.append(np.stack([np.repeat(ring[:, :1], k - 2, axis=1), ring[:, fan], ring[:, fan + 1]],
-                            axis=-1).reshape(-1, 3))
-    return np.concatenate(out)
+    corners = [np.asarray(f, dtype=np.int64) for f in facets]
+    counts = np.array([len(f) for f in corners], dtype=np.int64)
+    return polygon_fans(np.asarray(vertices, dtype=float), np.concatenate(corners), counts,
+                        np.ascontiguousarray(normals, dtype=float))
 
 
 def zonotope_mesh(center: np.ndarray, generators: np.ndarray,
@@ -251,16 +234,13 @@ def zonotope_mesh(center: np.ndarray, generators: np.ndarray,
     G = np.asarray(generators, dtype=float)
     if G.ndim != 2 or G.shape[0] != 3:
         raise WrenchSetError(f"zonotope_mesh: expected generators of shape (3, k), got {G.shape}")
-    # the rank test of Zonotope, done first so that a segment or a point is refused the same way
-    sv = np.linalg.svd(G, compute_uv=False) if G.size else np.zeros(1)
-    rank = int(np.sum(sv > tol.flat * sv[0])) if sv[0] > 0 else 0
-    if rank < 3:
-        raise FlatSetError(f"the generators span {rank} of 3 dimensions: the zonotope is flat, "
-                           "with no volume, so no closed mesh can be made")
     Z = Zonotope(np.asarray(center, dtype=float), G)
-    V = Z.vertices
-    faces = polygon_faces(V, Z.incidence, Z.normals)
-    return trimesh.Trimesh(V, faces, process=False, metadata=dict(metadata or {}))
+    if Z.dimension < 3:
+        raise FlatSetError(f"the generators span {Z.dimension} of 3 dimensions: the zonotope is flat, "
+                           "with no volume, so no closed mesh can be made")
+    s = Z._s
+    faces = polygon_fans(Z.vertices, s.facet_vertices, s.facet_counts, Z.normals)
+    return trimesh.Trimesh(np.array(Z.vertices), faces, process=False, metadata=dict(metadata or {}))
 
 
 # --------------------------------------------------------------------------- views of a wrench set
@@ -325,7 +305,21 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
     The default moment, zero, gives the *available force set*.  The 6-D
     facets ``n_f . f + n_m . M <= d`` (and, for a flat set, its affine hull
     as two opposite inequalities per equation) become 3-D halfspaces
-    ``n_f . f <= d - n_m . M0``, intersected about their Chebyshev centre.
+    ``n_f . f <= d - n_m . M0``.
+
+    Notes
+    -----
+    A vertex of the slice is a vertex of the slice of one of the zonotope's
+    facets; these are found without a hull
+    (:func:`~wrenchset.aws._polytope_kernels.slice_candidates`), and every
+    halfspace holding three of them or more gives a polygon of the mesh
+    (:func:`~wrenchset.aws._polytope_kernels.facet_mesh`).  That mesh is
+    taken when every point lies in the slice, its polygons close up (each
+    edge met once in each direction) and the slice has an interior, so that
+    it is the slice's whole boundary; otherwise (and for a flat set) the
+    halfspaces are intersected about their Chebyshev centre
+    (:func:`halfspace_mesh`), which also decides between an empty and a
+    flat slice.
 
     Raises
     ------
@@ -340,18 +334,35 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
     M0 = np.asarray(moment, dtype=float)
     if M0.shape != (3,) or not np.all(np.isfinite(M0)):
         raise WrenchSetError(f"force_slice: moment must be 3 finite numbers [N m], got {moment!r}")
+    meta = axis_metadata((0, 1, 2), "force slice", moment=M0.tolist(), moment_units="N m")
+    mesh = None if Z.flat else _slice_mesh(Z, M0, meta)
+    if mesh is not None:
+        return mesh
     normals, offsets = Z.normals, Z.offsets
     E, e = Z.equalities
     if len(E):
         normals, offsets = np.vstack([normals, E, -E]), np.concatenate([offsets, e, -e])
     A, d = slice_halfspaces(normals, offsets, (3, 4, 5), M0)
-    meta = axis_metadata((0, 1, 2), "force slice", moment=M0.tolist(), moment_units="N m")
     try:
         return halfspace_mesh(A, d, meta)
     except EmptySetError:
         raise EmptySetError(f"the slice of the available wrench set at moment {M0.tolist()} N m is empty: the "
                             "cables cannot balance that moment at this pose (try a smaller moment, or the "
                             "force projection)") from None
+
+
+def _slice_mesh(Z, M0: np.ndarray, metadata: dict[str, Any]) -> trimesh.Trimesh | None:
+    """The slice of the full-dimensional 6-D zonotope Z at moment M0, meshed
+    from points read off its facets (:func:`~wrenchset.aws._polytope_kernels.slice_polytope`),
+    or None when their facet mesh is not shown to be the slice with an
+    interior (:func:`~wrenchset.aws._polytope_kernels.facet_mesh`)."""
+    s, scale = Z._s, Z.scale
+    points, A, d, size = slice_polytope(s.merged, scale * Z.centre, scale[3:] * M0, scale[:3], s.on, s.side, Z.normals,
+                                        Z.offsets, M0, tol.flat, tol.membership)
+    ok, vertices, faces = facet_mesh(points, A, d, tol.membership * size, tol.flat * size)
+    if not ok:
+        return None
+    return trimesh.Trimesh(points[vertices], faces, process=False, metadata=dict(metadata))
 
 
 def _need_spatial(Z, name: str) -> None:

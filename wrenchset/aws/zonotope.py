@@ -15,8 +15,11 @@ off the generators, without a general convex hull:
 * a vertex is ``c + G sigma`` for a sign vector sigma; the vertices of the
   facet of normal nu have ``sigma_i = sign(nu . g_i)`` off the facet's
   generators F and, on F, the sign vectors of the vertices of the (d - 1)-
-  dimensional zonotope of F (all 2^(d-1) of them when |F| = d - 1, else by
-  recursion).
+  dimensional zonotope of F (all 2^(d-1) of them when |F| = d - 1, all but
+  those of the one linear relation of F when |F| = d, else by recursion).
+
+The loops over generators, hyperplanes and corners are compiled
+(:mod:`wrenchset.aws._polytope_kernels`).
 
 Distances are measured in a scaled space ``w_s = scale * w`` so that, for
 wrenches, forces [N] and moments [N m] / characteristic length compare.
@@ -33,7 +36,7 @@ from scipy.linalg import null_space
 
 from ..exceptions import WrenchSetError
 from ..tolerances import tol
-from .kernels import hyperplane_normals
+from ._polytope_kernels import facet_list, hyperplane_table, merged_span, signs_of, vertices_of
 
 __all__ = ["Zonotope", "index_sets"]
 
@@ -80,110 +83,37 @@ def index_sets(g: int, d: int) -> tuple[np.ndarray, ...]:
     return J, J_offsets, rowsets, drop, counts
 
 
-@lru_cache(maxsize=16)
-def _corner_bits(r: int) -> np.ndarray:
-    """(2^r, r) 0/1 table of every corner of the r-cube."""
-    return np.array(list(itertools.product((0, 1), repeat=r)), dtype=np.int64).reshape(-1, r)
-
-
-def _unit_columns(D: np.ndarray) -> np.ndarray:
-    return D / np.linalg.norm(D, axis=0)
-
-
-def _hyperplanes(D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distinct facet hyperplanes of the full-dimensional zonotope of the unit,
-    pairwise non-parallel directions D (d, g): unit normals (H, d) and the
-    generators orthogonal to each, (H, g) bool."""
-    d, g = D.shape
-    normals, ok, _ = hyperplane_normals(np.ascontiguousarray(D), tol.flat, *index_sets(g, d))
-    normals = normals[ok]
-    normals /= np.linalg.norm(normals, axis=1)[:, None]
-    on = np.abs(normals @ D) <= tol.flat
-    _, first = np.unique(np.packbits(on, axis=1), axis=0, return_index=True)
-    first = np.sort(first)
-    return normals[first], on[first]
-
-
-def _facet_keys(D: np.ndarray, normals: np.ndarray, on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Vertex keys of the facets ``+normals[h]`` and ``-normals[h]``, interleaved
-    (facet 2h, then 2h + 1), concatenated; and the number of vertices of each."""
-    d, g = D.shape
-    H = len(normals)
-    side = normals @ D > 0  # signs off the facet generators (entries on F are ignored)
-    bits = np.int64(1) << np.arange(g, dtype=np.int64)
-    full = (np.int64(1) << g) - 1
-    base = np.where(on, 0, side.astype(np.int64)) @ bits
-    count = on.sum(axis=1)
-    if np.all(count == d - 1):  # every facet a parallelotope: all 2^(d-1) corners
-        F = np.nonzero(on)[1].reshape(H, d - 1)
-        plus = base[:, None] + bits[F] @ _corner_bits(d - 1).T  # (H, 2^(d-1))
-        keys = np.stack([plus, full ^ plus], axis=1)
-        return keys.ravel(), np.full(2 * H, plus.shape[1])
-    # facets of the same generator count together: keys (H, C) of every corner, and which are vertices
-    width = 1 << int(count.max())
-    table = np.zeros((H, width), dtype=np.int64)
-    keep = np.zeros((H, width), dtype=bool)
-    for size in np.unique(count):
-        rows = np.flatnonzero(count == size)
-        F = np.nonzero(on[rows])[1].reshape(len(rows), size)
-        corner = _corner_bits(size)
-        if size <= d:
-            table[rows, :len(corner)] = base[rows, None] + (bits[F] @ corner.T)
-            keep[rows, :len(corner)] = True if size == d - 1 else _one_excess_vertices(D, F, corner)
-            continue
-        for a, h in enumerate(rows):  # the facet is the (d-1)-zonotope of its generators, in its hyperplane
-            basis = null_space(normals[h][None, :])
-            sub = _vertex_signs(_unit_columns(basis.T @ D[:, F[a]]))
-            table[h, :len(sub)] = base[h] + (sub > 0).astype(np.int64) @ bits[F[a]]
-            keep[h, :len(sub)] = True
-    both = np.stack([table, full ^ table], axis=1)  # (H, 2, C): facet 2h, then 2h + 1
-    mask = np.stack([keep, keep], axis=1)
-    return both[mask], mask.sum(axis=2).ravel()
-
-
-def _one_excess_vertices(D: np.ndarray, F: np.ndarray, corner: np.ndarray) -> np.ndarray:
-    """Which corners (C, d) 0/1 of each facet (H, d generators F spanning a
-    (d-1)-dimensional hyperplane) are its vertices: (H, C) bool.
-
-    The d generators have a single linear relation lambda (one circuit, its
-    support).  A sign vector is a vertex unless it equals +-sign(lambda) on
-    that support: no direction in the hyperplane makes every
-    ``lambda_i g_i . x`` of one sign, and the generators off the support are
-    free.
-    """
-    _, _, vt = np.linalg.svd(np.transpose(D[:, F], (1, 0, 2)))
-    lam = vt[:, -1, :]  # (H, d)
-    bits = np.int64(1) << np.arange(corner.shape[1], dtype=np.int64)
-    support = (np.abs(lam) > tol.flat * np.abs(lam).max(axis=1, keepdims=True)).astype(np.int64) @ bits
-    own = (lam > 0).astype(np.int64) @ bits & support
-    code = corner @ bits  # (C,)
-    on_support = code[None, :] & support[:, None]
-    return (on_support != own[:, None]) & (on_support != (own ^ support)[:, None])
-
-
-def _unique_keys(keys: np.ndarray, g: int) -> tuple[np.ndarray, np.ndarray]:
-    """Sorted distinct keys and the index of each key among them."""
-    if g <= 22:  # a table over every possible key beats sorting
-        present = np.zeros(1 << g, dtype=np.bool_)
-        present[keys] = True
-        index = np.cumsum(present) - 1
-        return np.flatnonzero(present).astype(np.int64), index[keys]
-    return np.unique(keys, return_inverse=True)
+def _hyperplane_table(hull: np.ndarray, merged: np.ndarray):
+    """:func:`~wrenchset.aws._polytope_kernels.hyperplane_table` of the
+    pairwise non-parallel merged generators (n, g) in their span ``hull``
+    (n, d), with the facets of more than d generators filled in: each is the
+    (d - 1)-dimensional zonotope of its generators, in its hyperplane."""
+    g, d = merged.shape[1], hull.shape[1]
+    D, normals, on, side, table, keep, general = hyperplane_table(hull, merged, tol.flat, *index_sets(g, d))
+    for h in np.flatnonzero(general):
+        F = np.flatnonzero((on[h] >> np.arange(g)) & 1)
+        basis = null_space(normals[h][None, :])
+        sub = _vertex_signs(basis.T @ D[:, F])
+        table[h, :len(sub)] = side[h] + (sub > 0).astype(np.int64) @ (np.int64(1) << F)
+        keep[h, :len(sub)] = True
+    return normals, on, side, table, keep
 
 
 def _vertex_signs(D: np.ndarray) -> np.ndarray:
     """Sign vectors (V, g) of the vertices of the full-dimensional zonotope of
-    the unit, pairwise non-parallel directions D (d, g)."""
+    the pairwise non-parallel directions D (d, g)."""
     d, g = D.shape
     if d == 0:
         return np.ones((1, g), dtype=np.int8)
-    normals, on = _hyperplanes(D)
-    keys, _ = _facet_keys(D, normals, on)
-    return _signs_of(_unique_keys(keys, g)[0], g)
+    eye = _identity(d)
+    normals, _, _, table, keep = _hyperplane_table(eye, D)
+    keys = facet_list(table, keep, g, normals, eye, np.zeros(d), D, np.ones(d))[4]
+    return signs_of(keys, g)
 
 
-def _signs_of(keys: np.ndarray, g: int) -> np.ndarray:
-    return (((keys[:, None] >> np.arange(g, dtype=np.int64)) & 1) * 2 - 1).astype(np.int8)
+@lru_cache(maxsize=8)
+def _identity(n: int) -> np.ndarray:
+    return _frozen(np.eye(n))
 
 
 @dataclass(frozen=True)
@@ -195,9 +125,13 @@ class _Structure:
     normal_space: np.ndarray  # (n, n - d) orthonormal basis of its complement, scaled
     normals: np.ndarray  # (F, n) unit facet normals, scaled
     offsets: np.ndarray  # (F,) scaled offsets
+    euclidean_normals: np.ndarray  # (F, n) the unit facet normals in the given coordinates
+    euclidean_offsets: np.ndarray  # (F,) and their offsets
     vertex_keys: np.ndarray  # (V,) sign keys over the merged generators
     facet_vertices: np.ndarray  # vertex indices of every facet, concatenated
     facet_counts: np.ndarray  # (F,) how many for each facet
+    on: np.ndarray  # (F / 2,) keys of the merged generators in each facet hyperplane
+    side: np.ndarray  # (F / 2,) keys of those off it on the side of normals[2 h]
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,8 +150,9 @@ class Zonotope:
 
     Notes
     -----
-    Every result is computed once, on first use.  Facets come in opposite
-    pairs (``normals[2 h]``, ``normals[2 h + 1] = -normals[2 h]``).
+    Every result is computed once, on first use, and the arrays handed out
+    are read-only (copy one to change it).  Facets come in opposite pairs
+    (``normals[2 h]``, ``normals[2 h + 1] = -normals[2 h]``).
     """
 
     centre: np.ndarray
@@ -239,6 +174,15 @@ class Zonotope:
         object.__setattr__(self, "generators", G)
         object.__setattr__(self, "scale", s)
 
+    @classmethod
+    def _of_checked(cls, centre: np.ndarray, generators: np.ndarray, scale: np.ndarray) -> Zonotope:
+        """The zonotope of float arrays known to be valid (computed, not given): no checks, no copies."""
+        z = object.__new__(cls)
+        object.__setattr__(z, "centre", centre)
+        object.__setattr__(z, "generators", generators)
+        object.__setattr__(z, "scale", scale)
+        return z
+
     # ----------------------------------------------------------------- structure
     @property
     def n(self) -> int:
@@ -248,29 +192,23 @@ class Zonotope:
     @cached_property
     def _s(self) -> _Structure:
         G = self.scale[:, None] * self.generators
-        group, orient, merged = _merge_parallel(G)
+        group, orient, merged, d, U = merged_span(G, tol.flat)
         n, g = merged.shape
         if g > MAX_GENERATORS:
             raise WrenchSetError(f"zonotope: {g} distinct generator directions; exact enumeration is "
                                  f"limited to {MAX_GENERATORS}")
-        if g:
-            U, sv, _ = np.linalg.svd(merged)
-            d = int(np.sum(sv > tol.flat * sv[0]))
-        else:
-            U, d = np.eye(n), 0
-        hull, normal_space = U[:, :d], U[:, d:]
+        # a full-dimensional zonotope is enumerated in its own coordinates, a flat one in those of its span
+        hull, normal_space = (_identity(n), U[:, n:]) if d == n else (np.ascontiguousarray(U[:, :d]), U[:, d:])
+        none = np.zeros(0, dtype=np.int64)
         if d == 0:
-            return _Structure(group, orient, merged, hull, normal_space, np.zeros((0, n)), np.zeros(0),
-                              np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
-        D = _unit_columns(hull.T @ merged)
-        normals_d, on = _hyperplanes(D)
-        keys, counts = _facet_keys(D, normals_d, on)
-        vkeys, inverse = _unique_keys(keys, g)
-        normals = np.repeat(normals_d @ hull.T, 2, axis=0)
-        normals[1::2] *= -1.0
-        c = self.scale * self.centre
-        offsets = normals @ c + np.abs(normals @ merged).sum(axis=1)
-        return _Structure(group, orient, merged, hull, normal_space, normals, offsets, vkeys, inverse, counts)
+            facets = _frozen(np.zeros((0, n))), _frozen(np.zeros(0))
+            return _Structure(group, orient, merged, hull, normal_space, *facets, *facets,
+                              np.zeros(1, dtype=np.int64), none, none, none, none)
+        normals_d, on, side, table, keep = _hyperplane_table(hull, merged)
+        normals, offsets, euclidean_normals, euclidean_offsets, vkeys, inverse, counts = facet_list(
+            table, keep, g, normals_d, hull, self.scale * self.centre, merged, self.scale)
+        return _Structure(group, orient, merged, hull, normal_space, normals, offsets, _frozen(euclidean_normals),
+                          _frozen(euclidean_offsets), vkeys, _frozen(inverse), counts, on, side)
 
     @property
     def dimension(self) -> int:
@@ -291,15 +229,13 @@ class Zonotope:
     @property
     def normals(self) -> np.ndarray:
         """(F, n) unit outward facet normals (Euclidean in the given coordinates)."""
-        raw = self._s.normals * self.scale
-        return raw / np.linalg.norm(raw, axis=1)[:, None]
+        return self._s.euclidean_normals
 
     @property
     def offsets(self) -> np.ndarray:
         """(F,) facet offsets: the zonotope is ``normals @ w <= offsets``
         (and, when flat, :attr:`equalities`)."""
-        raw = self._s.normals * self.scale
-        return self._s.offsets / np.linalg.norm(raw, axis=1)
+        return self._s.euclidean_offsets
 
     @property
     def equalities(self) -> tuple[np.ndarray, np.ndarray]:
@@ -315,27 +251,29 @@ class Zonotope:
         """(n, d) basis of the directions of the affine hull (orthonormal in the scaled metric)."""
         return self._s.hull / self.scale[:, None]
 
+    @cached_property
+    def _vertices(self) -> tuple[np.ndarray, np.ndarray]:
+        s = self._s
+        points, signs = vertices_of(s.vertex_keys, s.group, s.orient, self.centre, self.generators)
+        return _frozen(points), _frozen(signs)
+
     @property
     def sign_vectors(self) -> np.ndarray:
         """(V, k) int8: vertex v is ``centre + generators @ sign_vectors[v]``
         (0 for a zero generator)."""
-        s = self._s
-        merged = _signs_of(s.vertex_keys, s.merged.shape[1])
-        out = np.zeros((len(merged), len(s.group)), dtype=np.int8)
-        used = s.group >= 0
-        out[:, used] = merged[:, s.group[used]] * s.orient[used]
-        return out
+        return self._vertices[1]
 
     @property
     def vertices(self) -> np.ndarray:
         """(V, n) the vertices."""
-        return self.centre + self.sign_vectors @ self.generators.T
+        return self._vertices[0]
 
     @cached_property
     def incidence(self) -> tuple[np.ndarray, ...]:
         """Indices into :attr:`vertices` of the vertices of each facet."""
         s = self._s
-        return tuple(np.split(s.facet_vertices, np.cumsum(s.facet_counts)[:-1])) if len(s.facet_counts) else ()
+        ends = np.cumsum(s.facet_counts).tolist()
+        return tuple(s.facet_vertices[a:b] for a, b in zip([0] + ends[:-1], ends))
 
     # ----------------------------------------------------------------- queries
     def support(self, directions: np.ndarray) -> np.ndarray:
@@ -378,27 +316,7 @@ class Zonotope:
         return bool(inside[0]) if np.ndim(points) == 1 else inside
 
 
-def _merge_parallel(G: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Group parallel columns of G (n, k): group index per column (-1 when
-    zero), orientation, and the merged generators (n, g).
-
-    Columns i and j are parallel when their unit vectors differ, up to sign,
-    by at most ``tol.flat``; each joins the group of the first column it is
-    parallel to.
-    """
-    n, k = G.shape
-    norm = np.linalg.norm(G, axis=0)
-    live = np.flatnonzero(norm > 0)
-    U = G[:, live] / norm[live]
-    dot = U.T @ U
-    orient_ij = np.where(dot < 0, -1.0, 1.0)
-    gap = np.linalg.norm(U.T[:, None, :] - orient_ij[:, :, None] * U.T[None, :, :], axis=-1)
-    first = np.argmax(gap <= tol.flat, axis=1) if len(live) else np.zeros(0, dtype=np.int64)  # the diagonal matches
-    reps, group_live = np.unique(first, return_inverse=True)
-    group = np.full(k, -1, dtype=np.int64)
-    orient = np.zeros(k, dtype=np.int8)
-    group[live] = group_live
-    orient[live] = orient_ij[np.arange(len(live)), first].astype(np.int8)
-    merged = np.zeros((n, len(reps)))
-    np.add.at(merged.T, group_live, (orient[live] * G[:, live]).T)
-    return group, orient, merged
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """``a`` made read-only: it is computed once and handed out on every call."""
+    a.flags.writeable = False
+    return a
