@@ -41,7 +41,9 @@ import wrenchset as ws
 from wrenchset.aws import as_required, available_wrench_set, capacity_margin, force_projection, force_slice
 from wrenchset.aws import kernels as K
 from wrenchset.aws.available import characteristic_length_for, wrench_scale
+from wrenchset.aws.margin import kernel_required
 from wrenchset.aws.zonotope import index_sets
+from wrenchset.bounds import cable_bounds_into
 from wrenchset.geometry import pose_chords
 from wrenchset.statics import _columns
 
@@ -94,7 +96,7 @@ STAGES = ("geometry + W_u, f_cab", "chord-force bounds", "scaled AWS + required 
 
 @nb.njit(cache=True)
 def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, rows, dscale, Jall, Joff, rowsets, drop,
-                   counts, req_centre, req_gens, req_verts, force_centre, force_gens, force_point, rank_tol):
+                   counts, req_centre, req_gens, req_verts, req_box, force_centre, force_gens, force_point, rank_tol):
     """The margin kernel's per-pose work on one thread, stopped after stage
     ``upto`` (index into STAGES); returns a checksum so nothing is optimised away."""
     P, m = position.shape[0], anchors.shape[0]
@@ -102,39 +104,44 @@ def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, row
     ng = req_gens.shape[0] + force_gens.shape[0]
     kv = req_verts.shape[0]
     extra = 1 + ng + kv
-    nn = max(m - n, 1)
     R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = K.cable_scratch(m, n)
     hlen, active, centre = np.empty(m), np.empty(m, dtype=np.bool_), np.empty(n)
-    X, Mx = np.empty((n, m + extra + n)), np.empty((n, n))
+    X = np.empty((n, m + extra + n))
     row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = K.tableau_scratch(m, n, rowsets.shape[1])
-    TN, weight, acc = np.empty((n, nn + extra)), np.zeros(nn + extra), np.empty(nn + extra)
-    rf = np.empty(n + 1, dtype=np.int64)
+    TN, weight, acc, rf = K.facet_scratch(m, n, extra)
+    pos, ang, w6 = np.empty(3), np.empty(3), np.empty(6)
+    box = dscale * req_box
     total = 0.0
     for p in range(P):
+        for k in range(3):
+            pos[k] = position[p, k]
+            ang[k] = rpy[p, k]
+        pose_chords(pos, ang, anchors, attachments, R, arm, chord)
+        fcab[:] = 0.0
+        _columns(arm, chord, w, rows, W, fcab, L, c, s)
+        for r in range(n):
+            fcab[r] = -fcab[r]
         if upto == 0:
-            pose_chords(position[p], rpy[p], anchors, attachments, R, arm, chord)
-            _columns(arm, chord, w, rows, W, fcab, L, c, s)
             total += W[0, 0]
             continue
-        if not K.pose_cables(position[p], rpy[p], anchors, attachments, w, tmin, tmax, 0.0, rows,
-                             R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code) or upto == 1:
+        cable_bounds_into(L, c, s, w, tmin, tmax, 0.0, t_lo, t_hi, code)
+        if code.any() or upto == 1:
             total += t_hi[0]
             continue
         total += K.scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre)
         K.required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens,
-                        force_point, X, m)
+                        force_point, X, m, w6)
         if upto == 2:
             continue
         if K.tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) < n or upto == 3:
             total += X[0, 0]
             continue
-        K.normal_metric_into(X, m + extra, Mx)
         nnb = K.split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis)
         for r in range(n):
-            for e in range(extra):
+            for e in range(extra + n):
                 TN[r, nnb + e] = X[r, m + e]
         total += K.facet_minimum(Joff.shape[0] - 1, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN,
-                                 activeN, Mx, rank_tol, minors, y, weight, acc, rf)
+                                 activeN, box, rank_tol, minors, y, weight, acc, rf)
     return total
 
 
@@ -146,10 +153,7 @@ def stage_profile(robot: ws.Robot, poses: np.ndarray, repeat: int = 5) -> list[f
             np.ascontiguousarray(robot.weight_per_length, dtype=float),
             np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
             np.array(robot.wrench_rows, dtype=np.int64), wrench_scale(robot, characteristic_length_for(robot)),
-            *index_sets(robot.m, robot.n), np.ascontiguousarray(R.centre), np.ascontiguousarray(R.generators.T),
-            np.ascontiguousarray(R.vertices), np.ascontiguousarray(R.force_centre, dtype=float),
-            np.ascontiguousarray(R.force_generators.T, dtype=float), np.ascontiguousarray(R.force_point, dtype=float),
-            ws.tol.flat)
+            *index_sets(robot.m, robot.n), *kernel_required(R), ws.tol.flat)
     cumulative = []
     for upto in range(len(STAGES)):
         cpu = side_by_side({"stage": lambda: _margin_stages(upto, *args)}, repeat)["stage"][1]

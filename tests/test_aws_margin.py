@@ -78,6 +78,45 @@ def test_margin_is_the_distance_to_the_hull_in_the_scaled_space(suspended):
     assert capacity_margin(suspended, [position], w, rpy=[rpy]).characteristic_length == pytest.approx(1.25 ** 0.5)
 
 
+# --------------------------------------------------------------------------- agreement with qhull
+@pytest.mark.parametrize("config", ["suspended_8x6", "twelve"])
+def test_margin_agrees_with_the_hull_of_the_corners(suspended, config):
+    # qhull's facets of every corner wrench (each tau_x at a bound, numpy statics) against the
+    # kernel's, for the default required set (min over the facets of offset - max over the
+    # corners of R of normal . w) and for single wrenches near corners of the AWS, whose margins
+    # come from facets of every kind (up to 3 basis rows for 8 cables, up to 6 for 12)
+    rob = twelve_robot() if config == "twelve" else suspended
+    if config == "twelve":
+        position, rpy = np.array([[1.0, -2.0, 12.0]]), np.array([[0.05, -0.03, 0.1]])
+    else:  # two poses inside, one at a low corner of the workspace, where the set is not held
+        position = np.array([[4.0, -3.0, 11.0], [-12.0, 7.0, 18.0], [15.0, 10.0, 3.0]])
+        rpy = np.array([[0.05, 0.0, 0.3], [-0.08, 0.04, -0.1], [0.0, 0.0, 0.0]])
+    # besides the default set, one with skew generators as well as a box (kept as columns of
+    # the kernel's tableau, the box taken through the normal's components) and three vertices
+    skew = RequiredWrenchSet(np.array([50.0, -30.0, -4000.0, 10.0, 0.0, -5.0]),
+                             np.array([[150.0, 0.0], [80.0, 40.0], [-300.0, 200.0], [0, 30.0], [20.0, 0], [0, 0]]),
+                             np.array([[0.0, 0, 0, 0, 0, 0], [300.0, 100.0, 0, 0, 0, 0], [0, -200.0, 50, 0, 0, 20]]))
+    skew = skew + RequiredWrenchSet.box([-100.0, -50.0, -80.0, -20.0, -20.0, -40.0], [100.0, 50.0, 80.0, 20, 20, 40])
+    res = capacity_margin(rob, position, rpy=rpy)
+    res_skew = capacity_margin(rob, position, skew, rpy=rpy)
+    scale = np.r_[np.ones(3), np.full(3, 1.0 / res.characteristic_length)]
+    rng = np.random.default_rng(5)
+    for p in range(len(position)):
+        Wx, fcab, lo, hi = statics(rob, position[p], rpy[p])
+        normals, offsets, _ = hull_facets(corners(Wx, fcab, lo, hi), scale)
+        for R, got in ((required_wrench_set(rob), res), (skew, res_skew)):
+            required = R.at(rob, rpy[p]).corners() * scale
+            expected = np.min(offsets - (normals @ required.T).max(axis=1))
+            assert got.margin[p] == pytest.approx(expected, rel=1e-9, abs=1e-6)
+            assert got.feasible[p] == (expected > 0)
+        share = rng.choice([0.02, 0.98], size=(12, rob.m)) + rng.uniform(-0.03, 0.03, (12, rob.m))
+        for w in fcab + (lo + share * (hi - lo)) @ Wx.T:
+            one = capacity_margin(rob, position[p:p + 1], w, rpy=rpy[p:p + 1])
+            assert one.margin[0] == pytest.approx(np.min(offsets - normals @ (scale * w)), rel=1e-9, abs=1e-6)
+    if config != "twelve":
+        assert res.feasible.tolist() == [True, True, False]
+
+
 # --------------------------------------------------------------------------- agreement with an LP
 @settings(max_examples=8)
 @given(seed=st.integers(0, 2**31 - 1))

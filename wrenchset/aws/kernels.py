@@ -61,40 +61,37 @@ def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
         best = 0.0
         br = -1
         bc = -1
-        for j in range(m):
-            if active[j] and row_of[j] < 0:
-                for r in range(n):
-                    if not done[r]:
-                        v = abs(X[r, j])
-                        if v > best:
-                            best = v
-                            br = r
-                            bc = j
+        for r in range(n):
+            if not done[r]:
+                for j in range(m):
+                    v = abs(X[r, j])
+                    # ties go to the lowest column, then the lowest row
+                    if (v > best or (v == best and j < bc)) and active[j] and row_of[j] < 0:
+                        best = v
+                        br = r
+                        bc = j
         if best <= rank_tol * big0:
             return step
         done[br] = True
         row_of[bc] = br
         col_of_row[br] = bc
-        # earlier basis columns are unit vectors off row br: the update leaves them
-        # unchanged, so it starts at the first column not yet in the basis
-        first = 0
-        while first < m and row_of[first] >= 0 and first != bc:
-            first += 1
+        # Every row operation runs over all the columns, from 0: a loop from a
+        # variable start is not vectorised (the index might wrap), and on the
+        # earlier basis columns (zero in row br) the update is exact anyway.
         inv = 1.0 / X[br, bc]
-        for k in range(first, ncols):
+        for k in range(ncols):
             X[br, k] *= inv
         X[br, bc] = 1.0
         for r in range(n):
             if r != br:
                 f = X[r, bc]
-                if f != 0.0:
-                    for k in range(first, ncols):
-                        X[r, k] -= f * X[br, k]
-                    X[r, bc] = 0.0
+                for k in range(ncols):
+                    X[r, k] -= f * X[br, k]
+                X[r, bc] = 0.0
     return n
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors) -> None:
     """Every s x s minor of the non-basis columns ``J = Jall[jq]``, s = 1..k.
 
@@ -117,7 +114,7 @@ def column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors) -> None:
             minors[sz, i] = acc
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def null_vector(k, fi, minors, drop, y, bound) -> bool:
     """The normal of one facet hyperplane in basis coordinates.
 
@@ -273,8 +270,9 @@ def scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre) -
             X[r, i] = v
             nrm += v * v
         nrm = np.sqrt(nrm)
+        inv = 1.0 / nrm
         for r in range(n):
-            X[r, i] /= nrm
+            X[r, i] *= inv
         hlen[i] = 0.5 * (t_hi[i] - t_lo[i]) * nrm
         active[i] = hlen[i] > 0.0
         total += hlen[i]
@@ -287,10 +285,12 @@ def scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre) -
 
 @nb.njit(cache=True, error_model="numpy")
 def required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
-                  X, col_d) -> None:
+                  X, col_d, w6) -> None:
     """Columns ``col_d ..`` of the tableau X: the scaled required set relative
     to the AWS centre (``r0 - c``), its generators (its own, then the forces
-    at ``Q force_point``), its vertices, then the identity."""
+    at ``Q force_point``), its vertices, then the identity.  ``w6`` (6,) is
+    work space for one wrench (an array, not a tuple: indexing a tuple by a
+    variable can raise, and that path costs reference counts on every call)."""
     n = rows.shape[0]
     kq = req_gens.shape[0]
     kf = force_gens.shape[0]
@@ -305,7 +305,8 @@ def required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, forc
             fx, fy, fz = force_centre[0], force_centre[1], force_centre[2]
         else:
             fx, fy, fz = force_gens[g - 1, 0], force_gens[g - 1, 1], force_gens[g - 1, 2]
-        w6 = (fx, fy, fz, ay * fz - az * fy, az * fx - ax * fz, ax * fy - ay * fx)
+        w6[0], w6[1], w6[2] = fx, fy, fz
+        w6[3], w6[4], w6[5] = ay * fz - az * fy, az * fx - ax * fz, ax * fy - ay * fx
         for r in range(n):
             if g == 0:
                 X[r, col_d] = dscale[r] * (req_centre[r] + w6[rows[r]]) - centre[r]
@@ -321,38 +322,48 @@ def required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, forc
 
 
 @nb.njit(cache=True, error_model="numpy")
-def normal_metric_into(X, col_e, Mx) -> None:
-    """``Mx = E E'`` with E = A^-1 (scaled), so that ``|nu|^2 = y' Mx y``."""
-    n = Mx.shape[0]
-    for r1 in range(n):
-        for r2 in range(r1, n):
-            acc = 0.0
-            for e in range(n):
-                acc += X[r1, col_e + e] * X[r2, col_e + e]
-            Mx[r1, r2] = acc
-            Mx[r2, r1] = acc
+def facet_scratch(m, n, extra):
+    """Work arrays of :func:`facet_minimum` for m generators in R^n and
+    ``extra`` columns of the required set: TN, weight, acc, rf.  The columns
+    are padded to whole vectors of 4 doubles, the padding zero."""
+    width = (max(m - n, 1) + extra + n + 3) // 4 * 4
+    return np.zeros((n, width)), np.zeros(width), np.empty(width), np.empty(n + 1, dtype=np.int64)
 
 
-@nb.njit(cache=True, error_model="numpy")
-def facet_minimum(k_count, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN, activeN, Mx, rank_tol,
+@nb.njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract"})
+def facet_minimum(k_count, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN, activeN, box, rank_tol,
                   minors, y, weight, acc, rf) -> float:
     """``min (h_Z(nu) - h_R(nu)) / |nu|`` over both facets of every hyperplane.
 
-    TN (n, nnb + 1 + ng + kv) holds, in basis coordinates, the non-basis
-    generators, then ``r0 - c``, the required generators and vertices: every
-    dot product a facet needs is one pass over the k + 1 rows of its y, all
-    columns at once.  ``weight`` is HN on the non-basis generators (zero on
-    those of the facet), -1 on the required generators.  A facet whose
-    numerator cannot beat the running minimum skips its square root.
+    TN (n, >= nnb + 1 + ng + kv + n) holds, in basis coordinates, the
+    non-basis generators, then ``r0 - c``, the required generators, the
+    required vertices and ``E = A^-1`` (scaled), zero beyond: every dot
+    product a facet needs, and its normal ``nu = E' y``, is one pass over the
+    k + 1 rows of its y, all columns at once.  ``weight`` is HN on the
+    non-basis generators (zero on those of the facet), -1 on the required
+    generators, ``-box`` on the components of nu (the half-widths (n,) of
+    the axis-aligned generators of the required set, scaled) and zero
+    elsewhere: the support of the AWS less that of the required zonotope is
+    ``sum_f HB_f |y_f| + sum_c weight_c |acc_c|``.
+
+    The passes run over every column of TN, from 0, so that they are
+    vectorised; the minimum is taken of ``num |num| / |nu|^2``, which orders
+    the facets as the margin does, with one square root at the end.
     """
-    nd = nnb + 1 + ng + kv
+    nd = TN.shape[1]
     cd = nnb
+    cv = nnb + 1 + ng
+    ce = cv + kv
+    n = HB.shape[0]
     best = np.inf
-    best2 = np.inf  # best * best when best > 0
+    for c in range(nd):
+        weight[c] = 0.0
     for j in range(nnb):
         weight[j] = HN[j]
     for q in range(ng):
         weight[cd + 1 + q] = -1.0
+    for c in range(n):
+        weight[ce + c] = -box[c]
     for k in range(k_count):
         nf = k + 1
         for jq in range(Joff[k], Joff[k + 1]):
@@ -370,49 +381,64 @@ def facet_minimum(k_count, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, r
             for fi in range(counts[nf]):
                 if not null_vector(k, fi, minors, drop, y, bound):
                     continue
-                for f in range(nf):
-                    rf[f] = rowsets[nf, fi, f]
-                for c in range(nd):
-                    acc[c] = 0.0
-                norm2 = 0.0
                 reach = 0.0
                 for f in range(nf):
-                    r = rf[f]
-                    yf = y[f]
-                    s = 0.0
-                    for g in range(nf):
-                        s += Mx[r, rf[g]] * y[g]
-                    norm2 += yf * s
-                    reach += HB[r] * abs(yf)
-                    for c in range(nd):
-                        acc[c] += yf * TN[r, c]
-                for c in range(nnb + 1 + ng):
+                    r = rowsets[nf, fi, f]
+                    rf[f] = r
+                    reach += HB[r] * abs(y[f])
+                rows_times_y(nf, rf, y, TN, acc)
+                for c in range(nd):
                     reach += weight[c] * abs(acc[c])
+                norm2 = 0.0
+                for c in range(ce, ce + n):
+                    norm2 += acc[c] * acc[c]
                 dlt = acc[cd]
                 vmax = 0.0
                 vmin = 0.0
                 for v in range(kv):
-                    a = acc[cd + 1 + ng + v]
+                    a = acc[cv + v]
                     if v == 0 or a > vmax:
                         vmax = a
                     if v == 0 or a < vmin:
                         vmin = a
                 num = reach - max(dlt + vmax, -dlt - vmin)
-                if best2 < np.inf and num > 0.0 and num * num >= best2 * norm2:
-                    continue
-                val = num / np.sqrt(norm2)
-                if val < best:
-                    best = val
-                    best2 = val * val if val > 0.0 else np.inf
+                best = min(best, num * abs(num) / norm2)
             for a in range(k):
                 weight[Jall[jq, a]] = HN[Jall[jq, a]]
-    return best
+    return np.sign(best) * np.sqrt(abs(best))
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def rows_times_y(nf, rf, y, TN, acc) -> None:
+    """``acc = sum_f y[f] TN[rf[f], :]``, written out for up to three rows
+    (every facet of a robot with m <= n + 2 cables) so that the column loop
+    is one vectorised pass."""
+    nd = TN.shape[1]
+    if nf == 1:
+        r0, y0 = rf[0], y[0]
+        for c in range(nd):
+            acc[c] = y0 * TN[r0, c]
+    elif nf == 2:
+        r0, r1, y0, y1 = rf[0], rf[1], y[0], y[1]
+        for c in range(nd):
+            acc[c] = y0 * TN[r0, c] + y1 * TN[r1, c]
+    elif nf == 3:
+        r0, r1, r2, y0, y1, y2 = rf[0], rf[1], rf[2], y[0], y[1], y[2]
+        for c in range(nd):
+            acc[c] = y0 * TN[r0, c] + y1 * TN[r1, c] + y2 * TN[r2, c]
+    else:
+        for c in range(nd):
+            acc[c] = 0.0
+        for f in range(nf):
+            r, yf = rf[f], y[f]
+            for c in range(nd):
+                acc[c] += yf * TN[r, c]
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
 def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows, dscale,
-                  Jall, Joff, rowsets, drop, counts, req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
-                  rank_tol, block):
+                  Jall, Joff, rowsets, drop, counts, req_centre, req_gens, req_verts, req_box, force_centre, force_gens,
+                  force_point, rank_tol, block):
     """Capacity margin of a required set at every pose, in the scaled wrench space.
 
     Per pose: chord geometry, W_u and f_cab (``statics._columns``), chord-force
@@ -420,60 +446,86 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
     ``[u_i | r0 - c | required generators | required vertices | I]``, then
     ``min (h_Z(nu) - h_R(nu)) / |nu|`` over both facets of every hyperplane
     (index sets of :func:`wrenchset.aws.zonotope.index_sets`).  The required
-    set is ``r0 + Z(req_gens) + conv(req_verts)`` plus the force zonotope
-    ``force_centre + Z(force_gens)`` applied at the platform point
-    ``force_point``; everything is scaled by ``dscale`` (moments over the
-    characteristic length) before use.  Poses are done in blocks of ``block``,
-    one block per parallel task, with the work arrays of its thread.
+    set is ``r0 + Z(req_gens) + conv(req_verts)``, plus the box of half-widths
+    ``req_box`` (n,) around it (generators along the wrench axes, taken
+    through the normal's components rather than as tableau columns), plus
+    the force zonotope ``force_centre + Z(force_gens)`` applied at the
+    platform point ``force_point``; everything is scaled by ``dscale``
+    (moments over the characteristic length) before use.  Poses are done in
+    blocks of ``block``, one block per parallel task, with work arrays
+    created once per block.
+
+    No array is counted per pose: a view such as ``position[p]`` counts a
+    reference on its memory (an atomic operation, on a cache line every
+    thread shares), and so does each array a function passes on to others
+    that may raise, at every call (about 6 ns an array).  The pose's inputs
+    and the cable data go through thread-owned copies, and the helpers
+    called per pose are leaves.  The loop body stays in the parallel loop:
+    as a function of its own called from it, the first compile of the
+    chord-force bounds took three times as long.
 
     Returns margin (P,) [N], status (P,) int8 (OK, EMPTY, FLAT) and the size
     (P,) [N] of the AWS, ``|c| + sum_i h_i |u_i|``, that scales tolerances.
     """
-    P, m = position.shape[0], anchors.shape[0]
-    n = rows.shape[0]
-    ng = req_gens.shape[0] + force_gens.shape[0]
-    kv = req_verts.shape[0]
-    extra = 1 + ng + kv
-    col_e = m + extra
-    ncols = col_e + n
-    nn = max(m - n, 1)
+    P = position.shape[0]
     margin = np.empty(P)
     status = np.zeros(P, dtype=np.int8)
     size = np.empty(P)
     nblocks = (P + block - 1) // block
     for blk in nb.prange(nblocks):
+        m = anchors.shape[0]
+        n = rows.shape[0]
+        ng = req_gens.shape[0] + force_gens.shape[0]
+        kv = req_verts.shape[0]
+        extra = 1 + ng + kv
+        col_e = m + extra
         R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = cable_scratch(m, n)
         hlen = np.empty(m)
         active = np.empty(m, dtype=np.bool_)
         centre = np.empty(n)
-        X = np.empty((n, ncols))
-        Mx = np.empty((n, n))
-        row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = tableau_scratch(
-            m, n, rowsets.shape[1])
-        TN = np.empty((n, nn + extra))
-        weight = np.zeros(nn + extra)
-        acc = np.empty(nn + extra)
-        rf = np.empty(n + 1, dtype=np.int64)
+        X = np.empty((n, col_e + n))
+        row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = tableau_scratch(m, n, rowsets.shape[1])
+        TN, weight, acc, rf = facet_scratch(m, n, extra)
+        w_, tmin_, tmax_ = w.copy(), tmin.copy(), tmax.copy()  # cable_bounds_into counts them at every call
+        w6 = np.empty(6)
+        box = np.empty(n)
+        for r in range(n):
+            box[r] = dscale[r] * req_box[r]
+        pos = np.empty(3)
+        ang = np.empty(3)
         for p in range(blk * block, min(P, (blk + 1) * block)):
-            if not pose_cables(position[p], rpy[p], anchors, attachments, w, tmin, tmax, validity_k, rows,
-                               R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code):
+            for k in range(3):
+                pos[k] = position[p, k]
+                ang[k] = rpy[p, k]
+            # pose_cables, written out (it would count references on all its arrays)
+            pose_chords(pos, ang, anchors, attachments, R, arm, chord)
+            for r in range(n):
+                fcab[r] = 0.0
+            _columns(arm, chord, w_, rows, W, fcab, L, c, s)
+            for r in range(n):
+                fcab[r] = -fcab[r]
+            cable_bounds_into(L, c, s, w_, tmin_, tmax_, validity_k, t_lo, t_hi, code)
+            empty = False
+            for i in range(m):
+                empty |= code[i] != 0
+            if empty:
                 status[p] = EMPTY
                 margin[p] = -np.inf
                 size[p] = np.nan
                 continue
             size[p] = scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre)
             required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens,
-                          force_point, X, m)
+                          force_point, X, m, w6)
             rank = tableau_into(X, m, active, rank_tol, row_of, col_of_row, done)
             if rank < n:
                 status[p] = FLAT
                 margin[p] = np.nan
                 continue
-            normal_metric_into(X, col_e, Mx)
+            status[p] = OK
             nnb = split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis)
             for r in range(n):
-                for e in range(extra):
+                for e in range(extra + n):
                     TN[r, nnb + e] = X[r, m + e]
             margin[p] = facet_minimum(Joff.shape[0] - 1, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref,
-                                      HB, HN, activeN, Mx, rank_tol, minors, y, weight, acc, rf)
+                                      HB, HN, activeN, box, rank_tol, minors, y, weight, acc, rf)
     return margin, status, size

@@ -128,7 +128,22 @@ def _run(robot: Robot, poses: Poses, R, ell: float, kk: float, rows: np.ndarray,
         np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,
         np.ascontiguousarray(robot.weight_per_length, dtype=float),
         np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
-        kk, rows, wrench_scale(robot, ell), *sets,
-        np.ascontiguousarray(R.centre), np.ascontiguousarray(R.generators.T), np.ascontiguousarray(R.vertices),
-        np.ascontiguousarray(R.force_centre, dtype=float), np.ascontiguousarray(R.force_generators.T, dtype=float),
-        np.ascontiguousarray(R.force_point, dtype=float), tol.flat, _BLOCK)
+        kk, rows, wrench_scale(robot, ell), *sets, *kernel_required(R), tol.flat, _BLOCK)
+
+
+def kernel_required(R) -> tuple[np.ndarray, ...]:
+    """The required set as :func:`~wrenchset.aws.kernels.margin_kernel` takes it:
+    centre (n,), generators (k, n), vertices (v, n), box half-widths (n,),
+    force centre (3,), force generators (j, 3) and force point (3,).
+
+    Generators along one wrench axis (the sides of a disturbance box) are
+    summed per axis into the box: the kernel takes them through the normal's
+    components, for free, instead of as columns of its tableau.
+    """
+    G = np.asarray(R.generators, dtype=float)
+    single = np.count_nonzero(G, axis=0) == 1
+    box = np.abs(G[:, single]).sum(axis=1)
+    return (np.ascontiguousarray(R.centre, dtype=float), np.ascontiguousarray(G[:, ~single].T),
+            np.ascontiguousarray(R.vertices, dtype=float), box,
+            np.ascontiguousarray(R.force_centre, dtype=float), np.ascontiguousarray(R.force_generators.T, dtype=float),
+            np.ascontiguousarray(R.force_point, dtype=float))
