@@ -37,7 +37,7 @@ from .geometry import ChordGeometry, pose_chords
 from .poses import Poses
 from .robot import Robot
 
-__all__ = ["Bounds", "BoundCode", "chord_force_bounds", "tension_bounds"]
+__all__ = ["Bounds", "BoundCode", "cable_bound", "chord_force_bounds", "tension_bounds"]
 
 _NEWTON_MAX_ITER = 60
 # Newton stops once the step is this small relative to t: T_A is then exact to rounding.
@@ -290,23 +290,32 @@ def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def cable_bound(L, c, s, w, tension_min, tension_max, k):
+    """(t_lo, t_hi, :class:`BoundCode`) of one cable: :func:`chord_force_bounds` and why it is empty.
+
+    Scalars in and out: a compiled caller pays no reference counting for it.
+    """
+    if L == 0.0 or not np.isfinite(L):
+        return np.nan, np.nan, 4
+    lo, hi = chord_force_bounds(L, c, s, w, tension_min, tension_max, k)
+    if not np.isfinite(hi):
+        return lo, hi, 1
+    if lo > hi:
+        if k > 0.0 and chord_force_bounds(L, c, s, w, tension_min, tension_max, 0.0)[0] <= hi:
+            return lo, hi, 3
+        return lo, hi, 2
+    return lo, hi, 0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
-    """Bounds and :class:`BoundCode` of the m cables of one pose (arrays (m,))."""
+    """Bounds and :class:`BoundCode` of the m cables of one pose (arrays (m,)).
+
+    Inlined: called with arrays, a compiled function that calls others counts a
+    reference on each of them, which cost about as much as a bound.
+    """
     for i in range(L.shape[0]):
-        if L[i] == 0.0 or not np.isfinite(L[i]):
-            t_lo[i], t_hi[i], code[i] = np.nan, np.nan, 4
-            continue
-        lo, hi = chord_force_bounds(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
-        t_lo[i] = lo
-        t_hi[i] = hi
-        if not np.isfinite(hi):
-            code[i] = 1
-        elif lo > hi:
-            code[i] = 2
-            if k > 0.0 and chord_force_bounds(L[i], c[i], s[i], w[i], tmin[i], tmax[i], 0.0)[0] <= hi:
-                code[i] = 3
-        else:
-            code[i] = 0
+        t_lo[i], t_hi[i], code[i] = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")

@@ -486,7 +486,8 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
         X = np.empty((n, col_e + n))
         row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = tableau_scratch(m, n, rowsets.shape[1])
         TN, weight, acc, rf = facet_scratch(m, n, extra)
-        w_, tmin_, tmax_ = w.copy(), tmin.copy(), tmax.copy()  # cable_bounds_into counts them at every call
+        # thread-owned copies: a count of references on them per pose stays off the cache line both threads read
+        w_, tmin_, tmax_ = w.copy(), tmin.copy(), tmax.copy()
         w6 = np.empty(6)
         box = np.empty(n)
         for r in range(n):
