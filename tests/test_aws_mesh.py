@@ -103,6 +103,19 @@ def test_parallel_generators_add_up():
     assert_closed_outward(mesh)
 
 
+@pytest.mark.parametrize("angle", [0.8e-9, 1.1e-9, 1.6e-9, 5e-9, 0.9e-8, 1.1e-8, 1e-7])
+@pytest.mark.parametrize("chain", [False, True])
+def test_nearly_parallel_generators_close_the_mesh(angle, chain):
+    """Generators a few times the rank tolerance apart, in a pair or a chain of three whose ends
+    differ by twice the merging tolerance: either merged or independent, the mesh is closed and
+    has the analytic volume."""
+    turn = [np.array([np.cos(k * angle), np.sin(k * angle), 0.0]) for k in range(3 if chain else 2)]
+    G = np.column_stack(turn + [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]])
+    mesh = zonotope_mesh(np.zeros(3), G)
+    assert_closed_outward(mesh)
+    assert mesh.volume == pytest.approx(zonotope_volume(G), rel=1e-7)
+
+
 @pytest.mark.parametrize("G", [np.array([[1, 0, 0], [0, 1, 0], [1, 1, 0]], dtype=float).T,
                                np.array([[1, 2, 3], [-2, -4, -6]], dtype=float).T,
                                np.zeros((3, 4))])
@@ -337,6 +350,25 @@ def test_slice_from_facets_of_random_zonotopes(seed, m, twist):
         G = np.c_[G, 0.3 * G[:, 1] + 0.7 * G[:, 2]]
     c = rng.normal(size=6) * 100.0
     assert_same_slice(Zonotope(c, G), c[3:] + 0.3 * G[3:] @ rng.uniform(-1.0, 1.0, G.shape[1]))
+
+
+@pytest.mark.parametrize("eps", [1e-3, 1e-7, 2e-9])
+def test_slice_next_to_a_facet_without_force_part(eps):
+    """Five generators orthogonal to (eps, 0, 0, 1, 0, 0): a facet whose force part is tiny gives a
+    redundant slice halfspace with an offset ~ 1/eps; the tolerances must not grow with it.  Every
+    vertex the LP support finds must be on the mesh, and the set must not be called flat."""
+    five = np.array([[0, 1, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 1],
+                     [1, 0, 0, -eps, 0, 0]], dtype=float).T
+    rest = np.array([[-0.2, -1.4, 1.3], [0.5, 2.1, 0.1], [-0.5, -1.4, 1.3], [2.6, -0.8, -0.6], [0.6, -0.8, -0.3],
+                     [-0.3, 0.2, 1.1]])
+    G = np.hstack([five, rest])
+    Z = Zonotope(np.zeros(6), G)
+    mesh = force_slice(Z, np.zeros(3))
+    assert_closed_outward(mesh)
+    for d in np.random.default_rng(3).normal(size=(40, 3)):
+        lp = linprog(-(d @ G[:3]), A_eq=G[3:], b_eq=np.zeros(3), bounds=[(-1.0, 1.0)] * G.shape[1], method="highs")
+        assert (mesh.vertices @ d).max() == pytest.approx(-lp.fun, rel=1e-9, abs=1e-9)
+    assert mesh.volume == pytest.approx(119.854, rel=1e-4 if eps > 1e-5 else 1e-5)
 
 
 def test_slice_beyond_the_moments_falls_back_to_the_empty_error():

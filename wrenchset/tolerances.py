@@ -46,6 +46,11 @@ class Tolerances:
         :mod:`wrenchset.aws` use it for their rank tests too: parallel
         generators, a flat zonotope, a subset of generators spanning no
         facet.
+    parallel : float
+        Unit generators of a zonotope that differ (up to sign) by at most
+        this are merged into one.  Ten times ``flat``, so that two
+        generators are either merged or far enough from parallel for the
+        rank tests at ``flat`` to treat them as independent, never both.
     membership : float
         Relative slack of the wrench-set membership and feasibility tests: a
         required set is inside an available wrench set when no facet is
@@ -77,6 +82,7 @@ class Tolerances:
     newton_accept: float = 1e-10
     newton_max_iter: int = 60
     flat: float = 1e-9
+    parallel: float = 1e-8
     membership: float = 1e-9
     distribution_feasibility: float = 1e-11
     distribution_pivot: float = 1e-12

@@ -19,12 +19,14 @@ from .kernels import hyperplane_normals
 
 
 @nb.njit(cache=True, error_model="numpy")
-def merged_span(G, flat_tol):
+def merged_span(G, parallel_tol, flat_tol):
     """Merge the parallel columns of G (n, k) and find the rank of the result.
 
     Columns i and j are parallel when their unit vectors differ, up to sign,
-    by at most ``flat_tol``; each joins the group of the first column it is
-    parallel to (zero columns join none).
+    by at most ``parallel_tol``; each joins the group of the first
+    representative (a column that joined no earlier group) it is parallel
+    to, so that a chain of nearly parallel columns cannot split a group
+    (zero columns join none).
 
     Returns
     -------
@@ -52,7 +54,11 @@ def merged_span(G, flat_tol):
     orient = np.zeros(k, dtype=np.int8)
     for a in range(nl):
         i = live[a]
-        for b in range(a + 1):  # the diagonal matches
+        first[a] = a  # a representative unless it matches an earlier one
+        orient[i] = 1
+        for b in range(a):
+            if first[b] != b:
+                continue
             j = live[b]
             dot = 0.0
             for r in range(n):
@@ -62,7 +68,7 @@ def merged_span(G, flat_tol):
             for r in range(n):
                 v = G[r, i] / norm[i] - o * G[r, j] / norm[j]
                 gap += v * v
-            if np.sqrt(gap) <= flat_tol:
+            if np.sqrt(gap) <= parallel_tol:
                 first[a] = b
                 orient[i] = -1 if dot < 0 else 1
                 break
@@ -365,7 +371,7 @@ def facet_list(table, keep, g, normals_d, hull, centre, merged, scale):
 def unique_keys(keys, g):
     """Sorted distinct keys and the index of each key among them."""
     index = np.empty(keys.shape[0], dtype=np.int64)
-    if g <= 22:  # a table over every possible key beats sorting
+    if g <= 30 and (np.int64(1) << g) <= 8 * keys.shape[0]:  # a table over every possible key beats sorting
         rank = np.zeros(np.int64(1) << g, dtype=np.int64)
         for key in keys:
             rank[key] = 1
@@ -685,7 +691,7 @@ def distinct_points(points, atol):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offsets, M0, flat_tol, slack):
+def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offsets, M0, extent, flat_tol, slack):
     """The slice at moment M0 [N m] of a full-dimensional 6-D zonotope:
     points that include its vertices (:func:`slice_candidates`, repeats
     within ``flat_tol`` times the size removed) and its halfspaces.
@@ -700,6 +706,11 @@ def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offse
         Its hyperplane keys (:func:`hyperplane_table`).
     normals, offsets : (F, 6), (F,)
         Its unit facets in the given coordinates.
+    extent : float
+        [N] the largest force coordinate the zonotope reaches, |c_f| + sum
+        |g_f|: the scale of the tolerances.  Not the offsets of the slice's
+        halfspaces: a facet whose force part is nearly zero gives a redundant
+        halfspace with a huge offset, which would merge distinct vertices.
 
     Returns
     -------
@@ -709,7 +720,7 @@ def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offse
         The halfspaces ``A f <= d`` of the slice, unit rows; facets parallel
         to the slice (no force part) are left out.
     size : float
-        ``max |d|``, the scale of its tolerances.
+        ``extent``, the scale of its tolerances.
     """
     raw = slice_candidates(merged, centre, moment, on, side, flat_tol, slack)
     K = 0
@@ -719,7 +730,7 @@ def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offse
         K += keep[k]
     A = np.empty((K, 3))
     d = np.empty(K)
-    size = np.finfo(np.float64).tiny
+    size = max(extent, np.finfo(np.float64).tiny)
     q = 0
     for k in range(normals.shape[0]):
         if keep[k]:
@@ -727,7 +738,6 @@ def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offse
             for r in range(3):
                 A[q, r] = normals[k, r] / norm
             d[q] = (offsets[k] - normals[k, 3] * M0[0] - normals[k, 4] * M0[1] - normals[k, 5] * M0[2]) / norm
-            size = max(size, abs(d[q]))
             q += 1
     for i in range(raw.shape[0]):
         for r in range(3):

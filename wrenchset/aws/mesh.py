@@ -124,7 +124,7 @@ def convex_hull_mesh(points: np.ndarray, metadata: dict[str, Any] | None = None)
 
 
 def halfspace_mesh(normals: np.ndarray, offsets: np.ndarray, metadata: dict[str, Any] | None = None,
-                   interior: np.ndarray | None = None) -> trimesh.Trimesh:
+                   interior: np.ndarray | None = None, size: float | None = None) -> trimesh.Trimesh:
     """The bounded 3-D polytope ``{x : normals x <= offsets}`` as a closed mesh.
 
     Parameters
@@ -135,6 +135,11 @@ def halfspace_mesh(normals: np.ndarray, offsets: np.ndarray, metadata: dict[str,
         Stored in ``mesh.metadata``.
     interior : ndarray (3,), optional
         A point strictly inside; by default the Chebyshev centre.
+    size : float, optional
+        The scale of the polytope for the emptiness and flatness tests
+        (default the largest offset; a caller that knows the extent of the
+        set passes it, since a redundant, nearly parallel inequality can
+        have an offset far beyond it).
 
     Raises
     ------
@@ -142,13 +147,15 @@ def halfspace_mesh(normals: np.ndarray, offsets: np.ndarray, metadata: dict[str,
         No point satisfies every inequality.
     FlatSetError
         The polytope has no interior (its inscribed ball is smaller than
-        ``tol.flat`` times its offsets' scale).
+        ``tol.flat`` times ``size``).
     """
     A = np.asarray(normals, dtype=float)
     d = np.asarray(offsets, dtype=float)
     if interior is None:
         interior, radius = chebyshev_center(A, d)
-        size = max(float(np.max(np.abs(d) / np.linalg.norm(A, axis=1))), np.finfo(float).tiny)
+        if size is None:
+            size = float(np.max(np.abs(d) / np.linalg.norm(A, axis=1)))
+        size = max(size, np.finfo(float).tiny)
         if radius < -tol.flat * size:
             raise EmptySetError("the inequalities have no common point: the set is empty "
                                 f"(violated by at least {-radius:.6g} in the offsets' units)")
@@ -344,7 +351,7 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
         normals, offsets = np.vstack([normals, E, -E]), np.concatenate([offsets, e, -e])
     A, d = slice_halfspaces(normals, offsets, (3, 4, 5), M0)
     try:
-        return halfspace_mesh(A, d, meta)
+        return halfspace_mesh(A, d, meta, size=_force_extent(Z))
     except EmptySetError:
         raise EmptySetError(f"the slice of the available wrench set at moment {M0.tolist()} N m is empty: the "
                             "cables cannot balance that moment at this pose (try a smaller moment, or the "
@@ -358,11 +365,17 @@ def _slice_mesh(Z, M0: np.ndarray, metadata: dict[str, Any]) -> trimesh.Trimesh 
     interior (:func:`~wrenchset.aws._polytope_kernels.facet_mesh`)."""
     s, scale = Z._s, Z.scale
     points, A, d, size = slice_polytope(s.merged, scale * Z.centre, scale[3:] * M0, scale[:3], s.on, s.side, Z.normals,
-                                        Z.offsets, M0, tol.flat, tol.membership)
+                                        Z.offsets, M0, _force_extent(Z), tol.flat, tol.membership)
     ok, vertices, faces = facet_mesh(points, A, d, tol.membership * size, tol.flat * size)
     if not ok:
         return None
     return trimesh.Trimesh(points[vertices], faces, process=False, metadata=dict(metadata))
+
+
+def _force_extent(Z) -> float:
+    """[N] The largest force coordinate of a 6-D zonotope, |c_f| + sum |g_f|: the scale of
+    the slice's tolerances."""
+    return float(np.max(np.abs(Z.centre[:3]) + np.abs(Z.generators[:3]).sum(axis=1)))
 
 
 def _need_spatial(Z, name: str) -> None:

@@ -192,7 +192,7 @@ class Zonotope:
     @cached_property
     def _s(self) -> _Structure:
         G = self.scale[:, None] * self.generators
-        group, orient, merged, d, U = merged_span(G, tol.flat)
+        group, orient, merged, d, U = merged_span(G, tol.parallel, tol.flat)
         n, g = merged.shape
         if g > MAX_GENERATORS:
             raise WrenchSetError(f"zonotope: {g} distinct generator directions; exact enumeration is "
