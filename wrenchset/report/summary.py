@@ -186,6 +186,10 @@ def summarize(result: SweepResult) -> dict[str, Any]:
     }
 
 
+def _plural(n: int, noun: str) -> str:
+    return f"{n:,} {noun}" + ("" if n == 1 else "s")
+
+
 def _pose_text(where: dict[str, Any] | None) -> str:
     if where is None:
         return "n/a"
@@ -238,7 +242,7 @@ def summary_markdown(summary: dict[str, Any]) -> str:
         f"| elastic catenary, length error | max {_pct(e['length_relative_error']['max'])}, median "
         f"{_pct(e['length_relative_error']['median'])} |",
         f"| run time | {run['wall_seconds']:.3g} s wall; {run['compute_seconds']:.3g} s of evaluation "
-        f"({run['chunks_computed']} chunks computed, {run['chunks_reused']} reused) |",
+        f"({_plural(run['chunks_computed'], 'chunk')} computed, {run['chunks_reused']} reused) |",
         "",
         "Status of the min-norm distribution: lightest payload "
         + ", ".join(f"{k} {n:,}" for k, n in summary["status"]["lightest_payload"].items())
