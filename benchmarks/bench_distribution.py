@@ -230,15 +230,26 @@ STAGES = ("geometry and W_u (pose_chords, _columns)", "bounds (cable_bounds_into
           "reduced QP and Cholesky", "dual active set", "equilibrium residual")
 
 
-def stage_costs(robot, poses, fe, repeat: int) -> list[float]:
-    """CPU ns per pose of each stage of the pose solve (differences of cumulative runs)."""
+def stage_costs(robot, poses, fe, repeat: int) -> tuple[list[float], float]:
+    """CPU ns per pose of each stage of the pose solve on one thread (differences of cumulative
+    runs, taken in turn in every round so that a change of machine load hits them alike), and of
+    the full solve_native on one thread beside them."""
     args = (np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), np.ascontiguousarray(fe),
             *_robot_arrays(robot)[:5], np.array(robot.wrench_rows, dtype=np.int64))
-    cumulative = []
-    for upto in range(len(STAGES)):
-        _stage_kernel(*(a[:64] if k < 3 else a for k, a in enumerate(args)), upto, 256)
-        cumulative.append(time_batch(lambda: _stage_kernel(*args, upto, 256), repeat)[1] / len(poses) * 1e9)
-    return list(np.diff(cumulative, prepend=0.0))
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        for upto in range(len(STAGES)):
+            _stage_kernel(*(a[:64] if k < 3 else a for k, a in enumerate(args)), upto, 256)
+        runs = [[] for _ in range(len(STAGES) + 1)]
+        for _ in range(repeat):
+            for upto in range(len(STAGES)):
+                runs[upto].append(time_batch(lambda: _stage_kernel(*args, upto, 256), 1)[1])
+            runs[-1].append(time_batch(lambda: solve_native(robot, poses, fe), 1)[1])
+    finally:
+        numba.set_num_threads(threads)
+    per_pose = [float(np.median(r)) / len(poses) * 1e9 for r in runs]
+    return list(np.diff(per_pose[:-1], prepend=0.0)), per_pose[-1]
 
 
 def subprocess_dict(code: str) -> dict:
@@ -296,10 +307,14 @@ def main(argv=None) -> None:
         f"CPU {b_cpu / args.poses * 1e9:,.0f} ns per pose")
 
     stage_poses = min(args.poses, 200_000)
-    print(f"\nstages of the pose solve, CPU per pose over all threads ({stage_poses:,} poses; "
-          "the difference from the full solve is writing the results)")
-    for name, ns in zip(STAGES, stage_costs(robot, poses[:stage_poses], fe[:stage_poses], args.repeat)):
+    print(f"\nstages of the pose solve on one thread, CPU per pose ({stage_poses:,} poses, medians of rounds "
+          "that run every stage in turn)")
+    stages, full = stage_costs(robot, poses[:stage_poses], fe[:stage_poses], args.repeat)
+    for name, ns in zip(STAGES, stages):
         row(f"  {name}", f"{ns:,.0f} ns")
+    row("  sum of the stages", f"{sum(stages):,.0f} ns")
+    row("  solve_native on one thread (stages + writing the results)", f"{full:,.0f} ns",
+        f"{1e9 / full:,.0f} poses/s per thread")
 
     count = min(args.subset, args.poses)
     native_per_pose = wall / args.poses
