@@ -719,8 +719,6 @@ def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offse
     A, d : (K, 3), (K,)
         The halfspaces ``A f <= d`` of the slice, unit rows; facets parallel
         to the slice (no force part) are left out.
-    size : float
-        ``extent``, the scale of its tolerances.
     """
     raw = slice_candidates(merged, centre, moment, on, side, flat_tol, slack)
     K = 0
@@ -730,7 +728,6 @@ def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offse
         K += keep[k]
     A = np.empty((K, 3))
     d = np.empty(K)
-    size = max(extent, np.finfo(np.float64).tiny)
     q = 0
     for k in range(normals.shape[0]):
         if keep[k]:
@@ -742,7 +739,7 @@ def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offse
     for i in range(raw.shape[0]):
         for r in range(3):
             raw[i, r] /= force_scale[r]
-    return distinct_points(raw, flat_tol * size), A, d, size
+    return distinct_points(raw, flat_tol * extent), A, d
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -364,8 +364,9 @@ def _slice_mesh(Z, M0: np.ndarray, metadata: dict[str, Any]) -> trimesh.Trimesh 
     or None when their facet mesh is not shown to be the slice with an
     interior (:func:`~wrenchset.aws._polytope_kernels.facet_mesh`)."""
     s, scale = Z._s, Z.scale
-    points, A, d, size = slice_polytope(s.merged, scale * Z.centre, scale[3:] * M0, scale[:3], s.on, s.side, Z.normals,
-                                        Z.offsets, M0, _force_extent(Z), tol.flat, tol.membership)
+    size = _force_extent(Z)
+    points, A, d = slice_polytope(s.merged, scale * Z.centre, scale[3:] * M0, scale[:3], s.on, s.side, Z.normals,
+                                  Z.offsets, M0, size, tol.flat, tol.membership)
     ok, vertices, faces = facet_mesh(points, A, d, tol.membership * size, tol.flat * size)
     if not ok:
         return None
@@ -375,7 +376,7 @@ def _slice_mesh(Z, M0: np.ndarray, metadata: dict[str, Any]) -> trimesh.Trimesh 
 def _force_extent(Z) -> float:
     """[N] The largest force coordinate of a 6-D zonotope, |c_f| + sum |g_f|: the scale of
     the slice's tolerances."""
-    return float(np.max(np.abs(Z.centre[:3]) + np.abs(Z.generators[:3]).sum(axis=1)))
+    return max(float(np.max(np.abs(Z.centre[:3]) + np.abs(Z.generators[:3]).sum(axis=1))), np.finfo(float).tiny)
 
 
 def _need_spatial(Z, name: str) -> None:

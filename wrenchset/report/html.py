@@ -13,7 +13,6 @@ from __future__ import annotations
 import base64
 import gzip
 import html
-import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -137,7 +136,7 @@ def packed_plotlyjs() -> str:
 
 def _figure(fig, div_id: str) -> str:
     """A view's div and its figure as JSON ("</" escaped so that it cannot close the script)."""
-    spec = json.dumps(json.loads(fig.to_json()), separators=(",", ":")).replace("</", "<\\/")
+    spec = fig.to_json().replace("</", "<\\/")
     height = fig.layout.height or 450
     return (f'<div class="view"><p class="view-note">Drawing the 3-D view...</p>'
             f'<div id="{div_id}" style="height:{height}px"></div>'
