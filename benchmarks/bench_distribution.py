@@ -21,7 +21,9 @@ side by side in one run, medians over ``--repeat`` runs:
     .venv/bin/python benchmarks/bench_distribution.py [--poses 1000000] [--subset 300] [--repeat 5]
 
 Targets: native >= 2,000,000 poses/s on 2 cores; planning solve() <= 10 us;
-peak memory of the 10^6 batch <= 1 GB.
+peak memory of the 10^6 batch <= 1 GB.  The native batch is timed twice, in
+turn in every round: the default kernel, whose sizes are read at run time,
+and ``specialize=True``, compiled for the robot's m and n.
 """
 
 from __future__ import annotations
@@ -43,7 +45,7 @@ from wrenchset.bounds import tension_bounds
 from wrenchset.distribution import TensionSolver
 from wrenchset.bounds import cable_bounds_into
 from wrenchset.distribution import _kernels as K
-from wrenchset.distribution.native import _robot_arrays, _scratch, _unconstrained_minimum, _views, solve_native
+from wrenchset.distribution.native import _robot_arrays, _unconstrained_minimum, _work_arrays, solve_native
 from wrenchset.geometry import pose_chords
 from wrenchset.statics import _columns, balance_residual
 
@@ -67,6 +69,20 @@ def time_batch(fn, repeat: int):
         wall.append(time.perf_counter() - start)
         cpu.append(time.process_time() - start_cpu)
     return float(np.median(wall)), float(np.median(cpu)), value
+
+
+def time_in_turn(fns: dict, repeat: int) -> dict:
+    """Median wall and CPU seconds of each ``fn()``, the functions run in turn in every round so that a
+    change of machine load hits them alike."""
+    wall = {k: [] for k in fns}
+    cpu = {k: [] for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            start, start_cpu = time.perf_counter(), time.process_time()
+            fn()
+            wall[k].append(time.perf_counter() - start)
+            cpu[k].append(time.process_time() - start_cpu)
+    return {k: (float(np.median(wall[k])), float(np.median(cpu[k]))) for k in fns}
 
 
 def pose_programs(robot, poses, fe):
@@ -152,7 +168,7 @@ import tracemalloc
 import numpy as np, wrenchset as ws
 from wrenchset.bounds import cable_bounds_into
 from wrenchset.distribution import _kernels as K
-from wrenchset.distribution.native import _robot_arrays, _scratch, _unconstrained_minimum, _views, solve_native
+from wrenchset.distribution.native import _robot_arrays, _unconstrained_minimum, _work_arrays, solve_native
 from wrenchset.geometry import pose_chords
 from wrenchset.statics import _columns, balance_residual
 
@@ -178,12 +194,13 @@ _FIRST_CALL_SCRIPT = """
 import time
 start = time.perf_counter()
 import numpy as np, wrenchset as ws
-from wrenchset.distribution.native import _batch_kernel, solve_pose_into, solve_native, PoseSolver
+from wrenchset.distribution.native import _solve_block, solve_pose_into, solve_native, PoseSolver
 robot = ws.load_robot({config!r})
 solve_native(robot, ws.as_poses([[0.0, 0.0, 10.0]]))
+solve_native(robot, ws.as_poses([[0.0, 0.0, 10.0]]), specialize=True)
 PoseSolver(robot).solve(np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.0]))
 elapsed = time.perf_counter() - start
-misses = sum(_batch_kernel.stats.cache_misses.values()) + sum(solve_pose_into.stats.cache_misses.values())
+misses = sum(_solve_block.stats.cache_misses.values()) + sum(solve_pose_into.stats.cache_misses.values())
 print({{"seconds": elapsed, "cache_misses": misses}})
 """
 
@@ -197,7 +214,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
     sink = np.zeros(P)
     for blk in numba.prange((P + block - 1) // block):
         (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
-         active, in_set, _, _) = _views(_scratch(m, n), m, n)
+         active, in_set, _, _) = _work_arrays(m, n)
         for p in range(blk * block, min(P, (blk + 1) * block)):
             pose_chords(position[p], rpy[p], anchors, attachments, R3, arm, chord)
             for k in range(n):
@@ -285,19 +302,28 @@ def main(argv=None) -> None:
     print(f"robot {robot.name} ({robot.m} cables, {robot.n} DOF), {args.poses:,} poses, min-norm, "
           f"{threads} numba threads, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}")
 
-    solve_native(robot, poses[:4096], fe[:4096])  # load the cache, start the thread pool
+    solve_native(robot, poses[:4096], fe[:4096])  # load the caches
+    solve_native(robot, poses[:4096], fe[:4096], specialize=True)
     tension_bounds(robot, poses[:4096])
-    wall, cpu, sol = time_batch(lambda: solve_native(robot, poses, fe, objective="min-norm"), args.repeat)
+    sol = solve_native(robot, poses, fe, objective="min-norm")
+    runs = time_in_turn({"generic": lambda: solve_native(robot, poses, fe, objective="min-norm"),
+                         "specialized": lambda: solve_native(robot, poses, fe, objective="min-norm",
+                                                             specialize=True)}, args.repeat)
+    wall, cpu = runs["generic"]
+    s_wall, s_cpu = runs["specialized"]
     b_wall, b_cpu, _ = time_batch(lambda: tension_bounds(robot, poses), args.repeat)
     ws.distribute(robot, poses[:4096])
     d_wall, d_cpu, _ = time_batch(lambda: ws.distribute(robot, poses), args.repeat)
     status = np.bincount(sol.status, minlength=5)
-    native_rate = args.poses / wall
-    print("\nnative batch (median of %d runs)" % args.repeat)
-    row("native solve_native, W_x and bounds included", f"{native_rate:,.0f} /s",
-        f"target >= {TARGETS['native']:,} /s: {'met' if native_rate >= TARGETS['native'] else 'NOT met'}")
-    row("  CPU time per pose (all threads)", f"{cpu / args.poses * 1e9:,.0f} ns",
-        f"(threads / CPU time per pose = {threads * args.poses / cpu:,.0f} /s: the rate with every core free)")
+    print("\nnative batch (medians of %d rounds, the two kernels in turn in each)" % args.repeat)
+    specialized = f"  the same, specialize=True (m = {robot.m}, n = {robot.n} compiled in)"
+    for name, (w_, c_) in (("native solve_native, W_x and bounds included", (wall, cpu)),
+                           (specialized, (s_wall, s_cpu))):
+        rate = args.poses / w_
+        row(name, f"{rate:,.0f} /s", f"target >= {TARGETS['native']:,} /s: "
+            f"{'met' if rate >= TARGETS['native'] else 'NOT met'}; CPU {c_ / args.poses * 1e9:,.0f} ns per pose")
+    row("  threads / CPU time per pose, generic", f"{threads * args.poses / cpu:,.0f} /s",
+        "the rate with every core free")
     row("  poses optimal / infeasible / singular", f"{status[0]} / {status[1] + status[2]} / {status[3]}")
     row("  active-set iterations: mean / max", f"{sol.iterations.mean():.2f} / {sol.iterations.max()}")
     row("  worst equilibrium residual (relative)", f"{np.nanmax(sol.residual):.1e}")
@@ -350,7 +376,7 @@ def main(argv=None) -> None:
     print("\nstart-up: import + first call in fresh processes (numba cache)")
     for k in (1, 2):
         first = subprocess_dict(_FIRST_CALL_SCRIPT.format(config=args.config))
-        row(f"process {k}: import, load robot, batch + planning call", f"{first['seconds']:.2f} s",
+        row(f"process {k}: import, load robot, batch (both kernels) + planning call", f"{first['seconds']:.2f} s",
             f"compiled (cache misses): {first['cache_misses']}")
     for k in (1, 2):
         row(f"`wrenchset distribute ... --json`, run {k}", f"{cli_seconds():.2f} s")

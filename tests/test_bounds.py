@@ -8,7 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import wrenchset as ws
-from wrenchset.bounds import BoundCode, chord_force_bounds, tension_bounds
+from wrenchset.bounds import (BoundCode, _bounds_from_chords, _hanging_bound, cable_bound, chord_force_bounds,
+                              tension_bounds)
 from wrenchset.bounds import _least_tension_slope as least_tension
 from wrenchset.cables.parabolic import parabolic_cable
 
@@ -91,6 +92,45 @@ def test_validity_bound():
     L, c, s, w = 20.0, 0.8, -0.6, 10.0
     lo, hi = chord_force_bounds(L, c, s, w, 1.0, 1e4, 2.0)
     assert lo * c == pytest.approx(2.0 * w * L)
+
+
+pose_cables = st.lists(st.tuples(
+    st.floats(0.5, 80.0),                             # L [m]
+    st.floats(-np.pi / 2, np.pi / 2),                 # beta_0
+    st.one_of(st.just(0.0), st.floats(1e-3, 40.0)),   # rho g [N/m]
+    st.floats(50.0, 1e5),                             # tension.max [N]
+    st.one_of(st.just(0.0), st.floats(0.0, 1.05)),    # tension.min / tension.max (> 1: crossing)
+), min_size=1, max_size=12)
+
+
+@given(pose_cables, st.sampled_from([0.0, 1.0, 3.0]))
+def test_vectorised_pass_gives_the_scalar_bounds_to_the_bit(cables, k):
+    """cable_bounds_into (a branch-free pass, then the scalar bound for the cables it leaves)
+    equals cable_bound cable by cable, bounds and codes, in every case."""
+    L, beta, w, tmax, fmin = (np.array(x) for x in zip(*cables))
+    c, s = np.cos(beta), np.sin(beta)
+    tmin = fmin * tmax
+    lo, hi, code = _bounds_from_chords(L[None], c[None], s[None], w, tmin, tmax, k)
+    for i in range(len(L)):
+        expected = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
+        np.testing.assert_array_equal([lo[0, i], hi[0, i], code[0, i]], expected)
+
+
+def test_hanging_cables_take_the_branch_free_pass(suspended):
+    """The pass does the work at the shipped robot's poses (so the test above is not vacuous)."""
+    rng = np.random.default_rng(5)
+    lo, hi = suspended.workspace.bounds
+    geo = ws.chord_geometry(suspended, ws.as_poses(rng.uniform(lo, hi, (40, 3)), rng.uniform(-0.05, 0.05, (40, 3))))
+    w, tmin, tmax = suspended.weight_per_length, suspended.tension_min, suspended.tension_max
+    done = 0
+    for p in range(40):
+        for i in range(suspended.m):
+            args = geo.length[p, i], geo.cos_beta[p, i], geo.sin_beta[p, i], w[i], tmin[i], tmax[i], 0.0
+            t_lo, t_hi, ok = _hanging_bound(*args)
+            if ok:
+                done += 1
+                assert (t_lo, t_hi, 0) == cable_bound(*args)
+    assert done == 40 * suspended.m
 
 
 @pytest.fixture(scope="module")

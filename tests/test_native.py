@@ -454,3 +454,58 @@ def test_argument_errors(suspended):
 def test_empty_batch(suspended):
     sol = solve_native(suspended, ws.as_poses(np.zeros((0, 3))), objective="min-sum", geometry=True)
     assert sol.chord_force.shape == (0, suspended.m) and sol.status.shape == (0,) and sol.length.shape == (0, 8)
+
+
+def assert_same_solutions(a, b):
+    """Every field of two NativeSolutions equal to the bit (NaN where NaN)."""
+    for field in dataclasses.fields(a):
+        x, y = getattr(a, field.name), getattr(b, field.name)
+        if isinstance(x, ws.CableState):
+            assert_same_solutions(x, y)
+        elif isinstance(x, np.ndarray):
+            np.testing.assert_array_equal(x, y, err_msg=field.name, strict=True)
+        else:
+            assert x == y, field.name
+
+
+@pytest.mark.parametrize("motion", ["spatial", "planar"])
+def test_specialized_kernel_gives_the_same_results_to_the_bit(suspended, motion):
+    """specialize=True compiles m and n in; the arithmetic, and so every output, stays the same."""
+    rng = np.random.default_rng(21)
+    if motion == "spatial":
+        robot = suspended
+        lo, hi = robot.workspace.bounds
+        poses = ws.as_poses(rng.uniform(lo - 3.0, hi + 3.0, (3000, 3)), rng.uniform(-0.1, 0.1, (3000, 3)))
+        fe = ws.external_wrench(robot, poses, rng.uniform(0, 400, 3000))
+    else:
+        robot = random_robot("planar", 2, rng)
+        poses, fe = random_poses(robot, rng, 3000)
+    for objective in ("min-norm", "min-sum"):
+        generic = solve_native(robot, poses, fe, objective=objective, geometry=True, states=True)
+        fixed = solve_native(robot, poses, fe, objective=objective, geometry=True, states=True, specialize=True)
+        assert_same_solutions(generic, fixed)
+        counts = np.bincount(generic.status, minlength=5)
+        assert counts[OPTIMAL] > 100 and counts[OPTIMAL] < 3000  # both kinds of pose were compared
+
+
+def test_chunks_and_threads_do_not_change_the_results(suspended):
+    import numba
+
+    rng = np.random.default_rng(8)
+    lo, hi = suspended.workspace.bounds
+    poses = ws.as_poses(rng.uniform(lo, hi, (5000, 3)), rng.uniform(-0.05, 0.05, (5000, 3)))
+    reference = solve_native(suspended, poses)
+    assert_same_solutions(reference, solve_native(suspended, poses, block=1))
+    assert_same_solutions(reference, solve_native(suspended, poses, block=5000))
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        assert_same_solutions(reference, solve_native(suspended, poses, block=300))
+    finally:
+        numba.set_num_threads(threads)
+
+
+@pytest.mark.parametrize("block", [0, -5, 2.5, "64"])
+def test_block_must_be_a_positive_whole_number(suspended, block):
+    with pytest.raises(DistributionError, match="block: expected a whole number"):
+        solve_native(suspended, ws.as_poses([[0, 0, 10]]), block=block)

@@ -32,7 +32,7 @@ from enum import IntEnum
 import numba as nb
 import numpy as np
 
-from .cables.parabolic import length_ratio_from, parabolic_cable
+from .cables.parabolic import ASINHC_SERIES_MAX, asinhc_series, length_ratio_from, parabolic_cable, same_sign_terms
 from .geometry import ChordGeometry, pose_chords
 from .poses import Poses
 from .robot import Robot
@@ -80,22 +80,50 @@ _MESSAGES = {
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _anchor_tension_slope(t, c, s, L, w):
-    """T_A and dT_A/dt of the parabolic cable at chord force t > 0."""
+def _tangents(t, c, s, L, w):
+    """h = rho g L / 2, eps = h / t, m_j = s +- eps and n_j = sqrt(c^2 + m_j^2) at chord force t."""
     h = 0.5 * w * L
     eps = h / t
     m1 = s + eps
     m2 = s - eps
     c2 = c * c
-    n1 = np.sqrt(c2 + m1 * m1)
-    n2 = np.sqrt(c2 + m2 * m2)
-    ratio = length_ratio_from(c, s, eps, m1, m2, n1, n2)
+    return h, eps, m1, m2, np.sqrt(c2 + m1 * m1), np.sqrt(c2 + m2 * m2)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _anchor_from_ratio(t, c, s, L, w, h, n1, n2, ratio):
+    """T_A and dT_A/dt at chord force t from the length ratio l / L and the n_j of :func:`_tangents`."""
     tau_x = t * c
     v_a = h + t * s - w * L * ratio
     t_a = np.sqrt(tau_x * tau_x + v_a * v_a)
     # d(l/L)/d(eps) = ((n1 + n2)/2 - l/L) / eps and d(eps)/dt = -eps/t
     dl_dt = -L * (0.5 * (n1 + n2) - ratio) / t
-    return t_a, (t * c2 + v_a * (s - w * dl_dt)) / t_a
+    return t_a, (t * c * c + v_a * (s - w * dl_dt)) / t_a
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _anchor_tension_slope(t, c, s, L, w):
+    """T_A and dT_A/dt of the parabolic cable at chord force t > 0."""
+    h, eps, m1, m2, n1, n2 = _tangents(t, c, s, L, w)
+    return _anchor_from_ratio(t, c, s, L, w, h, n1, n2, length_ratio_from(c, s, eps, m1, m2, n1, n2))
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _last_newton_step(t, t_new, h, side):
+    """Whether the Newton step from t to t_new ends :func:`_convex_anchor_root`.
+
+    It does when the step is rounding, or, on the rising side, when the
+    quadratic convergence predicts an error below rounding (see
+    ``_KAPPA_FACTOR``).  Written without divisions and without branches: it
+    is on the path of every bound, and in the vectorised loop of
+    :func:`cable_bounds_into`.
+    """
+    step = abs(t_new - t)
+    # kappa r^2 with r = step / t and eps = h / t, times t^6
+    t2 = t * t
+    quadratic = (side > 0.0) & (step <= _QUADRATIC_STEP_MAX * t) & (
+        _KAPPA_FACTOR * h * h * (t2 + h * h) * step * step <= _QUADRATIC_ERROR * t2 * t2 * t2)
+    return (step <= _NEWTON_STEP_RTOL * t) | quadratic
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -113,8 +141,7 @@ def _convex_anchor_root(target, t, c, s, L, w, side):
     ``_KAPPA_FACTOR``), so that a converged start costs one evaluation, not
     a second one that only confirms; on the falling side, near the minimum
     of T_A where the slope vanishes, it ends when the step itself is
-    rounding.  (The tests are written without divisions: they are on the
-    path of every bound.)
+    rounding (:func:`_last_newton_step`).
     """
     h = 0.5 * w * L
     for _ in range(_NEWTON_MAX_ITER):
@@ -124,14 +151,8 @@ def _convex_anchor_root(target, t, c, s, L, w, side):
         t_new = t - (t_a - target) / slope
         if t_new <= 0.0:
             return np.nan
-        step = abs(t_new - t)
-        if step <= _NEWTON_STEP_RTOL * t:
+        if _last_newton_step(t, t_new, h, side):
             return t_new
-        if side > 0.0 and step <= _QUADRATIC_STEP_MAX * t:
-            # kappa r^2 with r = step / t and eps = h / t, times t^6
-            t2 = t * t
-            if _KAPPA_FACTOR * h * h * (t2 + h * h) * step * step <= _QUADRATIC_ERROR * t2 * t2 * t2:
-                return t_new
         t = t_new
     if abs(_anchor_tension_slope(t, c, s, L, w)[0] - target) <= 1e-12 * target:
         return t
@@ -175,6 +196,20 @@ def _least_tension_root(target, hi, c, s, L, w):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def _surely_within(t, c, s, L, w, limit):
+    """max(T_A, T_B) <= limit at chord force t > 0, by a bound without square roots (False: undecided).
+
+    n_j <= 1 + eps, so the end tangents are at most L (1 + h / t) long, and
+    |V| over arc lengths in [0, that] is largest at an end.
+    """
+    h = 0.5 * w * L
+    tau_x = t * c
+    tau_z = h + t * s
+    v_far = tau_z - w * L - h * w * L / t
+    return tau_x * tau_x + max(tau_z * tau_z, v_far * v_far) <= limit * limit
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _max_tension_exceeds(t, c, s, L, w, limit):
     """max(T_A, T_B) > limit at chord force t > 0.
 
@@ -185,14 +220,11 @@ def _max_tension_exceeds(t, c, s, L, w, limit):
     rho g l| is largest at one end of that range.  Only when this bound
     exceeds ``limit`` is T_A evaluated.
     """
+    if _surely_within(t, c, s, L, w, limit):
+        return False
     h = 0.5 * w * L
     tau_x = t * c
     tau_z = h + t * s
-    # first without square roots: n_j <= 1 + eps, so the tangents are at most L (1 + h / t) long,
-    # and |V| over l in [0, that] is largest at an end
-    v_far = tau_z - w * L - h * w * L / t
-    if tau_x * tau_x + max(tau_z * tau_z, v_far * v_far) <= limit * limit:
-        return False
     eps = h / t
     m1 = s + eps
     m2 = s - eps
@@ -308,14 +340,57 @@ def cable_bound(L, c, s, w, tension_min, tension_max, k):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def _hanging_bound(L, c, s, w, tension_min, tension_max, k):
+    """(t_lo, t_hi, done): :func:`cable_bound` in its common case, without branches.
+
+    The case: a heavy cable (w > 0, L finite and > 0) hanging from an anchor
+    above its attachment point, not vertical (s <= 0 < c), with little sag
+    (the series branch of :func:`~wrenchset.cables.parabolic.asinhc` and
+    both end tangents pointing down), where Newton's first step for t_hi is
+    already the last, and where t_lo < t_hi and the sag leaves T_max at t_lo
+    below tension.max by the bound without square roots.  There every
+    operation is the one :func:`chord_force_bounds` does, so the bounds are
+    the same to the bit, and a loop of this function vectorises across
+    cables.  ``done`` is False where the case does not hold, and the bounds
+    are then meaningless.
+    """
+    h = 0.5 * w * L
+    disc = tension_max * tension_max - h * h * c * c
+    t = np.sqrt(disc) + h * s  # the start of _upper for s <= 0; NaN where disc < 0
+    _, eps, m1, m2, n1, n2 = _tangents(t, c, s, L, w)
+    first, factor, x = same_sign_terms(c, s, eps, m1, m2, n1, n2)
+    t_a, slope = _anchor_from_ratio(t, c, s, L, w, h, n1, n2, first + factor * asinhc_series(x * x))
+    t_hi = t - (t_a - tension_max) / slope
+    # _lower for s <= 0: the lowest point inside the span, else T_B = tension_min
+    t_inside = tension_min / c
+    t_end = np.sqrt(max(tension_min * tension_min - h * h * c * c, 0.0)) - h * s
+    t_lo = t_inside if h + t_inside * s >= 0.0 else t_end
+    t_lo = t_lo if tension_min > 0.0 else 0.0
+    t_lo = max(t_lo, k * w * L / c) if k > 0.0 else t_lo
+    done = ((L > 0.0) & (L < np.inf) & (w > 0.0) & (s <= 0.0) & (c > 0.0) & (t > 0.0) & (m1 * m2 > 0.0)
+            & (abs(x) < ASINHC_SERIES_MAX) & (slope > 0.0) & (t_hi > 0.0) & _last_newton_step(t, t_hi, h, 1.0)
+            & (t_lo < t_hi) & (t_hi < np.inf) & _surely_within(max(t_lo, 1e-9 * t_hi), c, s, L, w, tension_max))
+    return t_lo, t_hi, done
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
     """Bounds and :class:`BoundCode` of the m cables of one pose (arrays (m,)).
 
-    Inlined: called with arrays, a compiled function that calls others counts a
-    reference on each of them, which cost about as much as a bound.
+    Two passes: :func:`_hanging_bound` for every cable, a loop without
+    branches that vectorises, then :func:`cable_bound` for the cables it
+    leaves undone.  Inlined: called with arrays, a compiled function that
+    calls others counts a reference on each of them, which cost about as
+    much as a bound.
     """
-    for i in range(L.shape[0]):
-        t_lo[i], t_hi[i], code[i] = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
+    # the trip count from the robot's array, whose size is never a compile-time constant: a loop of
+    # a known small count is unrolled rather than vectorised
+    for i in range(tmax.shape[0]):
+        t_lo[i], t_hi[i], done = _hanging_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
+        code[i] = 0 if done else -1
+    for i in range(tmax.shape[0]):
+        if code[i] < 0:
+            t_lo[i], t_hi[i], code[i] = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")

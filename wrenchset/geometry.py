@@ -28,7 +28,7 @@ __all__ = ["ChordGeometry", "chord_geometry"]
 def pose_chords(position, rpy, anchors, attachments, R, arm, chord) -> None:
     """Fill arm[i] = Q b_i and chord[i] = B_i - A_i for one pose."""
     rotation_into(rpy[0], rpy[1], rpy[2], R)
-    for i in range(anchors.shape[0]):
+    for i in range(arm.shape[0]):
         for k in range(3):
             arm[i, k] = R[k, 0] * attachments[i, 0] + R[k, 1] * attachments[i, 1] + R[k, 2] * attachments[i, 2]
             chord[i, k] = position[k] + arm[i, k] - anchors[i, k]

@@ -8,23 +8,37 @@ before that, so small batches run on the calling thread alone.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
-from typing import Iterator
+from typing import Callable, Iterator
 
 import numba as nb
 
-__all__ = ["SERIAL_BATCH", "threads_for"]
+__all__ = ["BLOCKS_PER_CHUNK", "SERIAL_BATCH", "chunk_size", "run_chunks", "threads_for"]
 
 #: Batches of fewer items than this run on one thread.
 SERIAL_BATCH = 1024
 
+#: Blocks of poses per chunk of dynamically scheduled work, for the kernels whose parallel loop runs
+#: over blocks.  numba splits a loop evenly between the threads in advance, so that a thread slowed
+#: by other work on the machine holds up the whole call; handed out a few blocks at a time, the work
+#: goes to whichever thread is free.
+BLOCKS_PER_CHUNK = 4
+
 
 @contextmanager
-def threads_for(batch: int) -> Iterator[None]:
+def threads_for(batch: int, chunk: int = 0) -> Iterator[None]:
     """Within the block, numba ``parallel=True`` kernels use one thread if
-    ``batch`` (poses, or cables times poses) is below :data:`SERIAL_BATCH`."""
+    ``batch`` (poses, or cables times poses) is below :data:`SERIAL_BATCH`;
+    above it, with ``chunk`` > 0, their parallel loops hand out ``chunk``
+    iterations at a time (:func:`numba.parallel_chunksize`) instead of
+    splitting the loop in advance."""
     if batch >= SERIAL_BATCH:
-        yield
+        if chunk > 0:
+            with nb.parallel_chunksize(chunk):
+                yield
+        else:
+            yield
         return
     previous = nb.get_num_threads()
     nb.set_num_threads(1)
@@ -32,3 +46,29 @@ def threads_for(batch: int) -> Iterator[None]:
         yield
     finally:
         nb.set_num_threads(previous)
+
+
+def chunk_size(total: int, smallest: int = 256, largest: int = 16384) -> int:
+    """Items per chunk for :func:`run_chunks`: about eight chunks per thread, within [smallest, largest]."""
+    per_thread = -(-total // (8 * max(1, nb.get_num_threads())))
+    return max(smallest, min(largest, per_thread))
+
+
+def run_chunks(task: Callable[[int, int], None], total: int, chunk: int) -> None:
+    """``task(first, last)`` over ``[0, total)`` in chunks of ``chunk`` items, on numba's number of threads.
+
+    Each chunk goes to the next free thread, so that a thread slowed by other
+    work on the machine holds up nothing but its own chunk.  Batches below
+    :data:`SERIAL_BATCH` run on the calling thread.  ``task`` must release
+    the GIL (a numba ``nogil`` function) for the threads to run at once;
+    an exception in it is raised here.
+    """
+    spans = [(first, min(total, first + chunk)) for first in range(0, total, chunk)]
+    threads = min(nb.get_num_threads(), len(spans)) if total >= SERIAL_BATCH else 1
+    if threads <= 1:
+        for first, last in spans:
+            task(first, last)
+        return
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        for _ in pool.map(lambda span: task(*span), spans):
+            pass

@@ -159,25 +159,38 @@ def equilibrium_residual(W: np.ndarray, x: np.ndarray, offset: np.ndarray, fe: n
     return np.abs(res).max(-1) / scale
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _unit_column(arm, chord, i):
+    """L [m], cos and sin of beta_0 and the six entries of the chord-basis column of cable i."""
+    dx, dy, dz = chord[i, 0], chord[i, 1], chord[i, 2]
+    span = np.sqrt(dx * dx + dy * dy)
+    length = np.sqrt(span * span + dz * dz)
+    inv = 1.0 / length  # one division, not five
+    ex, ey, ez = dx * inv, dy * inv, dz * inv
+    ax, ay, az = arm[i, 0], arm[i, 1], arm[i, 2]
+    # Tuples, not arrays: no allocation per pose inside the parallel loops.
+    return length, span * inv, dz * inv, (ex, ey, ez, ay * ez - az * ey, az * ex - ax * ez, ax * ey - ay * ex)
+
+
 @nb.njit(cache=True, error_model="numpy")
 def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
-    """Chord-basis columns W (n, m) and rhs -= f_cab for one pose."""
-    m = arm.shape[0]
+    """Chord-basis columns W (n, m) and rhs -= f_cab for one pose.
+
+    f_cab = sum_i (0, 0, h, arm_y h, -arm_x h, 0) with h = rho g L / 2,
+    taken off cable by cable.
+    """
+    m, n = W.shape[1], W.shape[0]
     for i in range(m):
-        dx, dy, dz = chord[i, 0], chord[i, 1], chord[i, 2]
-        span = np.sqrt(dx * dx + dy * dy)
-        length = np.sqrt(span * span + dz * dz)
-        inv = 1.0 / length  # one division, not five
-        L[i] = length
-        c[i] = span * inv
-        s[i] = dz * inv
-        ex, ey, ez = dx * inv, dy * inv, dz * inv
-        ax, ay, az = arm[i, 0], arm[i, 1], arm[i, 2]
-        # Tuples, not arrays: no allocation per pose inside the parallel loops.
-        col = (ex, ey, ez, ay * ez - az * ey, az * ex - ax * ez, ax * ey - ay * ex)
-        h = 0.5 * w[i] * length
-        fcab = (0.0, 0.0, h, ay * h, -ax * h, 0.0)
-        for r in range(rows.shape[0]):
+        L[i], c[i], s[i], col = _unit_column(arm, chord, i)
+        h = 0.5 * w[i] * L[i]
+        if n == 6:  # rows 0 ... 5, without the look-up
+            W[0, i], W[1, i], W[2, i], W[3, i], W[4, i], W[5, i] = col
+            rhs[2] -= h
+            rhs[3] -= arm[i, 1] * h
+            rhs[4] += arm[i, 0] * h
+            continue
+        fcab = (0.0, 0.0, h, arm[i, 1] * h, -arm[i, 0] * h, 0.0)
+        for r in range(n):
             W[r, i] = col[rows[r]]
             rhs[r] -= fcab[rows[r]]
 

@@ -30,15 +30,33 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..robot import Robot
 
 __all__ = ["ParabolicCable", "parabolic_cable", "parabolic_state", "parabolic_profile", "length_ratio",
-           "length_ratio_from"]
+           "length_ratio_from", "same_sign_terms", "asinhc", "asinhc_series"]
+
+
+#: Below this |x|, asinh(x) / x is taken from its Taylor series to x^18 (the first term left
+#: out is below 1e-20 there): a few multiply-adds instead of a libm call, and a loop of them
+#: vectorises.
+ASINHC_SERIES_MAX = 0.125
+# (-1)^k (2k)! / (4^k (k!)^2 (2k + 1)) for k = 9 ... 0, for Horner's scheme in x^2
+_ASINHC_SERIES = (-0.009761609529194078, 0.011551800896139705, -0.01396484375, 0.017352764423076924,
+                  -0.022372159090909092, 0.030381944444444444, -0.044642857142857144, 0.075,
+                  -0.16666666666666666, 1.0)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def asinhc_series(x2: float) -> float:
+    """asinh(x) / x from x^2 by its Taylor series, for |x| < ASINHC_SERIES_MAX (within 1 ulp there)."""
+    acc = _ASINHC_SERIES[0]
+    for k in range(1, len(_ASINHC_SERIES)):
+        acc = acc * x2 + _ASINHC_SERIES[k]
+    return acc
 
 
 @nb.njit(cache=True, error_model="numpy")
 def asinhc(x: float) -> float:
     """asinh(x) / x, continuous at 0."""
-    if abs(x) < 1e-4:
-        x2 = x * x
-        return 1.0 - x2 / 6.0 + 3.0 * x2 * x2 / 40.0
+    if abs(x) < ASINHC_SERIES_MAX:
+        return asinhc_series(x * x)
     return np.arcsinh(x) / x
 
 
@@ -78,14 +96,26 @@ def length_ratio_from(c, s, eps, m1, m2, n1, n2):
         return 1.0
     c2 = c * c
     if m1 * m2 > 0.0:
-        den = m1 * n2 + m2 * n1
-        first = s * (c2 + m1 * m1 + m2 * m2) / (m1 * n1 + m2 * n2)
-        x = 4.0 * s * eps / den
-        return first + c2 * s * asinhc(x) / den
+        first, factor, x = same_sign_terms(c, s, eps, m1, m2, n1, n2)
+        return first + factor * asinhc(x)
     logs = 0.0
     if c > 0.0:
         logs = c2 * (np.arcsinh(m1 / c) - np.arcsinh(m2 / c))
     return (m1 * n1 - m2 * n2 + logs) / (4.0 * eps)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def same_sign_terms(c, s, eps, m1, m2, n1, n2):
+    """(first, factor, x) with l / L = first + factor asinhc(x), when m1 m2 > 0.
+
+    The rationalised form of :func:`length_ratio_from`: the differences
+    m1 n1 - m2 n2 and asinh(m1 / c) - asinh(m2 / c) are taken as quotients,
+    free of cancellation when eps is small.
+    """
+    c2 = c * c
+    den = m1 * n2 + m2 * n1
+    first = s * (c2 + m1 * m1 + m2 * m2) / (m1 * n1 + m2 * n2)
+    return first, c2 * s / den, 4.0 * s * eps / den
 
 
 @nb.njit(cache=True, error_model="numpy")

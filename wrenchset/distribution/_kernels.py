@@ -26,7 +26,11 @@ inequality constraints
 
 Both keep the factorisation J^T N_A = [R; 0] of the active normals N_A
 (J = L^-T for G = L L^T, orthogonal for the LP), updated by Givens rotations.
-Every routine writes into caller-owned scratch arrays and allocates nothing.
+Every routine writes into caller-owned scratch arrays and allocates nothing, and
+is inlined into its caller (``inline="always"``): a call counts a reference on
+each array it binds, which cost as much as the arithmetic of these small
+problems, and hides the sizes of the work arrays, which the pose solve may
+know at compile time.
 """
 
 from __future__ import annotations
@@ -45,7 +49,7 @@ SOLVER_ERROR = 4
 _TINY = 1e-13
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def null_space(W, r, U, b, perm, X, Z, t0) -> float:
     """A solution t0 of ``W t = r`` and a basis Z (m, d) of ker W.
 
@@ -117,7 +121,7 @@ def null_space(W, r, U, b, perm, X, Z, t0) -> float:
     return ratio
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def reduced_objective(Z, t0, h, g, G, a) -> None:
     """G = Z^T diag(h) Z and a = Z^T (h t0 + g): the objective in y."""
     m, d = Z.shape
@@ -134,7 +138,7 @@ def reduced_objective(Z, t0, h, g, G, a) -> None:
             G[l, k] = acc
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def inverse_cholesky(G, J, pivot_rtol) -> bool:
     """J = L^-T for G = L L^T (d x d), L written into the lower triangle of G.
 
@@ -168,7 +172,7 @@ def inverse_cholesky(G, J, pivot_rtol) -> bool:
     return True
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _forces(Z, t0, y, t) -> None:
     """t = t0 + Z y."""
     m, d = Z.shape
@@ -179,7 +183,7 @@ def _forces(Z, t0, y, t) -> None:
         t[i] = acc
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _normal_in_j(Z, J, j, dv) -> None:
     """dv = J^T n_j for constraint j (n_j = +-Z_i)."""
     d = J.shape[0]
@@ -192,7 +196,7 @@ def _normal_in_j(Z, J, j, dv) -> None:
         dv[k] = sign * acc
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _rotate_columns(J, k, cs, sn) -> None:
     for l in range(J.shape[0]):
         x, y = J[l, k], J[l, k + 1]
@@ -200,7 +204,7 @@ def _rotate_columns(J, k, cs, sn) -> None:
         J[l, k + 1] = cs * y - sn * x
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _add_active(J, R, dv, q) -> None:
     """Append the constraint whose J^T n is ``dv`` as active column q."""
     d = J.shape[0]
@@ -218,7 +222,7 @@ def _add_active(J, R, dv, q) -> None:
         R[k, q] = dv[k]
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _drop_active(J, R, active, u, in_set, k, q) -> None:
     """Remove active column k of q, restoring R to triangular form."""
     in_set[active[k]] = 0
@@ -241,7 +245,7 @@ def _drop_active(J, R, active, u, in_set, k, q) -> None:
         _rotate_columns(J, j, cs, sn)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def dual_active_set(Z, t0, lo, hi, J, R, y, t, dv, z, r, u, active, in_set, feas_tol, max_iter):
     """Goldfarb-Idnani from the unconstrained minimum y (with its J = L^-T).
 

@@ -50,7 +50,7 @@ from ..cables.base import CableState
 from ..cables.parabolic import _state_from, _store_state
 from ..exceptions import DistributionError
 from ..geometry import pose_chords
-from ..parallel import threads_for
+from ..parallel import chunk_size, run_chunks
 from ..poses import Poses, as_poses
 from ..robot import Robot
 from ..statics import _columns, balance_residual, external_wrench
@@ -94,12 +94,25 @@ _UNBOUNDED = 2
 
 
 # --------------------------------------------------------------------------- kernel
-@nb.njit(cache=True, error_model="numpy")
-def _scratch(m, n):
-    """Work buffers of one pose solve (float64, int64, int8), allocated once per thread."""
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _work_arrays(m, n):
+    """The work arrays of one pose solve for m cables and n DOF (d = m - n):
+    R3 (3, 3), arm, chord (m, 3), W (n, m), rhs (n,), L, c, s, lo, hi (m,),
+    bcode (m,) int8, h, g (m,), U (n, m), b (n,), perm (m,) int64,
+    X (n, d + 1), Z (m, d), t0 (m,), G (d, d), a (d,), J, Rg (d, d), y (d,),
+    t (m,), dv, z, r (d,), u (d + 1,), active (d + 1,) int64, in_set (2 m,)
+    int8, pos, ang (3,).
+
+    Allocated each on its own with the sizes given, so that where m and n
+    are compile-time constants the compiler sees every shape.
+    """
     d = m - n
-    floats = 15 + 15 * m + 2 * n * m + 2 * n + n * (d + 1) + m * d + 3 * d * d + 6 * d + 1
-    return np.empty(floats), np.empty(m + d + 1, dtype=np.int64), np.zeros(3 * m, dtype=np.int8)
+    return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(m),
+            np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.zeros(m, dtype=np.int8), np.empty(m),
+            np.empty(m), np.empty((n, m)), np.empty(n), np.empty(m, dtype=np.int64), np.empty((n, d + 1)),
+            np.empty((m, d)), np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)), np.empty((d, d)),
+            np.empty(d), np.empty(m), np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1),
+            np.empty(d + 1, dtype=np.int64), np.zeros(2 * m, dtype=np.int8), np.empty(3), np.empty(3))
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -107,49 +120,13 @@ def _take(buf, start, size):
     return buf[start:start + size], start + size
 
 
-@nb.njit(cache=True, error_model="numpy")
-def _views(work, m, n):
-    """The named work arrays of :func:`_solve_block`, as views of the buffers of :func:`_scratch`."""
-    fbuf, ibuf, bbuf = work
-    d = m - n
-    o = 0
-    R3, o = _take(fbuf, o, 9)
-    arm, o = _take(fbuf, o, 3 * m)
-    chord, o = _take(fbuf, o, 3 * m)
-    W, o = _take(fbuf, o, n * m)
-    rhs, o = _take(fbuf, o, n)
-    L, o = _take(fbuf, o, m)
-    c, o = _take(fbuf, o, m)
-    s, o = _take(fbuf, o, m)
-    lo, o = _take(fbuf, o, m)
-    hi, o = _take(fbuf, o, m)
-    h, o = _take(fbuf, o, m)
-    g, o = _take(fbuf, o, m)
-    U, o = _take(fbuf, o, n * m)
-    b, o = _take(fbuf, o, n)
-    X, o = _take(fbuf, o, n * (d + 1))
-    Z, o = _take(fbuf, o, m * d)
-    t0, o = _take(fbuf, o, m)
-    G, o = _take(fbuf, o, d * d)
-    a, o = _take(fbuf, o, d)
-    J, o = _take(fbuf, o, d * d)
-    Rg, o = _take(fbuf, o, d * d)
-    y, o = _take(fbuf, o, d)
-    t, o = _take(fbuf, o, m)
-    dv, o = _take(fbuf, o, d)
-    z, o = _take(fbuf, o, d)
-    r, o = _take(fbuf, o, d)
-    u, o = _take(fbuf, o, d + 1)
-    pos, o = _take(fbuf, o, 3)
-    ang, o = _take(fbuf, o, 3)
-    perm, o = _take(ibuf, 0, m)
-    active, o = _take(ibuf, m, d + 1)
-    bcode, o = _take(bbuf, 0, m)
-    in_set, o = _take(bbuf, m, 2 * m)
-    return (R3.reshape((3, 3)), arm.reshape((m, 3)), chord.reshape((m, 3)), W.reshape((n, m)), rhs, L, c, s, lo,
-            hi, bcode, h, g, U.reshape((n, m)), b, perm, X.reshape((n, d + 1)), Z.reshape((m, d)), t0,
-            G.reshape((d, d)), a, J.reshape((d, d)), Rg.reshape((d, d)), y, t, dv, z, r, u, active, in_set, pos,
-            ang)
+def _inlined(kernel):
+    """``kernel`` compiled to be inlined into the pose solve, where the compiler knows the sizes of the
+    work arrays once m and n are constants (a call would hide them)."""
+    return nb.njit(cache=True, error_model="numpy", inline="always")(kernel.py_func)
+
+
+_pose_chords, _columns_into, _residual = _inlined(pose_chords), _inlined(_columns), _inlined(balance_residual)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -172,9 +149,9 @@ def _fail(p, st, cd, cb, it, status, code, cable, iterations, residual, t_out, t
                 state[f, p, i] = np.nan
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k, rows, objective, weights, ref, tols,
-                 S, outputs, extras):
+                 work, outputs, extras, sizes):
     """Distributions at poses ``first`` to ``last - 1``, written into the (P, ...) outputs.
 
     ``cables`` = (anchors, attachments, rho g, tension_min, tension_max, EA),
@@ -187,7 +164,8 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
     ``fe`` (P, n) is the external wrench at O_B; ``weight`` [N] >= 0 adds the
     gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, to it.
     ``ref`` (1 or P, m) is the min-norm reference of tau_x, NaN for the middle
-    of the bounds.  ``S`` holds the work arrays of :func:`_views`; the chord
+    of the bounds.  ``work`` is the tuple of :func:`_work_arrays`, or None
+    to allocate it here; the chord
     lengths, cos and sin of beta_0 are also written to ``length``,
     ``cos_beta`` and ``sin_beta`` when these have P rows, and the cable
     states at the optimum to ``state`` (9, P, m; the fields of
@@ -195,24 +173,34 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
     lengths for the axial stiffnesses ``ea`` (m,) [N] to ``slack`` (P, m)
     when these have P columns / rows (NaN where EA is not finite).
 
+    ``sizes`` = (m_token, n_token) is either two empty tuples, and the sizes
+    are read from the arrays, or two tuples of m and n zeros, whose lengths
+    numba compiles in as constants: every loop of the pose solve then has a
+    fixed trip count (see :func:`solve_native`'s ``specialize``), and the
+    work arrays, allocated here with those sizes, have shapes the compiler
+    sees.
+
     The work arrays are unpacked once and the pose solve is written out in the
     loop rather than called: numba counts a reference on every array a
     function binds, an atomic operation per array and per pose that cost as
     much as the geometry and the bounds together.
     """
+    anchors, attachments, w, tmin, tmax, ea = cables
+    m_token, n_token = sizes
+    m = len(m_token) if len(m_token) > 0 else anchors.shape[0]
+    n = len(n_token) if len(n_token) > 0 else rows.shape[0]
+    S = _work_arrays(m, n) if work is None else work
     (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
      active, in_set, pos, ang) = S
-    anchors, attachments, w, tmin, tmax, ea = cables
     feas_rtol, pivot_rtol, singular_tol, max_iter = tols
     t_out, tau_out, status, code, cable, active_out, iterations, residual = outputs
     length, cos_beta, sin_beta, state, slack = extras
-    m, n = anchors.shape[0], rows.shape[0]
     geometry = length.shape[0] > 0
     for p in range(first, last):
         for k in range(3):
             pos[k] = position[p, k]
             ang[k] = rpy[p, k]
-        pose_chords(pos, ang, anchors, attachments, R3, arm, chord)
+        _pose_chords(pos, ang, anchors, attachments, R3, arm, chord)
         zero = -1
         for i in range(m):
             if chord[i, 0] == 0.0 and chord[i, 1] == 0.0 and chord[i, 2] == 0.0:
@@ -239,7 +227,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
                     rhs[k] -= ay * weight
                 elif row == 4:
                     rhs[k] += ax * weight
-        _columns(arm, chord, w, rows, W, rhs, L, c, s)
+        _columns_into(arm, chord, w, rows, W, rhs, L, c, s)
         if geometry:
             for i in range(m):
                 length[p, i] = L[i]
@@ -308,7 +296,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
             active_out[p, i] = 0
         for k in range(q):
             active_out[p, active[k] >> 1] = -1 if (active[k] & 1) == 0 else 1
-        residual[p] = balance_residual(W, t, rhs, fe[p])
+        residual[p] = _residual(W, t, rhs, fe[p])
         if state.shape[1] > 0:
             for i in range(m):
                 _store_state(state, p, i, t[i], c[i], s[i], L[i], w[i], w[i])
@@ -318,7 +306,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
 
 #: the same code inlined into the one-pose entry point, where a call with its work arrays
 #: would cost as much as the solve.
-_solve_one_block = nb.njit(cache=True, error_model="numpy", inline="always")(_solve_block.py_func)
+_solve_one_block = _inlined(_solve_block)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -350,24 +338,6 @@ def _far_point(a, radius, J, y) -> None:
             J[k, l] = 1.0 if k == l else 0.0
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
-def _batch_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, validity_k, rows, objective, weights,
-                  ref, feas_rtol, pivot_rtol, singular_tol, max_iter, block, t, tau_x, status, code, cable, active,
-                  iterations, residual, length, cos_beta, sin_beta, ea, state, slack):
-    P, m = t.shape
-    n = rows.shape[0]
-    com = np.zeros(3)
-    nblocks = (P + block - 1) // block
-    cables = (anchors, attachments, w, tmin, tmax, ea)
-    tols = (feas_rtol, pivot_rtol, singular_tol, max_iter)
-    outputs = (t, tau_x, status, code, cable, active, iterations, residual)
-    extras = (length, cos_beta, sin_beta, state, slack)
-    for blk in nb.prange(nblocks):
-        S = _views(_scratch(m, n), m, n)
-        _solve_block(blk * block, min(P, (blk + 1) * block), position, rpy, fe, 0.0, com, cables, validity_k, rows,
-                     objective, weights, ref, tols, S, outputs, extras)
-
-
 _WEIGHT = -7  # index in the packed model of the weight [N], the one entry that changes after packing
 
 
@@ -390,9 +360,8 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
 
 @nb.njit(cache=True, error_model="numpy")
 def pose_work(m, n):
-    """Work arrays of :func:`solve_pose_into`: the pose solve's buffers and one-pose outputs."""
-    fbuf, ibuf, bbuf = _scratch(m, n)
-    return fbuf, ibuf, bbuf, np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1)
+    """Work arrays of :func:`solve_pose_into`: the pose solve's and the one-pose outputs."""
+    return _work_arrays(m, n), np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -448,15 +417,15 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
                                                                       model[o + 3], model[o + 4], model[o + 5],
                                                                       model[o + 6])
-    fbuf, ibuf, bbuf, codes, counts, residual = work
+    S, codes, counts, residual = work
     status, code, cable, iterations = codes[0:1], codes[1:2], counts[0:1], counts[1:2]
-    no_geometry, no_state = fbuf[:0].reshape((0, m)), fbuf[:0].reshape((9, 0, m))
+    no_geometry, no_state = residual[:0].reshape((0, m)), residual[:0].reshape((9, 0, m))
     _solve_one_block(0, 1, pose[:3].reshape((1, 3)), pose[3:].reshape((1, 3)), wrench.reshape((1, n)), weight, com,
                      (anchors.reshape((m, 3)), attachments.reshape((m, 3)), w, tmin, tmax, w), validity_k, rows,
                      int(objective), weights, ref.reshape((1, m)), (feas, pivot, singular, int(max_iter)),
-                     _views((fbuf, ibuf, bbuf), m, n),
+                     S,
                      (out[0].reshape((1, m)), out[1].reshape((1, m)), status, code, cable, active.reshape((1, m)),
-                      iterations, residual), (no_geometry, no_geometry, no_geometry, no_state, no_geometry))
+                      iterations, residual), (no_geometry, no_geometry, no_geometry, no_state, no_geometry), ((), ()))
     info[0] = status[0]
     info[1] = code[0]
     info[2] = cable[0]
@@ -612,9 +581,14 @@ def _tolerances():
         int(tol.distribution_max_iter)
 
 
+def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """Tuples whose lengths the kernel compiles in as m and n, or empty ones (sizes read at run time)."""
+    return ((0,) * robot.m, (0,) * robot.n) if specialize else ((), ())
+
+
 def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None, *, objective: str = "min-norm",
                  weights=None, reference=None, validity: bool | float = False, geometry: bool = False,
-                 states: bool = False, block: int = 256) -> NativeSolution:
+                 states: bool = False, specialize: bool = False, block: int | None = None) -> NativeSolution:
     """Exact tension distributions at a batch of poses (Eq 22 with bounds).
 
     Parameters
@@ -642,8 +616,16 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     states : bool
         Also return the cable states at the optimum and the unstrained
         lengths, computed in the same pass over the poses.
-    block : int
-        Poses per parallel work item.
+    specialize : bool
+        Run a kernel compiled for this robot's numbers of cables and DOF,
+        whose loops all have fixed trip counts: about a quarter faster per
+        pose (``benchmarks/bench_distribution.py`` measures it), the same
+        results to the bit.  Each new (m, n) is compiled once, which takes
+        about a minute, and is then cached on disk with the other kernels;
+        worth it for sweeps of many millions of poses, not for one batch.
+    block : int, optional
+        Poses per work item handed to a thread (default about eight items
+        per thread, from 256 to 16,384 poses).
 
     Returns
     -------
@@ -676,14 +658,20 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     out = NativeSolution(objective, t_out, tau_out, np.empty(P, dtype=np.int8), np.empty(P, dtype=np.int8),
                          np.empty(P, dtype=np.int16), np.empty((P, m), dtype=np.int8), np.empty(P, dtype=np.int16),
                          np.empty(P), np.empty(geo), np.empty(geo), np.empty(geo))
-    anchors, attachments, w, tmin, tmax = _robot_arrays(robot)
-    ea = np.ascontiguousarray(robot.axial_stiffness, dtype=float)
-    args = (np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), np.ascontiguousarray(fe),
-            anchors, attachments, w, tmin, tmax, _validity_k(validity), np.array(robot.wrench_rows, dtype=np.int64),
-            code, _weights(robot, weights), _reference(robot, reference, P), *_tolerances(), int(block))
-    with threads_for(P):
-        _batch_kernel(*args, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active, out.iterations,
-                      out.residual, out.length, out.cos_beta, out.sin_beta, ea, state, slack)
+    position, rpy, fe = (np.ascontiguousarray(x) for x in (poses.position, poses.rpy, fe))
+    cables = (*_robot_arrays(robot), np.ascontiguousarray(robot.axial_stiffness, dtype=float))
+    rows, k, weight_of = np.array(robot.wrench_rows, dtype=np.int64), _validity_k(validity), _weights(robot, weights)
+    ref, tols, sizes, com = _reference(robot, reference, P), _tolerances(), _size_tokens(robot, specialize), np.zeros(3)
+    outputs = (out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active, out.iterations, out.residual)
+    extras = (out.length, out.cos_beta, out.sin_beta, state, slack)
+
+    def solve_span(first: int, last: int) -> None:
+        _solve_block(first, last, position, rpy, fe, 0.0, com, cables, k, rows, code, weight_of, ref, tols, None,
+                     outputs, extras, sizes)
+
+    if block is not None and not (isinstance(block, (int, np.integer)) and block >= 1):
+        raise DistributionError(f"block: expected a whole number of poses >= 1, got {block!r}")
+    run_chunks(solve_span, P, chunk_size(P) if block is None else int(block))
     return NativeSolution(objective, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active,
                           out.iterations, out.residual, *((out.length, out.cos_beta, out.sin_beta) if geometry else
                                                          (None, None, None)),

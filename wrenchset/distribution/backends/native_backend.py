@@ -4,6 +4,11 @@ It handles ``min-norm`` and ``min-sum`` without user constraints, batched
 over poses on every core, and computes the cable states at the optimum in
 the same pass; this module only wraps its arrays into a
 :class:`~wrenchset.distribution.solution.DistributionResult`.
+
+``solver="native:specialize"`` runs the kernel compiled for the robot's
+numbers of cables and DOF (``specialize=True`` of
+:func:`~wrenchset.distribution.native.solve_native`): faster per pose, the
+same results, a compilation of its own for each new (m, n).
 """
 
 from __future__ import annotations
@@ -40,13 +45,14 @@ def check_native(objective: str, has_constraints: bool) -> None:
 
 def solve(problem, option: str | None) -> DistributionResult:
     """All poses of ``problem`` with the native solver, in one pass that also computes the cable states."""
-    if option:
-        raise DistributionError(f"solver 'native' takes no option, got 'native:{option}'")
+    if option not in (None, "", "specialize"):
+        raise DistributionError(f"solver 'native' takes one option, 'native:specialize' (a kernel compiled for the "
+                                f"robot's m and n), got 'native:{option}'")
     check_native(problem.objective, problem.has_constraints)
     start = time.perf_counter()
     sol = solve_native(problem.robot, problem.poses, problem.wrench, objective=problem.objective,
                        weights=problem.weights, reference=problem.reference if problem.reference_given else None,
-                       validity=problem.validity, states=True)
+                       validity=problem.validity, states=True, specialize=option == "specialize")
     elapsed = time.perf_counter() - start
     reason = sol.reasons()
     reason[sol.status == NativeStatus.INFEASIBLE] = OUTSIDE_AWS
