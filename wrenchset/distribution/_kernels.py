@@ -27,10 +27,9 @@ inequality constraints
 Both keep the factorisation J^T N_A = [R; 0] of the active normals N_A
 (J = L^-T for G = L L^T, orthogonal for the LP), updated by Givens rotations.
 Every routine writes into caller-owned scratch arrays and allocates nothing, and
-is inlined into its caller (``inline="always"``): a call counts a reference on
-each array it binds, which cost as much as the arithmetic of these small
-problems, and hides the sizes of the work arrays, which the pose solve may
-know at compile time.
+is inlined into its caller (``inline="always"``): a call would count a
+reference on each array it binds, and would hide from the compiler the sizes
+of the work arrays, which the specialised pose solve knows at compile time.
 """
 
 from __future__ import annotations
