@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 from pathlib import Path
 
 import numba as nb
@@ -46,6 +45,8 @@ from wrenchset.aws.zonotope import index_sets
 from wrenchset.bounds import cable_bounds_into
 from wrenchset.geometry import pose_chords
 from wrenchset.statics import _columns
+
+from timing import side_by_side
 
 ROOT = Path(__file__).resolve().parents[1]
 MASTS = [(20.0, 15.0), (-20.0, 15.0), (-20.0, -15.0), (20.0, -15.0)]
@@ -164,23 +165,6 @@ def stage_profile(robot: ws.Robot, poses: np.ndarray, repeat: int = 5) -> list[f
 def workspace_poses(robot: ws.Robot, count: int, seed: int = 0) -> np.ndarray:
     lo, hi = robot.workspace.bounds
     return np.random.default_rng(seed).uniform(lo, hi, size=(count, 3))
-
-
-def side_by_side(fns: dict, repeat: int) -> dict[str, tuple[float, float]]:
-    """Median wall and process-CPU time [s] of each function, run in turn in
-    every round (so that a change of machine load hits them all alike), after
-    a warm-up call of each."""
-    for fn in fns.values():
-        fn()
-    wall = {k: [] for k in fns}
-    cpu = {k: [] for k in fns}
-    for _ in range(repeat):
-        for k, fn in fns.items():
-            c0, t0 = time.process_time(), time.perf_counter()
-            fn()
-            wall[k].append(time.perf_counter() - t0)
-            cpu[k].append(time.process_time() - c0)
-    return {k: (float(np.median(wall[k])), float(np.median(cpu[k]))) for k in fns}
 
 
 def main() -> None:

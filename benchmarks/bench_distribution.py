@@ -22,8 +22,8 @@ side by side in one run, medians over ``--repeat`` runs:
 
 Targets: native >= 2,000,000 poses/s on 2 cores; planning solve() <= 10 us;
 peak memory of the 10^6 batch <= 1 GB.  The native batch is timed twice, in
-turn in every round: the default kernel, whose sizes are read at run time,
-and ``specialize=True``, compiled for the robot's m and n.
+turn in every round: the default kernel, compiled for the robot's n, and
+``specialize=True``, compiled for its m as well.
 """
 
 from __future__ import annotations
@@ -49,6 +49,8 @@ from wrenchset.distribution.native import _robot_arrays, _unconstrained_minimum,
 from wrenchset.geometry import pose_chords
 from wrenchset.statics import _columns, balance_residual
 
+from timing import side_by_side
+
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "suspended_8x6.yaml"
 TARGETS = {"native": 2_000_000, "planning_us": 10.0, "memory_mb": 1024.0}
@@ -69,20 +71,6 @@ def time_batch(fn, repeat: int):
         wall.append(time.perf_counter() - start)
         cpu.append(time.process_time() - start_cpu)
     return float(np.median(wall)), float(np.median(cpu)), value
-
-
-def time_in_turn(fns: dict, repeat: int) -> dict:
-    """Median wall and CPU seconds of each ``fn()``, the functions run in turn in every round so that a
-    change of machine load hits them alike."""
-    wall = {k: [] for k in fns}
-    cpu = {k: [] for k in fns}
-    for _ in range(repeat):
-        for k, fn in fns.items():
-            start, start_cpu = time.perf_counter(), time.process_time()
-            fn()
-            wall[k].append(time.perf_counter() - start)
-            cpu[k].append(time.process_time() - start_cpu)
-    return {k: (float(np.median(wall[k])), float(np.median(cpu[k]))) for k in fns}
 
 
 def pose_programs(robot, poses, fe):
@@ -306,9 +294,9 @@ def main(argv=None) -> None:
     solve_native(robot, poses[:4096], fe[:4096], specialize=True)
     tension_bounds(robot, poses[:4096])
     sol = solve_native(robot, poses, fe, objective="min-norm")
-    runs = time_in_turn({"generic": lambda: solve_native(robot, poses, fe, objective="min-norm"),
+    runs = side_by_side({"generic": lambda: solve_native(robot, poses, fe, objective="min-norm"),
                          "specialized": lambda: solve_native(robot, poses, fe, objective="min-norm",
-                                                             specialize=True)}, args.repeat)
+                                                             specialize=True)}, args.repeat, warm_up=False)
     wall, cpu = runs["generic"]
     s_wall, s_cpu = runs["specialized"]
     b_wall, b_cpu, _ = time_batch(lambda: tension_bounds(robot, poses), args.repeat)
@@ -316,8 +304,8 @@ def main(argv=None) -> None:
     d_wall, d_cpu, _ = time_batch(lambda: ws.distribute(robot, poses), args.repeat)
     status = np.bincount(sol.status, minlength=5)
     print("\nnative batch (medians of %d rounds, the two kernels in turn in each)" % args.repeat)
-    specialized = f"  the same, specialize=True (m = {robot.m}, n = {robot.n} compiled in)"
-    for name, (w_, c_) in (("native solve_native, W_x and bounds included", (wall, cpu)),
+    specialized = f"  specialize=True (m = {robot.m} compiled in too)"
+    for name, (w_, c_) in ((f"native solve_native, W_x and bounds included (n = {robot.n} compiled in)", (wall, cpu)),
                            (specialized, (s_wall, s_cpu))):
         rate = args.poses / w_
         row(name, f"{rate:,.0f} /s", f"target >= {TARGETS['native']:,} /s: "

@@ -330,6 +330,8 @@ def test_errors(suspended):
         distribute(suspended, pose, objective="min-sum", solver="qpsolvers:quadprog")
     with pytest.raises(DistributionError, match="use solver='cvxpy'"):
         distribute(suspended, pose, objective="min-max", solver="native")
+    with pytest.raises(DistributionError, match="takes one option, 'native:specialize'.*got 'native:fast'"):
+        distribute(suspended, pose, solver="native:fast")
     with pytest.raises(ws.PoseError, match="wrench: expected shape"):
         distribute(suspended, pose, wrench=[1.0, 2.0])
     with pytest.raises(DistributionError, match=r"external: expected shape \(6,\) or \(1, 6\)"):
@@ -366,3 +368,11 @@ def test_cvxpy_problem_is_dpp_and_built_once(suspended, workspace_poses):
 def test_backend_registry():
     backends = load_backends()
     assert {"native", "cvxpy", "qpsolvers"} <= set(backends)
+
+
+def test_native_specialize_option_gives_the_same_result(suspended, workspace_poses):
+    generic = distribute(suspended, workspace_poses, payload=150)
+    fixed = distribute(suspended, workspace_poses, payload=150, solver="native:specialize")
+    assert (generic.solver, fixed.solver) == ("native", "native:specialize")
+    for name in ("status", "tau_x", "tau_z", "tension_max", "length", "unstrained_length", "active", "residual"):
+        np.testing.assert_array_equal(getattr(generic, name), getattr(fixed, name), err_msg=name)

@@ -173,12 +173,11 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
     lengths for the axial stiffnesses ``ea`` (m,) [N] to ``slack`` (P, m)
     when these have P columns / rows (NaN where EA is not finite).
 
-    ``sizes`` = (m_token, n_token) is either two empty tuples, and the sizes
-    are read from the arrays, or two tuples of m and n zeros, whose lengths
-    numba compiles in as constants: every loop of the pose solve then has a
-    fixed trip count (see :func:`solve_native`'s ``specialize``), and the
-    work arrays, allocated here with those sizes, have shapes the compiler
-    sees.
+    ``sizes`` = (m_token, n_token): each a tuple of m (n) zeros, whose length
+    numba compiles in as a constant, or empty, and the size is read from the
+    arrays.  With both, every loop of the pose solve has a fixed trip count
+    (see :func:`solve_native`'s ``specialize``); the work arrays, allocated
+    here with those sizes, have shapes the compiler sees.
 
     The work arrays are unpacked once and the pose solve is written out in the
     loop rather than called: numba counts a reference on every array a
@@ -582,8 +581,12 @@ def _tolerances():
 
 
 def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple[int, ...]]:
-    """Tuples whose lengths the kernel compiles in as m and n, or empty ones (sizes read at run time)."""
-    return ((0,) * robot.m, (0,) * robot.n) if specialize else ((), ())
+    """Tuples whose lengths the kernel compiles in as m and n; an empty one leaves the size to run time.
+
+    n is always compiled in: it is 3 or 6, so that this costs at most two
+    compilations, and it makes the batch about a tenth faster.
+    """
+    return ((0,) * robot.m if specialize else (), (0,) * robot.n)
 
 
 def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None, *, objective: str = "min-norm",
@@ -617,12 +620,13 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
         Also return the cable states at the optimum and the unstrained
         lengths, computed in the same pass over the poses.
     specialize : bool
-        Run a kernel compiled for this robot's numbers of cables and DOF,
-        whose loops all have fixed trip counts: about a quarter faster per
-        pose (``benchmarks/bench_distribution.py`` measures it), the same
-        results to the bit.  Each new (m, n) is compiled once, which takes
-        about a minute, and is then cached on disk with the other kernels;
-        worth it for sweeps of many millions of poses, not for one batch.
+        Run a kernel compiled for this robot's number of cables m as well as
+        its DOF n (which is always compiled in), so that every loop of the
+        pose solve has a fixed trip count: about a fifth faster per pose
+        (``benchmarks/bench_distribution.py`` measures it), the same results
+        to the bit.  Each new m is compiled once, in about 15 s, and then
+        loaded from numba's disk cache; worth it for sweeps of many millions
+        of poses, not for one batch.
     block : int, optional
         Poses per work item handed to a thread (default about eight items
         per thread, from 256 to 16,384 poses).

@@ -57,7 +57,9 @@ def solve(problem, option: str | None) -> DistributionResult:
     reason = sol.reasons()
     reason[sol.status == NativeStatus.INFEASIBLE] = OUTSIDE_AWS
     return DistributionResult.from_states(problem, sol.state, sol.unstrained_length, STATUS_OF_NATIVE[sol.status],
-                                          reason, elapsed / max(len(problem), 1), solver="native", active=sol.active,
+                                          reason, elapsed / max(len(problem), 1),
+                                          solver="native:specialize" if option == "specialize" else "native",
+                                          active=sol.active,
                                           residual=sol.residual, iterations=sol.iterations)
 
 

@@ -1,0 +1,25 @@
+"""Timing shared by the benchmark scripts."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def side_by_side(fns: dict, repeat: int, warm_up: bool = True) -> dict[str, tuple[float, float]]:
+    """Median wall and process-CPU time [s] of each function, run in turn in
+    every round (so that a change of machine load hits them all alike), after
+    a warm-up call of each unless ``warm_up`` is False."""
+    if warm_up:
+        for fn in fns.values():
+            fn()
+    wall = {k: [] for k in fns}
+    cpu = {k: [] for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            c0, t0 = time.process_time(), time.perf_counter()
+            fn()
+            wall[k].append(time.perf_counter() - t0)
+            cpu[k].append(time.process_time() - c0)
+    return {k: (float(np.median(wall[k])), float(np.median(cpu[k]))) for k in fns}
