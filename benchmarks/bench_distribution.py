@@ -22,8 +22,9 @@ side by side in one run, medians over ``--repeat`` runs:
 
 Targets: native >= 2,000,000 poses/s on 2 cores; planning solve() <= 10 us;
 peak memory of the 10^6 batch <= 1 GB.  The native batch is timed twice, in
-turn in every round: the default kernel, compiled for the robot's n, and
-``specialize=True``, compiled for its m as well.
+turn in every round: by default (from ``SPECIALIZE_BATCH`` poses the kernel
+compiled for the robot's m and n) and with ``specialize=False`` (compiled
+for n only).
 """
 
 from __future__ import annotations
@@ -45,7 +46,8 @@ from wrenchset.bounds import tension_bounds
 from wrenchset.distribution import TensionSolver
 from wrenchset.bounds import cable_bounds_into
 from wrenchset.distribution import _kernels as K
-from wrenchset.distribution.native import _robot_arrays, _unconstrained_minimum, _work_arrays, solve_native
+from wrenchset.distribution.native import (SPECIALIZE_BATCH, _robot_arrays, _unconstrained_minimum, _work_arrays,
+                                           solve_native)
 from wrenchset.geometry import pose_chords
 from wrenchset.statics import _columns, balance_residual
 
@@ -184,7 +186,7 @@ start = time.perf_counter()
 import numpy as np, wrenchset as ws
 from wrenchset.distribution.native import _solve_block, solve_pose_into, solve_native, PoseSolver
 robot = ws.load_robot({config!r})
-solve_native(robot, ws.as_poses([[0.0, 0.0, 10.0]]))
+solve_native(robot, ws.as_poses([[0.0, 0.0, 10.0]]), specialize=False)
 solve_native(robot, ws.as_poses([[0.0, 0.0, 10.0]]), specialize=True)
 PoseSolver(robot).solve(np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.0]))
 elapsed = time.perf_counter() - start
@@ -290,27 +292,27 @@ def main(argv=None) -> None:
     print(f"robot {robot.name} ({robot.m} cables, {robot.n} DOF), {args.poses:,} poses, min-norm, "
           f"{threads} numba threads, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}")
 
-    solve_native(robot, poses[:4096], fe[:4096])  # load the caches
+    solve_native(robot, poses[:4096], fe[:4096], specialize=False)  # load the caches
     solve_native(robot, poses[:4096], fe[:4096], specialize=True)
     tension_bounds(robot, poses[:4096])
     sol = solve_native(robot, poses, fe, objective="min-norm")
-    runs = side_by_side({"generic": lambda: solve_native(robot, poses, fe, objective="min-norm"),
-                         "specialized": lambda: solve_native(robot, poses, fe, objective="min-norm",
-                                                             specialize=True)}, args.repeat, warm_up=False)
-    wall, cpu = runs["generic"]
-    s_wall, s_cpu = runs["specialized"]
+    runs = side_by_side({"default": lambda: solve_native(robot, poses, fe, objective="min-norm"),
+                         "generic": lambda: solve_native(robot, poses, fe, objective="min-norm",
+                                                         specialize=False)}, args.repeat, warm_up=False)
+    wall, cpu = runs["default"]
+    g_wall, g_cpu = runs["generic"]
     b_wall, b_cpu, _ = time_batch(lambda: tension_bounds(robot, poses), args.repeat)
     ws.distribute(robot, poses[:4096])
     d_wall, d_cpu, _ = time_batch(lambda: ws.distribute(robot, poses), args.repeat)
     status = np.bincount(sol.status, minlength=5)
     print("\nnative batch (medians of %d rounds, the two kernels in turn in each)" % args.repeat)
-    specialized = f"  specialize=True (m = {robot.m} compiled in too)"
-    for name, (w_, c_) in ((f"native solve_native, W_x and bounds included (n = {robot.n} compiled in)", (wall, cpu)),
-                           (specialized, (s_wall, s_cpu))):
+    kernel = "m and n compiled in" if args.poses >= SPECIALIZE_BATCH else "n compiled in"
+    for name, (w_, c_) in ((f"native solve_native, W_x and bounds included ({kernel})", (wall, cpu)),
+                           (f"  specialize=False (n = {robot.n} compiled in, m read at run time)", (g_wall, g_cpu))):
         rate = args.poses / w_
         row(name, f"{rate:,.0f} /s", f"target >= {TARGETS['native']:,} /s: "
             f"{'met' if rate >= TARGETS['native'] else 'NOT met'}; CPU {c_ / args.poses * 1e9:,.0f} ns per pose")
-    row("  threads / CPU time per pose, generic", f"{threads * args.poses / cpu:,.0f} /s",
+    row("  threads / CPU time per pose, default", f"{threads * args.poses / cpu:,.0f} /s",
         "the rate with every core free")
     row("  poses optimal / infeasible / singular", f"{status[0]} / {status[1] + status[2]} / {status[3]}")
     row("  active-set iterations: mean / max", f"{sol.iterations.mean():.2f} / {sol.iterations.max()}")

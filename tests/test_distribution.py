@@ -330,7 +330,7 @@ def test_errors(suspended):
         distribute(suspended, pose, objective="min-sum", solver="qpsolvers:quadprog")
     with pytest.raises(DistributionError, match="use solver='cvxpy'"):
         distribute(suspended, pose, objective="min-max", solver="native")
-    with pytest.raises(DistributionError, match="takes one option, 'native:specialize'.*got 'native:fast'"):
+    with pytest.raises(DistributionError, match="takes the options 'native:specialize'.*got 'native:fast'"):
         distribute(suspended, pose, solver="native:fast")
     with pytest.raises(ws.PoseError, match="wrench: expected shape"):
         distribute(suspended, pose, wrench=[1.0, 2.0])
@@ -370,9 +370,10 @@ def test_backend_registry():
     assert {"native", "cvxpy", "qpsolvers"} <= set(backends)
 
 
-def test_native_specialize_option_gives_the_same_result(suspended, workspace_poses):
-    generic = distribute(suspended, workspace_poses, payload=150)
-    fixed = distribute(suspended, workspace_poses, payload=150, solver="native:specialize")
-    assert (generic.solver, fixed.solver) == ("native", "native:specialize")
-    for name in ("status", "tau_x", "tau_z", "tension_max", "length", "unstrained_length", "active", "residual"):
-        np.testing.assert_array_equal(getattr(generic, name), getattr(fixed, name), err_msg=name)
+def test_native_options_give_the_same_result(suspended, workspace_poses):
+    default = distribute(suspended, workspace_poses, payload=150)
+    for option in ("specialize", "generic"):
+        other = distribute(suspended, workspace_poses, payload=150, solver=f"native:{option}")
+        assert (default.solver, other.solver) == ("native", f"native:{option}")
+        for name in ("status", "tau_x", "tau_z", "tension_max", "length", "unstrained_length", "active", "residual"):
+            np.testing.assert_array_equal(getattr(default, name), getattr(other, name), err_msg=name)

@@ -481,11 +481,27 @@ def test_specialized_kernel_gives_the_same_results_to_the_bit(suspended, motion)
         robot = random_robot("planar", 2, rng)
         poses, fe = random_poses(robot, rng, 3000)
     for objective in ("min-norm", "min-sum"):
-        generic = solve_native(robot, poses, fe, objective=objective, geometry=True, states=True)
+        generic = solve_native(robot, poses, fe, objective=objective, geometry=True, states=True, specialize=False)
         fixed = solve_native(robot, poses, fe, objective=objective, geometry=True, states=True, specialize=True)
         assert_same_solutions(generic, fixed)
         counts = np.bincount(generic.status, minlength=5)
         assert counts[OPTIMAL] > 100 and counts[OPTIMAL] < 3000  # both kinds of pose were compared
+
+
+def test_large_batches_take_the_specialized_kernel(suspended, monkeypatch):
+    from wrenchset.distribution import native
+
+    chosen = []
+    size_tokens = native._size_tokens
+    monkeypatch.setattr(native, "_size_tokens", lambda robot, specialize: chosen.append(specialize) or
+                        size_tokens(robot, specialize))
+    monkeypatch.setattr(native, "SPECIALIZE_BATCH", 1500)
+    poses = ws.as_poses(np.tile([[0.0, 0.0, 10.0]], (1500, 1)))
+    solve_native(suspended, poses[:1499])
+    solve_native(suspended, poses)
+    solve_native(suspended, poses, specialize=False)
+    solve_native(suspended, poses[:10], specialize=True)
+    assert chosen == [False, True, False, True]
 
 
 def test_chunks_and_threads_do_not_change_the_results(suspended):

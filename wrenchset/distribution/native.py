@@ -58,12 +58,18 @@ from ..tolerances import tol
 from . import _kernels as K
 from .solution import unstrained_one
 
-__all__ = ["NATIVE_OBJECTIVES", "NativeStatus", "NativeSolution", "PoseSolver", "solve_native"]
+__all__ = ["NATIVE_OBJECTIVES", "SPECIALIZE_BATCH", "NativeStatus", "NativeSolution", "PoseSolver", "solve_native"]
 
 #: Objectives of the native solver and their kernel codes.
 NATIVE_OBJECTIVES: dict[str, int] = {"min-norm": 0, "min-sum": 1}
 
 _MIN_NORM = 0
+
+#: From this many poses a batch runs, by default, the kernel compiled for the robot's m as well as
+#: its n: it saves about 0.09 us per pose on two cores, so that above this size a call gains more
+#: than the 0.03 s of loading that kernel from numba's cache (figures of
+#: ``benchmarks/bench_distribution.py`` on the shipped 8-cable robot).
+SPECIALIZE_BATCH = 500_000
 
 
 class NativeStatus(IntEnum):
@@ -591,7 +597,7 @@ def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple
 
 def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None, *, objective: str = "min-norm",
                  weights=None, reference=None, validity: bool | float = False, geometry: bool = False,
-                 states: bool = False, specialize: bool = False, block: int | None = None) -> NativeSolution:
+                 states: bool = False, specialize: bool | None = None, block: int | None = None) -> NativeSolution:
     """Exact tension distributions at a batch of poses (Eq 22 with bounds).
 
     Parameters
@@ -619,14 +625,14 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     states : bool
         Also return the cable states at the optimum and the unstrained
         lengths, computed in the same pass over the poses.
-    specialize : bool
+    specialize : bool, optional
         Run a kernel compiled for this robot's number of cables m as well as
         its DOF n (which is always compiled in), so that every loop of the
         pose solve has a fixed trip count: about a fifth faster per pose
         (``benchmarks/bench_distribution.py`` measures it), the same results
         to the bit.  Each new m is compiled once, in about 15 s, and then
-        loaded from numba's disk cache; worth it for sweeps of many millions
-        of poses, not for one batch.
+        loaded from numba's disk cache in about 0.03 s.  Default: on for
+        batches of at least :data:`SPECIALIZE_BATCH` poses.
     block : int, optional
         Poses per work item handed to a thread (default about eight items
         per thread, from 256 to 16,384 poses).
@@ -665,6 +671,7 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     position, rpy, fe = (np.ascontiguousarray(x) for x in (poses.position, poses.rpy, fe))
     cables = (*_robot_arrays(robot), np.ascontiguousarray(robot.axial_stiffness, dtype=float))
     rows, k, weight_of = np.array(robot.wrench_rows, dtype=np.int64), _validity_k(validity), _weights(robot, weights)
+    specialize = P >= SPECIALIZE_BATCH if specialize is None else bool(specialize)
     ref, tols, sizes, com = _reference(robot, reference, P), _tolerances(), _size_tokens(robot, specialize), np.zeros(3)
     outputs = (out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active, out.iterations, out.residual)
     extras = (out.length, out.cos_beta, out.sin_beta, state, slack)

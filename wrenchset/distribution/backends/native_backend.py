@@ -5,10 +5,11 @@ over poses on every core, and computes the cable states at the optimum in
 the same pass; this module only wraps its arrays into a
 :class:`~wrenchset.distribution.solution.DistributionResult`.
 
-``solver="native:specialize"`` runs the kernel compiled for the robot's
-numbers of cables and DOF (``specialize=True`` of
-:func:`~wrenchset.distribution.native.solve_native`): faster per pose, the
-same results, a compilation of its own for each new (m, n).
+``solver="native:specialize"`` always runs the kernel compiled for the
+robot's number of cables (``specialize=True`` of
+:func:`~wrenchset.distribution.native.solve_native`; by default only batches
+of at least ``SPECIALIZE_BATCH`` poses do), ``"native:generic"`` never does:
+the same results either way, only the speed and the compilations differ.
 """
 
 from __future__ import annotations
@@ -33,6 +34,10 @@ STATUS_OF_NATIVE[NativeStatus.SINGULAR] = DistributionStatus.SINGULAR
 STATUS_OF_NATIVE[NativeStatus.SOLVER_ERROR] = DistributionStatus.SOLVER_ERROR
 
 
+#: solver="native[:option]" -> specialize= of solve_native
+_OPTIONS = {None: None, "": None, "specialize": True, "generic": False}
+
+
 def check_native(objective: str, has_constraints: bool) -> None:
     """Raise a DistributionError for what the native solver does not handle."""
     if objective not in NATIVE_OBJECTIVES:
@@ -45,20 +50,20 @@ def check_native(objective: str, has_constraints: bool) -> None:
 
 def solve(problem, option: str | None) -> DistributionResult:
     """All poses of ``problem`` with the native solver, in one pass that also computes the cable states."""
-    if option not in (None, "", "specialize"):
-        raise DistributionError(f"solver 'native' takes one option, 'native:specialize' (a kernel compiled for the "
-                                f"robot's m and n), got 'native:{option}'")
+    if option not in _OPTIONS:
+        raise DistributionError(f"solver 'native' takes the options 'native:specialize' (always the kernel compiled "
+                                f"for the robot's m) and 'native:generic' (never), got 'native:{option}'")
     check_native(problem.objective, problem.has_constraints)
     start = time.perf_counter()
     sol = solve_native(problem.robot, problem.poses, problem.wrench, objective=problem.objective,
                        weights=problem.weights, reference=problem.reference if problem.reference_given else None,
-                       validity=problem.validity, states=True, specialize=option == "specialize")
+                       validity=problem.validity, states=True, specialize=_OPTIONS[option])
     elapsed = time.perf_counter() - start
     reason = sol.reasons()
     reason[sol.status == NativeStatus.INFEASIBLE] = OUTSIDE_AWS
     return DistributionResult.from_states(problem, sol.state, sol.unstrained_length, STATUS_OF_NATIVE[sol.status],
                                           reason, elapsed / max(len(problem), 1),
-                                          solver="native:specialize" if option == "specialize" else "native",
+                                          solver=f"native:{option}" if option else "native",
                                           active=sol.active,
                                           residual=sol.residual, iterations=sol.iterations)
 
