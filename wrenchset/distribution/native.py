@@ -31,8 +31,10 @@ the optimum that the KKT conditions define (to rounding) or the verdict
 Entry points
 ------------
 :func:`solve_native`
-    A batch of poses: one call, all cores (numba ``prange`` over blocks of
-    poses, with per-block scratch arrays).
+    A batch of poses: one call, all cores (chunks of poses handed to
+    numba's number of threads by :func:`wrenchset.parallel.run_chunks`, the
+    compiled :func:`_solve_block` releasing the GIL, with per-chunk work
+    arrays).
 :class:`PoseSolver`
     One pose per call with a few microseconds of overhead, for planning code.
 """
