@@ -94,12 +94,13 @@ def test_validity_bound():
     assert lo * c == pytest.approx(2.0 * w * L)
 
 
+odd = st.sampled_from([0.0, -1.0, np.inf, -np.inf, np.nan])
 pose_cables = st.lists(st.tuples(
-    st.floats(0.5, 80.0),                             # L [m]
-    st.floats(-np.pi / 2, np.pi / 2),                 # beta_0
-    st.one_of(st.just(0.0), st.floats(1e-3, 40.0)),   # rho g [N/m]
-    st.floats(50.0, 1e5),                             # tension.max [N]
-    st.one_of(st.just(0.0), st.floats(0.0, 1.05)),    # tension.min / tension.max (> 1: crossing)
+    st.one_of(st.floats(0.5, 80.0), odd),                            # L [m]
+    st.one_of(st.floats(-np.pi / 2, np.pi / 2), odd),                # beta_0
+    st.one_of(st.just(0.0), st.floats(1e-3, 40.0), odd),             # rho g [N/m]
+    st.one_of(st.floats(50.0, 1e5), odd),                            # tension.max [N]
+    st.one_of(st.just(0.0), st.floats(0.0, 1.05), odd),              # tension.min / tension.max (> 1: crossing)
 ), min_size=1, max_size=12)
 
 
@@ -108,8 +109,9 @@ def test_vectorised_pass_gives_the_scalar_bounds_to_the_bit(cables, k):
     """cable_bounds_into (a branch-free pass, then the scalar bound for the cables it leaves)
     equals cable_bound cable by cable, bounds and codes, in every case."""
     L, beta, w, tmax, fmin = (np.array(x) for x in zip(*cables))
-    c, s = np.cos(beta), np.sin(beta)
-    tmin = fmin * tmax
+    with np.errstate(invalid="ignore"):  # the odd values make NaN here, on purpose
+        c, s = np.cos(beta), np.sin(beta)
+        tmin = fmin * tmax
     lo, hi, code = _bounds_from_chords(L[None], c[None], s[None], w, tmin, tmax, k)
     for i in range(len(L)):
         expected = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)

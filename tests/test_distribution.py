@@ -370,7 +370,10 @@ def test_backend_registry():
     assert {"native", "cvxpy", "qpsolvers"} <= set(backends)
 
 
-def test_native_options_give_the_same_result(suspended, workspace_poses):
+def test_native_options_give_the_same_result(suspended, workspace_poses, monkeypatch):
+    from wrenchset.distribution import native
+
+    monkeypatch.setattr(native, "SPECIALIZE_BATCH", 1)  # the default takes the kernel compiled for m here
     default = distribute(suspended, workspace_poses, payload=150)
     for option in ("specialize", "generic"):
         other = distribute(suspended, workspace_poses, payload=150, solver=f"native:{option}")

@@ -521,7 +521,14 @@ def test_chunks_and_threads_do_not_change_the_results(suspended):
         numba.set_num_threads(threads)
 
 
-@pytest.mark.parametrize("block", [0, -5, 2.5, "64"])
+def test_the_batch_kernel_releases_the_gil():
+    """run_chunks shares a batch between threads only if the compiled block solve drops the GIL."""
+    from wrenchset.distribution import native
+
+    assert native._solve_block.targetoptions.get("nogil") is True
+
+
+@pytest.mark.parametrize("block", [0, -5, 2.5, "64", True])
 def test_block_must_be_a_positive_whole_number(suspended, block):
     with pytest.raises(DistributionError, match="block: expected a whole number"):
         solve_native(suspended, ws.as_poses([[0, 0, 10]]), block=block)

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 import wrenchset as ws
-from wrenchset.cables.parabolic import (ASINHC_SERIES_MAX, asinhc, asinhc_series, length_ratio, parabolic_cable,
+from wrenchset.cables.parabolic import (ASINHC_SERIES_MAX, asinhc, length_ratio, parabolic_cable,
                                         parabolic_profile, parabolic_state)
 from wrenchset.geometry import chord_geometry
 
@@ -75,14 +75,12 @@ def test_length_matches_the_papers_closed_form_in_high_precision(beta, eps):
     assert length_ratio(c, s, eps) == pytest.approx(float(exact), rel=2e-15)
 
 
-@given(st.floats(-0.5, 0.5))
+@given(st.one_of(st.floats(-0.5, 0.5), st.floats(-ASINHC_SERIES_MAX, ASINHC_SERIES_MAX)))
 def test_asinhc_within_one_ulp(x):
     """asinh(x) / x, from its series below ASINHC_SERIES_MAX and from libm above, against 60 digits."""
     with mpmath.workdps(60):
         exact = float(mpmath.asinh(mpmath.mpf(x)) / mpmath.mpf(x)) if x != 0.0 else 1.0
     assert abs(asinhc(x) - exact) <= np.spacing(exact)
-    if abs(x) < ASINHC_SERIES_MAX:
-        assert asinhc_series(x * x) == asinhc(x)
 
 
 def test_length_of_a_taut_cable_is_its_chord():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numba
 import numpy as np
 import pytest
@@ -27,6 +29,26 @@ def test_an_error_in_a_chunk_is_raised():
 
     with pytest.raises(ValueError, match="chunk at"):
         run_chunks(task, 5000, 1000)
+
+
+def test_chunks_not_started_are_dropped_after_an_error():
+    started = []
+
+    def task(first, last):
+        started.append(first)
+        time.sleep(0.002)
+        if first == 0:
+            raise ValueError("first chunk")
+
+    with pytest.raises(ValueError, match="first chunk"):
+        run_chunks(task, 200 * SERIAL_BATCH, SERIAL_BATCH)
+    assert len(started) < 100
+
+
+@pytest.mark.parametrize("chunk", [0, -3])
+def test_chunk_must_be_positive(chunk):
+    with pytest.raises(ValueError, match="chunk: expected a whole number"):
+        run_chunks(lambda first, last: None, 10, chunk)
 
 
 def test_chunk_size_gives_each_thread_several_chunks():

@@ -98,7 +98,7 @@ def _anchor_from_ratio(t, c, s, L, w, h, n1, n2, ratio):
     t_a = np.sqrt(tau_x * tau_x + v_a * v_a)
     # d(l/L)/d(eps) = ((n1 + n2)/2 - l/L) / eps and d(eps)/dt = -eps/t
     dl_dt = -L * (0.5 * (n1 + n2) - ratio) / t
-    return t_a, (t * c * c + v_a * (s - w * dl_dt)) / t_a
+    return t_a, (t * (c * c) + v_a * (s - w * dl_dt)) / t_a
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -365,7 +365,7 @@ def _hanging_bound(L, c, s, w, tension_min, tension_max, k):
     t_inside = tension_min / c
     t_end = np.sqrt(max(tension_min * tension_min - h * h * c * c, 0.0)) - h * s
     t_lo = t_inside if h + t_inside * s >= 0.0 else t_end
-    t_lo = t_lo if tension_min > 0.0 else 0.0
+    t_lo = 0.0 if tension_min <= 0.0 else t_lo  # a NaN limit stays NaN and leaves the cable undone
     t_lo = max(t_lo, k * w * L / c) if k > 0.0 else t_lo
     done = ((L > 0.0) & (L < np.inf) & (w > 0.0) & (s <= 0.0) & (c > 0.0) & (t > 0.0) & (m1 * m2 > 0.0)
             & (abs(x) < ASINHC_SERIES_MAX) & (slope > 0.0) & (t_hi > 0.0) & _last_newton_step(t, t_hi, h, 1.0)

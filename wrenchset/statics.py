@@ -183,7 +183,7 @@ def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
     for i in range(m):
         L[i], c[i], s[i], col = _unit_column(arm, chord, i)
         h = 0.5 * w[i] * L[i]
-        if n == 6:  # rows 0 ... 5, without the look-up
+        if n == 6:  # rows 0 ... 5 (the one 6-DOF motion, 'spatial'), without the look-up
             W[0, i], W[1, i], W[2, i], W[3, i], W[4, i], W[5, i] = col
             rhs[2] -= h
             rhs[3] -= arm[i, 1] * h

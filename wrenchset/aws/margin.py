@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..parallel import BLOCKS_PER_CHUNK, threads_for
+from ..parallel import threads_for
 from ..poses import Poses, as_poses
 from ..robot import Robot
 from ..status import PoseStatus
@@ -112,7 +112,7 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     rows = np.array(robot.wrench_rows, dtype=np.int64)
     sets = index_sets(m, n)
     # small batches run on one thread; a pose is C(m, n - 1) hyperplanes, weighed in units of 16
-    with threads_for(len(poses) * max(1, math.comb(m, n - 1) // 16), BLOCKS_PER_CHUNK):
+    with threads_for(len(poses) * max(1, math.comb(m, n - 1) // 16)):
         margin, status, size = _run(robot, poses, R, ell, kk, rows, sets)
     feasible = margin >= -tol.membership * size
     for p in np.flatnonzero(status == FLAT):

@@ -34,8 +34,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="min-norm: sum (tau_x - middle of its bounds)^2; min-sum: sum tau_x; min-max: the largest "
                         "chord force over its upper bound (default min-norm)")
     p.add_argument("--solver", default="native", metavar="SOLVER",
-                   help="native (default), native:specialize (compiled for the robot's m and n), cvxpy[:SOLVER] "
-                        "or qpsolvers:SOLVER")
+                   help="native (default), native:specialize or native:generic (always / never the kernel "
+                        "compiled for the robot's m), cvxpy[:SOLVER] or qpsolvers:SOLVER")
     p.add_argument("--validity", action="store_true",
                    help="also require the validity criterion of Eq 13, tau_x >= rho g L")
     p.add_argument("--check", action="store_true",

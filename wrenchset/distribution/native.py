@@ -68,9 +68,9 @@ NATIVE_OBJECTIVES: dict[str, int] = {"min-norm": 0, "min-sum": 1}
 _MIN_NORM = 0
 
 #: From this many poses a batch runs, by default, the kernel compiled for the robot's m as well as
-#: its n: it saves about 0.09 us per pose on two cores, so that above this size a call gains more
-#: than the 0.03 s of loading that kernel from numba's cache (figures of
-#: ``benchmarks/bench_distribution.py`` on the shipped 8-cable robot).
+#: its n: on the shipped 8-cable robot it saved about 0.06 us per pose on two cores (2.23 against
+#: 1.95 million poses/s, side by side), so that above this size a call gains more than the 0.03 s
+#: of loading that kernel from numba's cache.
 SPECIALIZE_BATCH = 500_000
 
 
@@ -592,7 +592,8 @@ def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple
     """Tuples whose lengths the kernel compiles in as m and n; an empty one leaves the size to run time.
 
     n is always compiled in: it is 3 or 6, so that this costs at most two
-    compilations, and it makes the batch about a tenth faster.
+    compilations, and it made the batch a few per cent faster (1.95 against
+    1.83 million poses/s side by side on the shipped 8-cable robot).
     """
     return ((0,) * robot.m if specialize else (), (0,) * robot.n)
 
@@ -630,14 +631,15 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     specialize : bool, optional
         Run a kernel compiled for this robot's number of cables m as well as
         its DOF n (which is always compiled in), so that every loop of the
-        pose solve has a fixed trip count: about a fifth faster per pose
-        (``benchmarks/bench_distribution.py`` measures it), the same results
+        pose solve has a fixed trip count: 10 to 15 % faster per pose on
+        the shipped 8-cable robot when the machine is quiet
+        (``benchmarks/bench_distribution.py`` times both), the same results
         to the bit.  Each new m is compiled once, in about 15 s, and then
         loaded from numba's disk cache in about 0.03 s.  Default: on for
         batches of at least :data:`SPECIALIZE_BATCH` poses.
     block : int, optional
-        Poses per work item handed to a thread (default about eight items
-        per thread, from 256 to 16,384 poses).
+        Poses per work item handed to a thread (default: eight items per
+        thread, but none smaller than 256 or larger than 16,384 poses).
 
     Returns
     -------
@@ -682,7 +684,7 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
         _solve_block(first, last, position, rpy, fe, 0.0, com, cables, k, rows, code, weight_of, ref, tols, None,
                      outputs, extras, sizes)
 
-    if block is not None and not (isinstance(block, (int, np.integer)) and block >= 1):
+    if block is not None and (isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1):
         raise DistributionError(f"block: expected a whole number of poses >= 1, got {block!r}")
     run_chunks(solve_span, P, chunk_size(P) if block is None else int(block))
     return NativeSolution(objective, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active,
