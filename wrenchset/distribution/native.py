@@ -173,8 +173,8 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
     gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, to it.
     ``ref`` (1 or P, m) is the min-norm reference of tau_x, NaN for the middle
     of the bounds.  ``work`` is the tuple of :func:`_work_arrays`, or None
-    to allocate it here; the chord
-    lengths, cos and sin of beta_0 are also written to ``length``,
+    to allocate it here.  The chord lengths, cos and sin of beta_0 are also
+    written to ``length``,
     ``cos_beta`` and ``sin_beta`` when these have P rows, and the cable
     states at the optimum to ``state`` (9, P, m; the fields of
     :func:`wrenchset.cables.parabolic._store_state`) and the unstrained
@@ -664,6 +664,8 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
         raise DistributionError(f"external: expected shape ({P}, {n}) or ({n},), got {np.shape(external)}")
     if not np.all(np.isfinite(fe)):
         raise DistributionError("external: non-finite value")
+    if block is not None and (isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1):
+        raise DistributionError(f"block: expected a whole number of poses >= 1, got {block!r}")
     geo = (P, m) if geometry else (0, m)
     state = np.empty((9, P if states else 0, m))
     slack = np.empty((P, m) if states else (0, m))
@@ -684,8 +686,6 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
         _solve_block(first, last, position, rpy, fe, 0.0, com, cables, k, rows, code, weight_of, ref, tols, None,
                      outputs, extras, sizes)
 
-    if block is not None and (isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1):
-        raise DistributionError(f"block: expected a whole number of poses >= 1, got {block!r}")
     run_chunks(solve_span, P, chunk_size(P) if block is None else int(block))
     return NativeSolution(objective, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active,
                           out.iterations, out.residual, *((out.length, out.cos_beta, out.sin_beta) if geometry else
