@@ -18,6 +18,7 @@ import qpsolvers
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import sparse
+from scipy.linalg import lu
 from scipy.optimize import linprog
 
 import wrenchset as ws
@@ -25,6 +26,7 @@ from conftest import CONFIGS
 from wrenchset.bounds import BoundCode, tension_bounds
 from wrenchset.cables.parabolic import parabolic_state
 from wrenchset.distribution.solution import unstrained_length
+from wrenchset.distribution import _kernels as K
 from wrenchset.distribution.native import NativeStatus, PoseSolver, solve_native
 from wrenchset.exceptions import DistributionError
 
@@ -532,3 +534,42 @@ def test_the_batch_kernel_releases_the_gil():
 def test_block_must_be_a_positive_whole_number(suspended, block):
     with pytest.raises(DistributionError, match="block: expected a whole number"):
         solve_native(suspended, ws.as_poses([[0, 0, 10]]), block=block)
+
+
+# ------------------------------------------------------------------ the elimination
+def run_null_space(W, r):
+    n, m = W.shape
+    U, b, perm = np.empty((n, m)), np.empty(n), np.empty(m, dtype=np.int64)
+    X, Z, t0 = np.empty((n, m - n + 1)), np.empty((m, m - n)), np.empty(m)
+    ratio = K.null_space(np.ascontiguousarray(W), r, U, b, perm, X, Z, t0)
+    return ratio, perm, Z, t0
+
+
+@settings(max_examples=80, deadline=None)
+@given(n=st.sampled_from([3, 6]), d=st.integers(1, 6), seed=st.integers(0, 2**31 - 1))
+def test_null_space_is_lu_with_partial_pivoting_of_w_transposed(n, d, seed):
+    """t0 solves W t = r, Z spans ker W with the identity in the free rows, the basis is the one
+    LAPACK's LU of W^T with partial pivoting picks, and the ratio is |det B| / prod of row norms."""
+    rng = np.random.default_rng(seed)
+    m = n + d
+    W = rng.normal(size=(n, m)) * rng.uniform(0.1, 10.0, size=(n, 1))
+    r = rng.normal(size=n)
+    ratio, perm, Z, t0 = run_null_space(W, r)
+    scale = np.abs(W).max() * np.abs(t0).max()
+    assert np.abs(W @ t0 - r).max() <= 1e-12 * max(scale, 1.0)
+    assert np.abs(W @ Z).max() <= 1e-12 * np.abs(W).max() * max(np.abs(Z).max(), 1.0)
+    np.testing.assert_array_equal(Z[perm[n:]], np.eye(d))
+    np.testing.assert_array_equal(t0[perm[n:]], 0.0)
+    np.testing.assert_array_equal(perm[n:], np.sort(perm[n:]))
+    np.testing.assert_array_equal(np.sort(perm), np.arange(m))
+    p, _, _ = lu(W.T)
+    np.testing.assert_array_equal(perm[:n], np.argmax(p, axis=0)[:n])
+    expected = abs(np.linalg.det(W[:, perm[:n]])) / np.prod(np.linalg.norm(W, axis=1))
+    assert ratio == pytest.approx(expected, rel=1e-10)
+
+
+def test_null_space_of_a_rank_deficient_matrix_has_ratio_zero():
+    W = np.array([[1.0, 2.0, 3.0, 4.0], [2.0, 4.0, 6.0, 8.0]])
+    assert run_null_space(W, np.ones(2))[0] == pytest.approx(0.0, abs=1e-15)
+    W[1] = 0.0
+    assert run_null_space(W, np.ones(2))[0] == 0.0

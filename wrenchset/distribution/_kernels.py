@@ -56,7 +56,9 @@ def null_space(W, r, U, b, perm, X, Z, t0) -> float:
     factorisation of W^T with partial pivoting) picks n basic cables B and
     leaves the d = m - n others free: with W P = [B N], t0 = P [B^-1 r; 0]
     and Z = P [-B^-1 N; I], so that every solution is t0 + Z y, y being the
-    forces of the free cables.  Returns the Hadamard ratio of the basis,
+    forces of the free cables.  Row k's pivot is its largest entry among the
+    cables not yet basic (the first of equal ones), and the free cables come
+    in increasing order.  Returns the Hadamard ratio of the basis,
     |det B| / prod_k ||W_k,:|| in [0, 1] (zero: W is rank-deficient); t0 and
     Z are only defined when it is positive.  ``U`` (n, m), ``b`` (n,),
     ``perm`` (m,) and ``X`` (n, d + 1) are scratch.
@@ -74,40 +76,47 @@ def null_space(W, r, U, b, perm, X, Z, t0) -> float:
         norms2 *= norm2
         b[k] = r[k]
     ratio = 1.0 / np.sqrt(norms2)
+    # The columns stay in place: a cable once chosen as basic is masked out of the later searches
+    # (t0 holds the mask until the end), and every row update runs over all m columns.  Swapping
+    # columns instead would store to addresses known only at run time, after which the compiler
+    # can no longer forward the fixed-address values of U from store to load.
     for i in range(m):
-        perm[i] = i
+        t0[i] = 1.0
     for k in range(n):
         big = 0.0
-        pj = k
-        for j in range(k, m):
-            if abs(U[k, j]) > big:
-                big = abs(U[k, j])
-                pj = j
+        pj = 0
+        for j in range(m):
+            a = abs(U[k, j]) * t0[j]
+            take = a > big
+            big = a if take else big
+            pj = j if take else pj
         if big == 0.0:
             return 0.0
         ratio *= big
-        if pj != k:
-            for i in range(n):
-                U[i, k], U[i, pj] = U[i, pj], U[i, k]
-            perm[k], perm[pj] = perm[pj], perm[k]
-        inv = 1.0 / U[k, k]
+        t0[pj] = 0.0
+        perm[k] = pj
+        inv = 1.0 / U[k, pj]
         for i in range(k + 1, n):
-            f = U[i, k] * inv
-            if f != 0.0:
-                for j in range(k + 1, m):
-                    U[i, j] -= f * U[k, j]
-                b[i] -= f * b[k]
-    # B^-1 [r, -N] by back substitution on the triangular U[:, :n]
+            f = U[i, pj] * inv
+            for j in range(m):
+                U[i, j] -= f * U[k, j]
+            b[i] -= f * b[k]
+    free = n  # the free cables after the basic ones, in increasing order
+    for j in range(m):
+        if t0[j] != 0.0:
+            perm[free] = j
+            free += 1
+    # B^-1 [r, -N] by back substitution on U, triangular in the columns perm[:n]
     for k in range(n):
         X[k, 0] = b[k]
         for j in range(d):
-            X[k, j + 1] = -U[k, n + j]
+            X[k, j + 1] = -U[k, perm[n + j]]
     for k in range(n - 1, -1, -1):
-        inv = 1.0 / U[k, k]
+        inv = 1.0 / U[k, perm[k]]
         for j in range(d + 1):
             acc = X[k, j]
             for l in range(k + 1, n):
-                acc -= U[k, l] * X[l, j]
+                acc -= U[k, perm[l]] * X[l, j]
             X[k, j] = acc * inv
     for k in range(n):
         t0[perm[k]] = X[k, 0]
