@@ -46,8 +46,8 @@ from wrenchset.bounds import tension_bounds
 from wrenchset.distribution import TensionSolver
 from wrenchset.bounds import cable_bounds_into
 from wrenchset.distribution import _kernels as K
-from wrenchset.distribution.native import (SPECIALIZE_BATCH, _robot_arrays, _unconstrained_minimum, _work_arrays,
-                                           solve_native)
+from wrenchset.distribution.native import (LANES, SPECIALIZE_BATCH, _robot_arrays, _unconstrained_minimum,
+                                           _work_arrays, solve_native)
 from wrenchset.geometry import pose_chords
 from wrenchset.statics import _columns, balance_residual
 
@@ -198,43 +198,66 @@ print({{"seconds": elapsed, "cache_misses": misses}})
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, upto, block):
     """The stages of the native pose solve, cumulatively up to ``upto`` (0: geometry and W_u;
-    1: + bounds; 2: + elimination; 3: + reduced QP and its Cholesky; 4: + dual active set;
-    5: + residual), in the kernel's own loop, so that differences of CPU time give each stage."""
+    1: + bounds; 2: + elimination, a group of LANES poses at a time; 3: + reduced QP and its
+    Cholesky; 4: + dual active set; 5: + residual, a group at a time), in the kernel's own loop
+    over groups of poses, so that differences of CPU time give each stage."""
     P, m, n = position.shape[0], anchors.shape[0], rows.shape[0]
     sink = np.zeros(P)
     for blk in numba.prange((P + block - 1) // block):
-        (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
-         active, in_set, _, _) = _work_arrays(m, n)
-        for p in range(blk * block, min(P, (blk + 1) * block)):
-            pose_chords(position[p], rpy[p], anchors, attachments, R3, arm, chord)
-            for k in range(n):
-                rhs[k] = fe[p, k]
-            _columns(arm, chord, w, rows, W, rhs, L, c, s)
-            x = W[0, 0]
-            if upto >= 1:
-                cable_bounds_into(L, c, s, w, tmin, tmax, 0.0, lo, hi, bcode)
-                x += hi[0]
+        ((R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active,
+          in_set, _, _), (U, b, perm, X, ratio, big, factor, pivot, mask, W_l, rhs_l, fe_l, t_l, res, bounds_l)) = \
+            _work_arrays(m, n, LANES)
+        for group in range(blk * block, min(P, (blk + 1) * block), LANES):
+            count = min(LANES, P - group, (blk + 1) * block - group)
+            for lane in range(count):
+                p = group + lane
+                pose_chords(position[p], rpy[p], anchors, attachments, R3, arm, chord)
+                for k in range(n):
+                    rhs[k] = fe[p, k]
+                _columns(arm, chord, w, rows, W, rhs, L, c, s)
+                for k in range(n):
+                    rhs_l[k, lane] = b[k, lane] = rhs[k]
+                    fe_l[k, lane] = fe[p, k]
+                    for i in range(m):
+                        W_l[k, i, lane] = U[k, i, lane] = W[k, i]
+                if upto >= 1:
+                    cable_bounds_into(L, c, s, w, tmin, tmax, 0.0, lo, hi, bcode)
+                    for i in range(m):
+                        bounds_l[0, i, lane] = lo[i]
+                        bounds_l[1, i, lane] = hi[i]
+                        bounds_l[2, i, lane] = c[i]
             if upto >= 2:
-                x += K.null_space(W, rhs, U, b, perm, X, Z, t0)
-            if upto >= 3:
-                for i in range(m):
-                    h[i] = c[i] * c[i]
-                    g[i] = -c[i] * c[i] * 0.5 * (lo[i] + hi[i])
-                K.reduced_objective(Z, t0, h, g, G, a)
-                K.inverse_cholesky(G, J, 1e-12)
-                _unconstrained_minimum(J, a, y)
-                x += y[0]
-            if upto >= 4:
-                K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, 1e-9 * hi[0], 100)
-                x += t[0]
+                K.null_space(U, b, perm, X, ratio, big, factor, pivot, mask, ratio.shape[0])
+            for lane in range(count):
+                x = W_l[0, 0, lane] + bounds_l[1, 0, lane] + ratio[lane]
+                if upto >= 3:
+                    K.scatter_null_space(perm, X, lane, Z, t0)
+                    for i in range(m):
+                        lo[i] = bounds_l[0, i, lane]
+                        hi[i] = bounds_l[1, i, lane]
+                        ci = bounds_l[2, i, lane]
+                        h[i] = ci * ci
+                        g[i] = -ci * ci * 0.5 * (lo[i] + hi[i])
+                    K.reduced_objective(Z, t0, h, g, G, a)
+                    K.inverse_cholesky(G, J, 1e-12)
+                    _unconstrained_minimum(J, a, y)
+                    x += y[0]
+                if upto >= 4:
+                    K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, 1e-9 * hi[0], 100)
+                    for i in range(m):
+                        t_l[i, lane] = t[i]
+                    x += t[0]
+                sink[group + lane] = x
             if upto >= 5:
-                x += balance_residual(W, t, rhs, fe[p])
-            sink[p] = x
+                balance_residual(W_l, t_l, rhs_l, fe_l, res[0], res[1], res[2], ratio.shape[0])
+                for lane in range(count):
+                    sink[group + lane] += res[0, lane]
     return sink
 
 
-STAGES = ("geometry and W_u (pose_chords, _columns)", "bounds (cable_bounds_into)", "elimination (null_space)",
-          "reduced QP and Cholesky", "dual active set", "equilibrium residual")
+STAGES = ("geometry and W_u (pose_chords, _columns)", "bounds (cable_bounds_into)",
+          f"elimination (null_space, {LANES} poses at once)", "reduced QP and Cholesky", "dual active set",
+          "equilibrium residual (a group at once)")
 
 
 def stage_costs(robot, poses, fe, repeat: int) -> tuple[list[float], float]:

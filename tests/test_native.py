@@ -538,38 +538,61 @@ def test_block_must_be_a_positive_whole_number(suspended, block):
 
 # ------------------------------------------------------------------ the elimination
 def run_null_space(W, r):
-    n, m = W.shape
-    U, b, perm = np.empty((n, m)), np.empty(n), np.empty(m, dtype=np.int64)
-    X, Z, t0 = np.empty((n, m - n + 1)), np.empty((m, m - n)), np.empty(m)
-    ratio = K.null_space(np.ascontiguousarray(W), r, U, b, perm, X, Z, t0)
-    return ratio, perm, Z, t0
+    """K.null_space on the matrices W (L, n, m) and right-hand sides r (L, n), one per lane:
+    the ratios (L,), perms (L, m), bases Z (L, m, d) and solutions t0 (L, m)."""
+    lanes, n, m = W.shape
+    U, b = W.transpose(1, 2, 0).copy(), r.T.copy()  # copies: the elimination overwrites them
+    perm, X = np.empty((m, lanes), dtype=np.int64), np.empty((n, m - n + 1, lanes))
+    ratio, big, factor, pivot, mask = (np.empty(lanes), np.empty(lanes), np.empty(lanes),
+                                       np.empty(lanes, dtype=np.int64), np.empty((m, lanes)))
+    K.null_space(U, b, perm, X, ratio, big, factor, pivot, mask, lanes)
+    Z, t0 = np.empty((lanes, m, m - n)), np.empty((lanes, m))
+    for lane in range(lanes):
+        K.scatter_null_space(perm, X, lane, Z[lane], t0[lane])
+    return ratio, perm.T, Z, t0
 
 
-@settings(max_examples=80, deadline=None)
-@given(n=st.sampled_from([3, 6]), d=st.integers(1, 6), seed=st.integers(0, 2**31 - 1))
-def test_null_space_is_lu_with_partial_pivoting_of_w_transposed(n, d, seed):
-    """t0 solves W t = r, Z spans ker W with the identity in the free rows, the basis is the one
-    LAPACK's LU of W^T with partial pivoting picks, and the ratio is |det B| / prod of row norms."""
+@settings(max_examples=60, deadline=None)
+@given(n=st.sampled_from([3, 6]), d=st.integers(1, 6), lanes=st.integers(1, 9), seed=st.integers(0, 2**31 - 1))
+def test_null_space_is_lu_with_partial_pivoting_of_w_transposed(n, d, lanes, seed):
+    """In every lane, t0 solves W t = r, Z spans ker W with the identity in the free rows, the
+    basis is the one LAPACK's LU of W^T with partial pivoting picks, the ratio is |det B| / prod
+    of row norms, and the lane's result is the one it gets alone (to the bit)."""
     rng = np.random.default_rng(seed)
     m = n + d
-    W = rng.normal(size=(n, m)) * rng.uniform(0.1, 10.0, size=(n, 1))
-    r = rng.normal(size=n)
-    ratio, perm, Z, t0 = run_null_space(W, r)
-    scale = np.abs(W).max() * np.abs(t0).max()
-    assert np.abs(W @ t0 - r).max() <= 1e-12 * max(scale, 1.0)
-    assert np.abs(W @ Z).max() <= 1e-12 * np.abs(W).max() * max(np.abs(Z).max(), 1.0)
-    np.testing.assert_array_equal(Z[perm[n:]], np.eye(d))
-    np.testing.assert_array_equal(t0[perm[n:]], 0.0)
-    np.testing.assert_array_equal(perm[n:], np.sort(perm[n:]))
-    np.testing.assert_array_equal(np.sort(perm), np.arange(m))
-    p, _, _ = lu(W.T)
-    np.testing.assert_array_equal(perm[:n], np.argmax(p, axis=0)[:n])
-    expected = abs(np.linalg.det(W[:, perm[:n]])) / np.prod(np.linalg.norm(W, axis=1))
-    assert ratio == pytest.approx(expected, rel=1e-10)
+    Ws = rng.normal(size=(lanes, n, m)) * rng.uniform(0.1, 10.0, size=(lanes, n, 1))
+    rs = rng.normal(size=(lanes, n))
+    ratios, perms, Zs, t0s = run_null_space(Ws, rs)
+    for W, r, ratio, perm, Z, t0 in zip(Ws, rs, ratios, perms, Zs, t0s):
+        scale = np.abs(W).max() * np.abs(t0).max()
+        assert np.abs(W @ t0 - r).max() <= 1e-12 * max(scale, 1.0)
+        assert np.abs(W @ Z).max() <= 1e-12 * np.abs(W).max() * max(np.abs(Z).max(), 1.0)
+        np.testing.assert_array_equal(Z[perm[n:]], np.eye(d))
+        np.testing.assert_array_equal(t0[perm[n:]], 0.0)
+        np.testing.assert_array_equal(perm[n:], np.sort(perm[n:]))
+        np.testing.assert_array_equal(np.sort(perm), np.arange(m))
+        p, _, _ = lu(W.T)
+        np.testing.assert_array_equal(perm[:n], np.argmax(p, axis=0)[:n])
+        expected = abs(np.linalg.det(W[:, perm[:n]])) / np.prod(np.linalg.norm(W, axis=1))
+        assert ratio == pytest.approx(expected, rel=1e-10)
+        alone = run_null_space(W[None], r[None])
+        for x, y in zip(alone, (ratio, perm, Z, t0)):
+            np.testing.assert_array_equal(x[0], y)
 
 
 def test_null_space_of_a_rank_deficient_matrix_has_ratio_zero():
-    W = np.array([[1.0, 2.0, 3.0, 4.0], [2.0, 4.0, 6.0, 8.0]])
-    assert run_null_space(W, np.ones(2))[0] == pytest.approx(0.0, abs=1e-15)
-    W[1] = 0.0
-    assert run_null_space(W, np.ones(2))[0] == 0.0
+    W = np.array([[[1.0, 2.0, 3.0, 4.0], [2.0, 4.0, 6.0, 8.0]],  # dependent rows
+                  [[1.0, 2.0, 3.0, 4.0], [0.0, 0.0, 0.0, 0.0]],  # a zero row
+                  [[1.0, 2.0, 3.0, 4.0], [0.0, 1.0, 0.0, 1.0]]])
+    ratio, perm, _, _ = run_null_space(W, np.ones((3, 2)))
+    assert ratio[0] == pytest.approx(0.0, abs=1e-15)
+    assert ratio[1] == 0.0
+    np.testing.assert_array_equal(perm[2], [3, 2, 0, 1])  # pivots 4, then -0.75 of [-0.25, 0.5, -0.75, 0]
+    assert ratio[2] == pytest.approx(0.75 * 4 / np.prod(np.linalg.norm(W[2], axis=1)), rel=1e-15)
+
+
+def test_null_space_of_zero_square_matrices():
+    """m = n with every pivot zero (a lane that holds no pose): ratio 0, every index in range."""
+    ratio, perm, _, _ = run_null_space(np.zeros((3, 4, 4)), np.zeros((3, 4)))
+    np.testing.assert_array_equal(ratio, 0.0)
+    assert perm.min() >= 0 and perm.max() < 4

@@ -196,39 +196,48 @@ def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
 
 
 @nb.njit(cache=True, error_model="numpy")
-def balance_residual(W, t, rhs, fe) -> float:
-    """|W t - rhs|_inf over the largest term of the balance, for one pose.
+def balance_residual(W, t, rhs, fe, worst, scale, acc, lanes) -> None:
+    """|W t - rhs|_inf over the largest term of the balance, at a group of poses, one per lane.
 
-    ``rhs = f_e - f_cab``; the terms are f_e, f_cab and each W[:, i] t_i.
+    ``W`` (n, m, L), ``t`` (m, L), ``rhs = f_e - f_cab`` and ``fe`` (n, L);
+    the terms are f_e, f_cab and each W[:, i] t_i.  Writes the residuals to
+    ``worst`` (L,); ``scale`` and ``acc`` (L,) are scratch; ``lanes`` is L.  The lanes are
+    the innermost index, so that the compiler vectorises the loops over them.
     """
-    n, m = W.shape
-    scale = 1e-300
-    worst = 0.0
+    n, m = W.shape[0], W.shape[1]
+    for l in range(lanes):
+        scale[l] = 1e-300
+        worst[l] = 0.0
     for r in range(n):
-        acc = -rhs[r]
-        scale = max(scale, abs(fe[r]), abs(fe[r] - rhs[r]))
+        for l in range(lanes):
+            acc[l] = -rhs[r, l]
+            scale[l] = max(scale[l], abs(fe[r, l]), abs(fe[r, l] - rhs[r, l]))
         for i in range(m):
-            acc += W[r, i] * t[i]
-            scale = max(scale, abs(W[r, i] * t[i]))
-        worst = max(worst, abs(acc))
-    return worst / scale
+            for l in range(lanes):
+                term = W[r, i, l] * t[i, l]
+                acc[l] += term
+                scale[l] = max(scale[l], abs(term))
+        for l in range(lanes):
+            worst[l] = max(worst[l], abs(acc[l]))
+    for l in range(lanes):
+        worst[l] /= scale[l]
 
 
 @nb.njit(cache=True, error_model="numpy")
 def pose_scratch(m, n):
     """Per-thread scratch of :func:`solve_square_pose` for m cables and n DOF:
-    R, arm, chord, W, A, rhs, t, L, c, s."""
+    R, arm, chord, W, A, rhs, t, L, c, s, and ``lane`` (3, 1) for :func:`balance_residual`."""
     return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty((n, m)),
-            np.empty(n), np.empty(m), np.empty(m), np.empty(m), np.empty(m))
+            np.empty(n), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty((3, 1)))
 
 
 @nb.njit(cache=True, error_model="numpy")
 def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular_tol,
-                      R, arm, chord, W, A, rhs, t, L, c, s):
+                      R, arm, chord, W, A, rhs, t, L, c, s, lane):
     """Eq 26 at one pose, in chord forces: fills t, L, c, s (m,), returns (status, residual).
 
-    ``R`` (3, 3), ``arm``, ``chord`` (m, 3), ``W``, ``A`` (n, m) and ``rhs`` (n,)
-    are scratch.  Status 0 ok, 1 slack (some t < 0), 2 singular (t is NaN);
+    ``R`` (3, 3), ``arm``, ``chord`` (m, 3), ``W``, ``A`` (n, m), ``rhs`` (n,)
+    and ``lane`` (3, 1) are scratch.  Status 0 ok, 1 slack (some t < 0), 2 singular (t is NaN);
     the residual is |W t + f_cab - f_e|_inf over the largest term of the balance.
     """
     n, m = W.shape
@@ -247,7 +256,9 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     for i in range(m):
         if t[i] < 0.0:
             status = 1
-    return status, balance_residual(W, t, rhs, fe)
+    balance_residual(W.reshape((n, m, 1)), t.reshape((m, 1)), rhs.reshape((n, 1)), fe.reshape((n, 1)), lane[0],
+                     lane[1], lane[2], 1)
+    return status, lane[0, 0]
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
@@ -262,10 +273,11 @@ def _linear_square_kernel(position, rpy, anchors, attachments, w, fe, rows, sing
     residual = np.empty(P)
     nblocks = (P + block - 1) // block
     for blk in nb.prange(nblocks):
-        R, arm, chord, W, A, rhs, _, _, _, _ = pose_scratch(m, n)
+        R, arm, chord, W, A, rhs, _, _, _, _, lane = pose_scratch(m, n)
         for p in range(blk * block, min(P, (blk + 1) * block)):
             status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
-                                                       singular_tol, R, arm, chord, W, A, rhs, t[p], L[p], c[p], s[p])
+                                                       singular_tol, R, arm, chord, W, A, rhs, t[p], L[p], c[p], s[p],
+                                                       lane)
     return t, L, c, s, status, residual
 
 

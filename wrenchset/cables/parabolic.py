@@ -174,10 +174,10 @@ def _square_state_kernel(position, rpy, anchors, attachments, w, validity_weight
     residual = np.empty(P)
     nblocks = (P + block - 1) // block
     for blk in nb.prange(nblocks):
-        R, arm, chord, W, A, rhs, t, L, c, s = pose_scratch(m, n)
+        R, arm, chord, W, A, rhs, t, L, c, s, lane = pose_scratch(m, n)
         for p in range(blk * block, min(P, (blk + 1) * block)):
             status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
-                                                       singular_tol, R, arm, chord, W, A, rhs, t, L, c, s)
+                                                       singular_tol, R, arm, chord, W, A, rhs, t, L, c, s, lane)
             for i in range(m):
                 _store_state(out, p, i, t[i], c[i], s[i], L[i], w[i], validity_weight[i])
     return out, status, residual

@@ -49,84 +49,117 @@ _TINY = 1e-13
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def null_space(W, r, U, b, perm, X, Z, t0) -> float:
-    """A solution t0 of ``W t = r`` and a basis Z (m, d) of ker W.
+def null_space(U, b, perm, X, ratio, big, factor, pivot, mask, lanes) -> None:
+    """Solutions of ``W t = r`` and bases of ker W at a group of poses, one per lane.
 
     Gaussian elimination on W (n x m) with column pivoting (the LU
     factorisation of W^T with partial pivoting) picks n basic cables B and
-    leaves the d = m - n others free: with W P = [B N], t0 = P [B^-1 r; 0]
-    and Z = P [-B^-1 N; I], so that every solution is t0 + Z y, y being the
-    forces of the free cables.  Row k's pivot is its largest entry among the
-    cables not yet basic (the first of equal ones), and the free cables come
-    in increasing order.  Returns the Hadamard ratio of the basis,
-    |det B| / prod_k ||W_k,:|| in [0, 1] (zero: W is rank-deficient); t0 and
-    Z are only defined when it is positive.  ``U`` (n, m), ``b`` (n,),
-    ``perm`` (m,) and ``X`` (n, d + 1) are scratch.
+    leaves the d = m - n others free: with W P = [B N], every solution is
+    t = P ([B^-1 r; 0] + [-B^-1 N; I] y), y being the forces of the free
+    cables.  Row k's pivot is its largest entry among the cables not yet
+    basic (the first of equal ones), and the free cables come in increasing
+    order.
+
+    For lane l, on entry ``U[:, :, l]`` holds W and ``b[:, l]`` holds r (both
+    overwritten).  On return ``perm[:, l]`` lists the basic cables, in pivot
+    order, then the free ones; ``X[:, 0, l]`` = B^-1 r and ``X[:, 1:, l]`` =
+    -B^-1 N (:func:`scatter_null_space` makes t0 and Z of them); and
+    ``ratio[l]`` is the Hadamard ratio of the basis, |det B| / prod_k
+    ||W_k,:|| in [0, 1] (zero: W is rank-deficient; X is then undefined).
+    ``big``, ``factor`` (L,), ``pivot`` (L,) int64 and ``mask`` (m, L) are
+    scratch; ``lanes`` is L (a compile-time constant for a single pose).
+
+    The lanes are the innermost index of every array and every lane goes
+    through the same operations, so that the compiler vectorises the loops
+    over lanes.  The pivot chain of one pose is a sequence of dependent
+    searches, divisions and products whose latency a pose alone cannot
+    hide; the poses of a group fill each other's waits.  The columns stay in
+    place (a basic cable is masked out of the later searches and every row
+    update runs over all m columns), so that no store goes to an address
+    known only at run time.
     """
-    n, m = W.shape
+    n, m = U.shape[0], U.shape[1]
     d = m - n
-    norms2 = 1.0  # the product of the squared row norms: one square root, not n
+    for l in range(lanes):
+        ratio[l] = 1.0  # the product of the squared row norms, then its inverse square root
     for k in range(n):
-        norm2 = 0.0
+        for l in range(lanes):
+            big[l] = 0.0
         for i in range(m):
-            U[k, i] = W[k, i]
-            norm2 += W[k, i] * W[k, i]
-        if norm2 == 0.0:
-            return 0.0
-        norms2 *= norm2
-        b[k] = r[k]
-    ratio = 1.0 / np.sqrt(norms2)
-    # The columns stay in place: a cable once chosen as basic is masked out of the later searches
-    # (t0 holds the mask until the end), and every row update runs over all m columns.  Swapping
-    # columns instead would store to addresses known only at run time, after which the compiler
-    # can no longer forward the fixed-address values of U from store to load.
-    for i in range(m):
-        t0[i] = 1.0
-    for k in range(n):
-        big = 0.0
-        pj = 0
-        for j in range(m):
-            a = abs(U[k, j]) * t0[j]
-            take = a > big
-            big = a if take else big
-            pj = j if take else pj
-        if big == 0.0:
-            return 0.0
-        ratio *= big
-        t0[pj] = 0.0
-        perm[k] = pj
-        inv = 1.0 / U[k, pj]
-        for i in range(k + 1, n):
-            f = U[i, pj] * inv
-            for j in range(m):
-                U[i, j] -= f * U[k, j]
-            b[i] -= f * b[k]
-    free = n  # the free cables after the basic ones, in increasing order
+            for l in range(lanes):
+                big[l] += U[k, i, l] * U[k, i, l]
+        for l in range(lanes):
+            ratio[l] *= big[l]
+    for l in range(lanes):
+        ratio[l] = 1.0 / np.sqrt(ratio[l])  # inf for a zero row, whose zero pivot then zeroes it
     for j in range(m):
-        if t0[j] != 0.0:
-            perm[free] = j
-            free += 1
+        for l in range(lanes):
+            mask[j, l] = 1.0
+    for k in range(n):
+        for l in range(lanes):
+            big[l] = 0.0
+            pivot[l] = 0
+        for j in range(m):
+            for l in range(lanes):
+                a = abs(U[k, j, l]) * mask[j, l]
+                take = a > big[l]
+                big[l] = a if take else big[l]
+                pivot[l] = j if take else pivot[l]
+        for l in range(lanes):
+            ratio[l] = ratio[l] * big[l] if big[l] > 0.0 else 0.0
+            mask[pivot[l], l] = 0.0
+            perm[k, l] = pivot[l]
+            factor[l] = 1.0 / U[k, pivot[l], l]
+        for i in range(k + 1, n):
+            for l in range(lanes):
+                big[l] = U[i, pivot[l], l] * factor[l]
+            for j in range(m):
+                for l in range(lanes):
+                    U[i, j, l] -= big[l] * U[k, j, l]
+            for l in range(lanes):
+                b[i, l] -= big[l] * b[k, l]
+    for l in range(lanes):
+        free = n
+        for j in range(m):
+            # free < m: a lane with a zero pivot (ratio 0) may have chosen the same cable twice
+            if mask[j, l] != 0.0 and free < m:
+                perm[free, l] = j
+                free += 1
     # B^-1 [r, -N] by back substitution on U, triangular in the columns perm[:n]
     for k in range(n):
-        X[k, 0] = b[k]
+        for l in range(lanes):
+            X[k, 0, l] = b[k, l]
         for j in range(d):
-            X[k, j + 1] = -U[k, perm[n + j]]
+            for l in range(lanes):
+                X[k, j + 1, l] = -U[k, perm[n + j, l], l]
     for k in range(n - 1, -1, -1):
-        inv = 1.0 / U[k, perm[k]]
+        for l in range(lanes):
+            factor[l] = 1.0 / U[k, perm[k, l], l]
+        for i in range(k + 1, n):
+            for l in range(lanes):
+                big[l] = U[k, perm[i, l], l]
+            for j in range(d + 1):
+                for l in range(lanes):
+                    X[k, j, l] -= big[l] * X[i, j, l]
         for j in range(d + 1):
-            acc = X[k, j]
-            for l in range(k + 1, n):
-                acc -= U[k, perm[l]] * X[l, j]
-            X[k, j] = acc * inv
+            for l in range(lanes):
+                X[k, j, l] *= factor[l]
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def scatter_null_space(perm, X, l, Z, t0) -> None:
+    """t0 (m,) and Z (m, d) of lane ``l`` of :func:`null_space`: a solution of
+    W t = r and a basis of ker W, every solution being t0 + Z y."""
+    m, d = Z.shape
+    n = m - d
     for k in range(n):
-        t0[perm[k]] = X[k, 0]
+        t0[perm[k, l]] = X[k, 0, l]
         for j in range(d):
-            Z[perm[k], j] = X[k, j + 1]
+            Z[perm[k, l], j] = X[k, j + 1, l]
     for k in range(d):
-        t0[perm[n + k]] = 0.0
+        t0[perm[n + k, l]] = 0.0
         for j in range(d):
-            Z[perm[n + k], j] = 1.0 if j == k else 0.0
-    return ratio
+            Z[perm[n + k, l], j] = 1.0 if j == k else 0.0
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

@@ -23,7 +23,7 @@ robot arrays (:func:`wrenchset.geometry.pose_chords`,
 :func:`wrenchset.statics.balance_residual`),
 so that nothing of size (P, n, m) is ever stored.  The optimisation itself is
 in :mod:`wrenchset.distribution._kernels`: a null-space reduction to m - n
-unknowns, then the dual active-set method of Goldfarb and Idnani (QP) or a
+unknowns (for a group of poses at once), then the dual active-set method of Goldfarb and Idnani (QP) or a
 feasibility projection followed by a primal simplex pass (LP).  The result is
 the optimum that the KKT conditions define (to rounding) or the verdict
 "infeasible"; a degenerate pose gets the status ``singular``.
@@ -73,6 +73,9 @@ _MIN_NORM = 0
 #: of loading that kernel from numba's cache.
 SPECIALIZE_BATCH = 500_000
 
+#: Poses whose eliminations run together in the batch kernel, one per SIMD lane of its loops.
+LANES = 32
+
 
 class NativeStatus(IntEnum):
     """Outcome of the native solver at one pose."""
@@ -103,24 +106,37 @@ _UNBOUNDED = 2
 
 # --------------------------------------------------------------------------- kernel
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _work_arrays(m, n):
-    """The work arrays of one pose solve for m cables and n DOF (d = m - n):
-    R3 (3, 3), arm, chord (m, 3), W (n, m), rhs (n,), L, c, s, lo, hi (m,),
-    bcode (m,) int8, h, g (m,), U (n, m), b (n,), perm (m,) int64,
-    X (n, d + 1), Z (m, d), t0 (m,), G (d, d), a (d,), J, Rg (d, d), y (d,),
-    t (m,), dv, z, r (d,), u (d + 1,), active (d + 1,) int64, in_set (2 m,)
-    int8, pos, ang (3,).
+def _work_arrays(m, n, lanes):
+    """The work arrays of the pose solve for m cables and n DOF (d = m - n), whose eliminations run
+    ``lanes`` poses at a time (:func:`~wrenchset.distribution._kernels.null_space`).
+
+    Of one pose: R3 (3, 3), arm, chord (m, 3), W (n, m), rhs (n,), L, c, s,
+    lo, hi (m,), bcode (m,) int8, h, g (m,), Z (m, d), t0 (m,), G (d, d),
+    a (d,), J, Rg (d, d), y (d,), t (m,), dv, z, r (d,), u (d + 1,),
+    active (d + 1,) int64, in_set (2 m,) int8, pos, ang (3,).  Of a group of
+    poses, one per lane: U (n, m, L), b (n, L), perm (m, L) int64,
+    X (n, d + 1, L), ratio, big, factor (L,), pivot (L,) int64, mask (m, L)
+    for the elimination; W_l (n, m, L), rhs_l, fe_l (n, L), t_l (m, L) and
+    lane (3, L) for the residuals (:func:`wrenchset.statics.balance_residual`);
+    and bounds_l (5, m, L), what the pose solve after the elimination needs
+    of the pose before it: lo, hi, cos, sin and length.
 
     Allocated each on its own with the sizes given, so that where m and n
-    are compile-time constants the compiler sees every shape.
+    are compile-time constants the compiler sees every shape.  The group's
+    arrays are zeroed, so that a lane that holds no pose computes on finite
+    numbers.
     """
     d = m - n
-    return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(m),
+    pose = (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(m),
             np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.zeros(m, dtype=np.int8), np.empty(m),
-            np.empty(m), np.empty((n, m)), np.empty(n), np.empty(m, dtype=np.int64), np.empty((n, d + 1)),
-            np.empty((m, d)), np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)), np.empty((d, d)),
-            np.empty(d), np.empty(m), np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1),
+            np.empty(m), np.empty((m, d)), np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)),
+            np.empty((d, d)), np.empty(d), np.empty(m), np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1),
             np.empty(d + 1, dtype=np.int64), np.zeros(2 * m, dtype=np.int8), np.empty(3), np.empty(3))
+    group = (np.zeros((n, m, lanes)), np.zeros((n, lanes)), np.zeros((m, lanes), dtype=np.int64),
+             np.zeros((n, d + 1, lanes)), np.zeros(lanes), np.zeros(lanes), np.zeros(lanes),
+             np.zeros(lanes, dtype=np.int64), np.zeros((m, lanes)), np.zeros((n, m, lanes)), np.zeros((n, lanes)),
+             np.zeros((n, lanes)), np.zeros((m, lanes)), np.zeros((3, lanes)), np.zeros((5, m, lanes)))
+    return pose, group
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -131,7 +147,7 @@ def _take(buf, start, size):
 def _inlined(kernel):
     """``kernel`` compiled to be inlined into the pose solve, where the compiler knows the sizes of the
     work arrays once m and n are constants (a call would hide them)."""
-    return nb.njit(cache=True, error_model="numpy", inline="always")(kernel.py_func)
+    return nb.njit(cache=True, error_model="numpy", inline="always")(getattr(kernel, "py_func", kernel))
 
 
 _pose_chords, _columns_into, _residual = _inlined(pose_chords), _inlined(_columns), _inlined(balance_residual)
@@ -181,134 +197,184 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
     lengths for the axial stiffnesses ``ea`` (m,) [N] to ``slack`` (P, m)
     when these have P columns / rows (NaN where EA is not finite).
 
-    ``sizes`` = (m_token, n_token): each a tuple of m (n) zeros, whose length
-    numba compiles in as a constant, or empty, and the size is read from the
-    arrays.  With both, every loop of the pose solve has a fixed trip count
+    ``sizes`` = (m_token, n_token, lane_token): each a tuple of m (n, lanes)
+    zeros, whose length numba compiles in as a constant, or empty, and the
+    size is read from the arrays (the batch reads the lanes at run time: the
+    compiler vectorises loops of unknown trip count, and unrolls fixed ones).  With both, every loop of the pose solve has a fixed trip count
     (see :func:`solve_native`'s ``specialize``); the work arrays, allocated
     here with those sizes, have shapes the compiler sees.
+
+    The poses go in groups of as many as the work arrays have lanes
+    (:data:`LANES` in a batch, one for :func:`solve_pose_into`): the balance
+    and the bounds pose by pose, the elimination of the whole group at once,
+    the reduced QP pose by pose, and the residuals of the group at once.  The
+    elimination and the residual are chains of dependent operations whose
+    latency one pose cannot hide; run on a group, with the poses as the
+    innermost index, they are vectorised and the poses fill each other's
+    waits (on the shipped 8-cable robot the pose solve went from 793 to 722
+    ns per pose on one thread, the results the same to the bit).
 
     The work arrays are unpacked once and the pose solve is written out in the
     loop rather than called: numba counts a reference on every array a
     function binds, an atomic operation per array and per pose that cost as
-    much as the geometry and the bounds together.
+    much as the geometry and the bounds together.  For the same reason the
+    group's arrays are indexed by lane rather than sliced into views.
     """
     anchors, attachments, w, tmin, tmax, ea = cables
-    m_token, n_token = sizes
+    m_token, n_token, lane_token = sizes
     m = len(m_token) if len(m_token) > 0 else anchors.shape[0]
     n = len(n_token) if len(n_token) > 0 else rows.shape[0]
-    S = _work_arrays(m, n) if work is None else work
-    (R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, U, b, perm, X, Z, t0, G, a, J, Rg, y, t, dv, z, r, u,
-     active, in_set, pos, ang) = S
+    S = _work_arrays(m, n, LANES) if work is None else work
+    ((R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active, in_set,
+      pos, ang), (U, b, perm, X, ratio, big, factor, pivot, mask, W_l, rhs_l, fe_l, t_l, lane_res, bounds_l)) = S
+    lanes = len(lane_token) if len(lane_token) > 0 else ratio.shape[0]
     feas_rtol, pivot_rtol, singular_tol, max_iter = tols
     t_out, tau_out, status, code, cable, active_out, iterations, residual = outputs
     length, cos_beta, sin_beta, state, slack = extras
     geometry = length.shape[0] > 0
-    for p in range(first, last):
-        for k in range(3):
-            pos[k] = position[p, k]
-            ang[k] = rpy[p, k]
-        _pose_chords(pos, ang, anchors, attachments, R3, arm, chord)
-        zero = -1
-        for i in range(m):
-            if chord[i, 0] == 0.0 and chord[i, 1] == 0.0 and chord[i, 2] == 0.0:
-                zero = i
-                break
-        if zero >= 0:
-            _fail(p, K.INFEASIBLE_BOUNDS, _ZERO_CHORD, zero, 0, status, code, cable, iterations, residual, t_out,
-                  tau_out, active_out, state, slack)
+    for group in range(first, last, lanes):
+        count = min(lanes, last - group)
+        # the balance and the bounds, pose by pose: a pose that fails here gets its status, and
+        # the elimination of its lane is not read
+        for lane in range(count):
+            p = group + lane
+            status[p] = K.OPTIMAL
+            for k in range(3):
+                pos[k] = position[p, k]
+                ang[k] = rpy[p, k]
+            _pose_chords(pos, ang, anchors, attachments, R3, arm, chord)
+            zero = -1
+            for i in range(m):
+                if chord[i, 0] == 0.0 and chord[i, 1] == 0.0 and chord[i, 2] == 0.0:
+                    zero = i
+                    break
+            if zero >= 0:
+                _fail(p, K.INFEASIBLE_BOUNDS, _ZERO_CHORD, zero, 0, status, code, cable, iterations, residual,
+                      t_out, tau_out, active_out, state, slack)
+                if geometry:
+                    for i in range(m):
+                        length[p, i] = cos_beta[p, i] = sin_beta[p, i] = np.nan
+                continue
+            for k in range(n):
+                rhs[k] = fe[p, k]
+            if weight != 0.0:
+                # [0, 0, -weight] at arm Q com: moment (arm_y F_z, -arm_x F_z, 0)
+                ax = R3[0, 0] * com[0] + R3[0, 1] * com[1] + R3[0, 2] * com[2]
+                ay = R3[1, 0] * com[0] + R3[1, 1] * com[1] + R3[1, 2] * com[2]
+                for k in range(n):
+                    row = rows[k]
+                    if row == 2:
+                        rhs[k] -= weight
+                    elif row == 3:
+                        rhs[k] -= ay * weight
+                    elif row == 4:
+                        rhs[k] += ax * weight
+            _columns_into(arm, chord, w, rows, W, rhs, L, c, s)
             if geometry:
                 for i in range(m):
-                    length[p, i] = cos_beta[p, i] = sin_beta[p, i] = np.nan
-            continue
-        for k in range(n):
-            rhs[k] = fe[p, k]
-        if weight != 0.0:
-            # [0, 0, -weight] at arm Q com: moment (arm_y F_z, -arm_x F_z, 0)
-            ax = R3[0, 0] * com[0] + R3[0, 1] * com[1] + R3[0, 2] * com[2]
-            ay = R3[1, 0] * com[0] + R3[1, 1] * com[1] + R3[1, 2] * com[2]
+                    length[p, i] = L[i]
+                    cos_beta[p, i] = c[i]
+                    sin_beta[p, i] = s[i]
+            cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, lo, hi, bcode)
+            empty = -1
+            for i in range(m):
+                if bcode[i] != 0:
+                    empty = i
+                    break
+            if empty >= 0:
+                _fail(p, K.INFEASIBLE_BOUNDS, bcode[empty], empty, 0, status, code, cable, iterations, residual,
+                      t_out, tau_out, active_out, state, slack)
+                continue
             for k in range(n):
-                row = rows[k]
-                if row == 2:
-                    rhs[k] -= weight
-                elif row == 3:
-                    rhs[k] -= ay * weight
-                elif row == 4:
-                    rhs[k] += ax * weight
-        _columns_into(arm, chord, w, rows, W, rhs, L, c, s)
-        if geometry:
+                rhs_l[k, lane] = rhs[k]
+                fe_l[k, lane] = fe[p, k]
+                for i in range(m):
+                    W_l[k, i, lane] = W[k, i]
             for i in range(m):
-                length[p, i] = L[i]
-                cos_beta[p, i] = c[i]
-                sin_beta[p, i] = s[i]
-        cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, lo, hi, bcode)
-        empty = -1
-        for i in range(m):
-            if bcode[i] != 0:
-                empty = i
-                break
-        if empty >= 0:
-            _fail(p, K.INFEASIBLE_BOUNDS, bcode[empty], empty, 0, status, code, cable, iterations, residual, t_out,
-                  tau_out, active_out, state, slack)
-            continue
-        if not K.null_space(W, rhs, U, b, perm, X, Z, t0) >= singular_tol:
-            _fail(p, K.SINGULAR, _RANK_DEFICIENT, -1, 0, status, code, cable, iterations, residual, t_out, tau_out,
-                  active_out, state, slack)
-            continue
-        scale = 0.0
-        for i in range(m):
-            scale = max(scale, abs(t0[i]), lo[i])
-            if hi[i] < np.inf:
-                scale = max(scale, hi[i])
-        feas_tol = feas_rtol * scale
-        q_ref = p % ref.shape[0]
-        if objective == _MIN_NORM:
+                bounds_l[0, i, lane] = lo[i]
+                bounds_l[1, i, lane] = hi[i]
+                bounds_l[2, i, lane] = c[i]
+                bounds_l[3, i, lane] = s[i]
+                bounds_l[4, i, lane] = L[i]
+        for k in range(n):
+            for l in range(lanes):
+                b[k, l] = rhs_l[k, l]
             for i in range(m):
-                target = ref[q_ref, i]
-                if target != target:  # NaN: the middle of the bounds of tau_x
-                    target = c[i] * (0.5 * (lo[i] + hi[i]) if hi[i] < np.inf else lo[i])
-                h[i] = weights[i] * c[i] * c[i]
-                g[i] = -weights[i] * c[i] * target
-            K.reduced_objective(Z, t0, h, g, G, a)
-            if not K.inverse_cholesky(G, J, pivot_rtol):
-                _fail(p, K.SINGULAR, _UNDETERMINED_VERTICAL, -1, 0, status, code, cable, iterations, residual, t_out,
+                for l in range(lanes):
+                    U[k, i, l] = W_l[k, i, l]
+        K.null_space(U, b, perm, X, ratio, big, factor, pivot, mask, lanes)
+        for lane in range(count):
+            p = group + lane
+            if status[p] != K.OPTIMAL:
+                continue
+            if not ratio[lane] >= singular_tol:
+                _fail(p, K.SINGULAR, _RANK_DEFICIENT, -1, 0, status, code, cable, iterations, residual, t_out,
                       tau_out, active_out, state, slack)
                 continue
-            _unconstrained_minimum(J, a, y)
-            st, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, feas_tol,
-                                             max_iter)
-        else:
+            K.scatter_null_space(perm, X, lane, Z, t0)
             for i in range(m):
-                h[i] = 0.0
-                g[i] = c[i]
-            K.reduced_objective(Z, t0, h, g, G, a)
-            _far_point(a, 4.0 * np.sqrt(m) * scale, J, y)
-            st, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, feas_tol,
-                                             max_iter)
-            if st == K.OPTIMAL:
-                st, q, more = K.primal_lp_pass(Z, t0, lo, hi, a, J, Rg, y, t, dv, z, r, u, active, in_set, q,
-                                               max_iter)
-                iters += more
-        if st != K.OPTIMAL:
-            cd = 0 if st == K.INFEASIBLE else (_ITERATION_CAP if iters > max_iter else _UNBOUNDED)
-            _fail(p, st, cd, -1, iters, status, code, cable, iterations, residual, t_out, tau_out, active_out, state,
-                  slack)
-            continue
-        status[p] = K.OPTIMAL
-        code[p] = 0
-        cable[p] = -1
-        iterations[p] = iters
-        for i in range(m):
-            t_out[p, i] = t[i]
-            tau_out[p, i] = t[i] * c[i]
-            active_out[p, i] = 0
-        for k in range(q):
-            active_out[p, active[k] >> 1] = -1 if (active[k] & 1) == 0 else 1
-        residual[p] = _residual(W, t, rhs, fe[p])
-        if state.shape[1] > 0:
+                lo[i] = bounds_l[0, i, lane]
+                hi[i] = bounds_l[1, i, lane]
+                c[i] = bounds_l[2, i, lane]
+            scale = 0.0
             for i in range(m):
-                _store_state(state, p, i, t[i], c[i], s[i], L[i], w[i], w[i])
-                slack[p, i] = (unstrained_one(state[2, p, i], state[0, p, i], state[1, p, i], w[i], ea[i])
-                               if ea[i] < np.inf else np.nan)
+                scale = max(scale, abs(t0[i]), lo[i])
+                if hi[i] < np.inf:
+                    scale = max(scale, hi[i])
+            feas_tol = feas_rtol * scale
+            q_ref = p % ref.shape[0]
+            if objective == _MIN_NORM:
+                for i in range(m):
+                    target = ref[q_ref, i]
+                    if target != target:  # NaN: the middle of the bounds of tau_x
+                        target = c[i] * (0.5 * (lo[i] + hi[i]) if hi[i] < np.inf else lo[i])
+                    h[i] = weights[i] * c[i] * c[i]
+                    g[i] = -weights[i] * c[i] * target
+                K.reduced_objective(Z, t0, h, g, G, a)
+                if not K.inverse_cholesky(G, J, pivot_rtol):
+                    _fail(p, K.SINGULAR, _UNDETERMINED_VERTICAL, -1, 0, status, code, cable, iterations, residual,
+                          t_out, tau_out, active_out, state, slack)
+                    continue
+                _unconstrained_minimum(J, a, y)
+                st, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, feas_tol,
+                                                 max_iter)
+            else:
+                for i in range(m):
+                    h[i] = 0.0
+                    g[i] = c[i]
+                K.reduced_objective(Z, t0, h, g, G, a)
+                _far_point(a, 4.0 * np.sqrt(m) * scale, J, y)
+                st, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, feas_tol,
+                                                 max_iter)
+                if st == K.OPTIMAL:
+                    st, q, more = K.primal_lp_pass(Z, t0, lo, hi, a, J, Rg, y, t, dv, z, r, u, active, in_set, q,
+                                                   max_iter)
+                    iters += more
+            if st != K.OPTIMAL:
+                cd = 0 if st == K.INFEASIBLE else (_ITERATION_CAP if iters > max_iter else _UNBOUNDED)
+                _fail(p, st, cd, -1, iters, status, code, cable, iterations, residual, t_out, tau_out, active_out,
+                      state, slack)
+                continue
+            status[p] = K.OPTIMAL
+            code[p] = 0
+            cable[p] = -1
+            iterations[p] = iters
+            for i in range(m):
+                t_out[p, i] = t[i]
+                tau_out[p, i] = t[i] * c[i]
+                active_out[p, i] = 0
+                t_l[i, lane] = t[i]
+            for k in range(q):
+                active_out[p, active[k] >> 1] = -1 if (active[k] & 1) == 0 else 1
+            if state.shape[1] > 0:
+                for i in range(m):
+                    _store_state(state, p, i, t[i], c[i], bounds_l[3, i, lane], bounds_l[4, i, lane], w[i], w[i])
+                    slack[p, i] = (unstrained_one(state[2, p, i], state[0, p, i], state[1, p, i], w[i], ea[i])
+                                   if ea[i] < np.inf else np.nan)
+        _residual(W_l, t_l, rhs_l, fe_l, lane_res[0], lane_res[1], lane_res[2], lanes)
+        for lane in range(count):
+            if status[group + lane] == K.OPTIMAL:
+                residual[group + lane] = lane_res[0, lane]
 
 
 #: the same code inlined into the one-pose entry point, where a call with its work arrays
@@ -368,7 +434,7 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
 @nb.njit(cache=True, error_model="numpy")
 def pose_work(m, n):
     """Work arrays of :func:`solve_pose_into`: the pose solve's and the one-pose outputs."""
-    return _work_arrays(m, n), np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1)
+    return _work_arrays(m, n, 1), np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -432,7 +498,8 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
                      int(objective), weights, ref.reshape((1, m)), (feas, pivot, singular, int(max_iter)),
                      S,
                      (out[0].reshape((1, m)), out[1].reshape((1, m)), status, code, cable, active.reshape((1, m)),
-                      iterations, residual), (no_geometry, no_geometry, no_geometry, no_state, no_geometry), ((), ()))
+                      iterations, residual), (no_geometry, no_geometry, no_geometry, no_state, no_geometry),
+                     ((), (), (0,)))
     info[0] = status[0]
     info[1] = code[0]
     info[2] = cable[0]
@@ -588,14 +655,14 @@ def _tolerances():
         int(tol.distribution_max_iter)
 
 
-def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple[int, ...]]:
+def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]:
     """Tuples whose lengths the kernel compiles in as m and n; an empty one leaves the size to run time.
 
     n is always compiled in: it is 3 or 6, so that this costs at most two
     compilations, and it made the batch a few per cent faster (1.95 against
     1.83 million poses/s side by side on the shipped 8-cable robot).
     """
-    return ((0,) * robot.m if specialize else (), (0,) * robot.n)
+    return ((0,) * robot.m if specialize else (), (0,) * robot.n, ())
 
 
 def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None, *, objective: str = "min-norm",
