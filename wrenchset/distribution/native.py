@@ -118,8 +118,11 @@ def _work_arrays(m, n, lanes):
     X (n, d + 1, L), ratio, big, factor (L,), pivot (L,) int64, mask (m, L)
     for the elimination; W_l (n, m, L), rhs_l, fe_l (n, L), t_l (m, L) and
     lane (3, L) for the residuals (:func:`wrenchset.statics.balance_residual`);
-    and bounds_l (5, m, L), what the pose solve after the elimination needs
-    of the pose before it: lo, hi, cos, sin and length.
+    bounds_l (5, m, L): lo, hi, cos, sin and length, with cable_l (3, m, L)
+    (rho g, tension_min and tension_max repeated over the lanes) and
+    bcode_l (m, L) int8 for the bounds of the group
+    (:func:`wrenchset.bounds.cable_bounds_into` on them as arrays of m L
+    cables).
 
     Allocated each on its own with the sizes given, so that where m and n
     are compile-time constants the compiler sees every shape.  The group's
@@ -135,7 +138,8 @@ def _work_arrays(m, n, lanes):
     group = (np.zeros((n, m, lanes)), np.zeros((n, lanes)), np.zeros((m, lanes), dtype=np.int64),
              np.zeros((n, d + 1, lanes)), np.zeros(lanes), np.zeros(lanes), np.zeros(lanes),
              np.zeros(lanes, dtype=np.int64), np.zeros((m, lanes)), np.zeros((n, m, lanes)), np.zeros((n, lanes)),
-             np.zeros((n, lanes)), np.zeros((m, lanes)), np.zeros((3, lanes)), np.zeros((5, m, lanes)))
+             np.zeros((n, lanes)), np.zeros((m, lanes)), np.zeros((3, lanes)), np.zeros((5, m, lanes)),
+             np.zeros((3, m, lanes)), np.zeros((m, lanes), dtype=np.int8))
     return pose, group
 
 
@@ -200,9 +204,10 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
     ``sizes`` = (m_token, n_token, lane_token): each a tuple of m (n, lanes)
     zeros, whose length numba compiles in as a constant, or empty, and the
     size is read from the arrays (the batch reads the lanes at run time: the
-    compiler vectorises loops of unknown trip count, and unrolls fixed ones).  With both, every loop of the pose solve has a fixed trip count
-    (see :func:`solve_native`'s ``specialize``); the work arrays, allocated
-    here with those sizes, have shapes the compiler sees.
+    compiler vectorises loops of unknown trip count, and unrolls fixed ones).
+    With m and n, every loop over cables and DOF has a fixed trip count (see
+    :func:`solve_native`'s ``specialize``); the work arrays, allocated here
+    with those sizes, have shapes the compiler sees.
 
     The poses go in groups of as many as the work arrays have lanes
     (:data:`LANES` in a batch, one for :func:`solve_pose_into`): the balance
@@ -226,16 +231,30 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
     n = len(n_token) if len(n_token) > 0 else rows.shape[0]
     S = _work_arrays(m, n, LANES) if work is None else work
     ((R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active, in_set,
-      pos, ang), (U, b, perm, X, ratio, big, factor, pivot, mask, W_l, rhs_l, fe_l, t_l, lane_res, bounds_l)) = S
+      pos, ang), (U, b, perm, X, ratio, big, factor, pivot, mask, W_l, rhs_l, fe_l, t_l, lane_res, bounds_l, cable_l,
+                  bcode_l)) = S
     lanes = len(lane_token) if len(lane_token) > 0 else ratio.shape[0]
+    for i in range(m):
+        for l in range(lanes):
+            cable_l[0, i, l] = w[i]
+            cable_l[1, i, l] = tmin[i]
+            cable_l[2, i, l] = tmax[i]
+    # the bounds of a group in one call, its m L cables as flat arrays: a loop long enough to vectorise
+    cables_of_group = m * lanes
+    lo_f, hi_f = bounds_l[0].reshape(cables_of_group), bounds_l[1].reshape(cables_of_group)
+    c_f, s_f, L_f = (bounds_l[2].reshape(cables_of_group), bounds_l[3].reshape(cables_of_group),
+                     bounds_l[4].reshape(cables_of_group))
+    w_f, tmin_f, tmax_f = (cable_l[0].reshape(cables_of_group), cable_l[1].reshape(cables_of_group),
+                           cable_l[2].reshape(cables_of_group))
+    bcode_f = bcode_l.reshape(cables_of_group)
     feas_rtol, pivot_rtol, singular_tol, max_iter = tols
     t_out, tau_out, status, code, cable, active_out, iterations, residual = outputs
     length, cos_beta, sin_beta, state, slack = extras
     geometry = length.shape[0] > 0
     for group in range(first, last, lanes):
         count = min(lanes, last - group)
-        # the balance and the bounds, pose by pose: a pose that fails here gets its status, and
-        # the elimination of its lane is not read
+        # the balance pose by pose, then the bounds of the group: a pose that fails here gets its
+        # status, and what the group computes in its lane is not read
         for lane in range(count):
             p = group + lane
             status[p] = K.OPTIMAL
@@ -275,27 +294,25 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
                     length[p, i] = L[i]
                     cos_beta[p, i] = c[i]
                     sin_beta[p, i] = s[i]
-            cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, lo, hi, bcode)
-            empty = -1
-            for i in range(m):
-                if bcode[i] != 0:
-                    empty = i
-                    break
-            if empty >= 0:
-                _fail(p, K.INFEASIBLE_BOUNDS, bcode[empty], empty, 0, status, code, cable, iterations, residual,
-                      t_out, tau_out, active_out, state, slack)
-                continue
             for k in range(n):
                 rhs_l[k, lane] = rhs[k]
                 fe_l[k, lane] = fe[p, k]
                 for i in range(m):
                     W_l[k, i, lane] = W[k, i]
             for i in range(m):
-                bounds_l[0, i, lane] = lo[i]
-                bounds_l[1, i, lane] = hi[i]
                 bounds_l[2, i, lane] = c[i]
                 bounds_l[3, i, lane] = s[i]
                 bounds_l[4, i, lane] = L[i]
+        cable_bounds_into(L_f, c_f, s_f, w_f, tmin_f, tmax_f, validity_k, lo_f, hi_f, bcode_f)
+        for lane in range(count):
+            p = group + lane
+            if status[p] != K.OPTIMAL:
+                continue
+            for i in range(m):
+                if bcode_l[i, lane] != 0:
+                    _fail(p, K.INFEASIBLE_BOUNDS, bcode_l[i, lane], i, 0, status, code, cable, iterations, residual,
+                          t_out, tau_out, active_out, state, slack)
+                    break
         for k in range(n):
             for l in range(lanes):
                 b[k, l] = rhs_l[k, l]
