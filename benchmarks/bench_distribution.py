@@ -263,7 +263,8 @@ STAGES = ("geometry and W_u (pose_chords, _columns)", "bounds (cable_bounds_into
 def stage_costs(robot, poses, fe, repeat: int) -> tuple[list[float], float]:
     """CPU ns per pose of each stage of the pose solve on one thread (differences of cumulative
     runs, taken in turn in every round so that a change of machine load hits them alike), and of
-    the full solve_native on one thread beside them."""
+    the full solve_native on one thread beside them (both with m read at run time, as
+    ``specialize=False``)."""
     args = (np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), np.ascontiguousarray(fe),
             *_robot_arrays(robot)[:5], np.array(robot.wrench_rows, dtype=np.int64))
     threads = numba.get_num_threads()
@@ -275,7 +276,7 @@ def stage_costs(robot, poses, fe, repeat: int) -> tuple[list[float], float]:
         for _ in range(repeat):
             for upto in range(len(STAGES)):
                 runs[upto].append(time_batch(lambda: _stage_kernel(*args, upto, 256), 1)[1])
-            runs[-1].append(time_batch(lambda: solve_native(robot, poses, fe), 1)[1])
+            runs[-1].append(time_batch(lambda: solve_native(robot, poses, fe, specialize=False), 1)[1])
     finally:
         numba.set_num_threads(threads)
     per_pose = [float(np.median(r)) / len(poses) * 1e9 for r in runs]
@@ -346,13 +347,13 @@ def main(argv=None) -> None:
         f"CPU {b_cpu / args.poses * 1e9:,.0f} ns per pose")
 
     stage_poses = min(args.poses, 200_000)
-    print(f"\nstages of the pose solve on one thread, CPU per pose ({stage_poses:,} poses, medians of rounds "
-          "that run every stage in turn)")
+    print(f"\nstages of the pose solve on one thread, CPU per pose ({stage_poses:,} poses, m read at run time, "
+          "medians of rounds that run every stage in turn)")
     stages, full = stage_costs(robot, poses[:stage_poses], fe[:stage_poses], args.repeat)
     for name, ns in zip(STAGES, stages):
         row(f"  {name}", f"{ns:,.0f} ns")
     row("  sum of the stages", f"{sum(stages):,.0f} ns")
-    row("  solve_native on one thread (stages + writing the results)", f"{full:,.0f} ns",
+    row("  solve_native(specialize=False) on one thread", f"{full:,.0f} ns",
         f"{1e9 / full:,.0f} poses/s per thread")
 
     count = min(args.subset, args.poses)
