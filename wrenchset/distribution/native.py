@@ -73,8 +73,9 @@ _MIN_NORM = 0
 #: of loading that kernel from numba's cache.
 SPECIALIZE_BATCH = 500_000
 
-#: Poses whose eliminations run together in the batch kernel, one per SIMD lane of its loops.
-LANES = 32
+#: Poses whose eliminations run together in the batch kernel, the innermost index of its group arrays
+#: (on the shipped 8-cable robot 64 was the fastest of 16, 32, 64, 128 and 256: see docs/distribution.md).
+LANES = 64
 
 
 class NativeStatus(IntEnum):
@@ -216,8 +217,8 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
     elimination and the residual are chains of dependent operations whose
     latency one pose cannot hide; run on a group, with the poses as the
     innermost index, they are vectorised and the poses fill each other's
-    waits (on the shipped 8-cable robot the pose solve went from 793 to 722
-    ns per pose on one thread, the results the same to the bit).
+    waits (on the shipped 8-cable robot, one thread, m compiled in, the pose
+    solve went from 836 to 656 ns, the results the same to the bit).
 
     The work arrays are unpacked once and the pose solve is written out in the
     loop rather than called: numba counts a reference on every array a
