@@ -198,15 +198,19 @@ print({{"seconds": elapsed, "cache_misses": misses}})
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, upto, block):
     """The stages of the native pose solve, cumulatively up to ``upto`` (0: geometry and W_u;
-    1: + bounds; 2: + elimination, a group of LANES poses at a time; 3: + reduced QP and its
+    1: + bounds, a group at a time; 2: + elimination, a group of LANES poses at a time; 3: + reduced QP and its
     Cholesky; 4: + dual active set; 5: + residual, a group at a time), in the kernel's own loop
     over groups of poses, so that differences of CPU time give each stage."""
     P, m, n = position.shape[0], anchors.shape[0], rows.shape[0]
     sink = np.zeros(P)
     for blk in numba.prange((P + block - 1) // block):
-        ((R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active,
-          in_set, _, _), (U, b, perm, X, ratio, big, factor, pivot, mask, W_l, rhs_l, fe_l, t_l, res, bounds_l)) = \
-            _work_arrays(m, n, LANES)
+        ((R3, arm, chord, W, rhs, L, c, s, lo, hi, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active,
+          in_set, _, _), (U, b, perm, X, ratio, big, factor, pivot, mask, W_l, rhs_l, fe_l, t_l, res, bounds_l,
+                          cable_l, bcode_l)) = _work_arrays(m, n, LANES)
+        for i in range(m):
+            for l in range(LANES):
+                cable_l[0, i, l], cable_l[1, i, l], cable_l[2, i, l] = w[i], tmin[i], tmax[i]
+        flat = m * LANES
         for group in range(blk * block, min(P, (blk + 1) * block), LANES):
             count = min(LANES, P - group, (blk + 1) * block - group)
             for lane in range(count):
@@ -220,12 +224,12 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
                     fe_l[k, lane] = fe[p, k]
                     for i in range(m):
                         W_l[k, i, lane] = U[k, i, lane] = W[k, i]
-                if upto >= 1:
-                    cable_bounds_into(L, c, s, w, tmin, tmax, 0.0, lo, hi, bcode)
-                    for i in range(m):
-                        bounds_l[0, i, lane] = lo[i]
-                        bounds_l[1, i, lane] = hi[i]
-                        bounds_l[2, i, lane] = c[i]
+                for i in range(m):
+                    bounds_l[2, i, lane], bounds_l[3, i, lane], bounds_l[4, i, lane] = c[i], s[i], L[i]
+            if upto >= 1:
+                cable_bounds_into(bounds_l[4].reshape(flat), bounds_l[2].reshape(flat), bounds_l[3].reshape(flat),
+                                  cable_l[0].reshape(flat), cable_l[1].reshape(flat), cable_l[2].reshape(flat), 0.0,
+                                  bounds_l[0].reshape(flat), bounds_l[1].reshape(flat), bcode_l.reshape(flat))
             if upto >= 2:
                 K.null_space(U, b, perm, X, ratio, big, factor, pivot, mask, ratio.shape[0])
             for lane in range(count):
@@ -255,7 +259,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
     return sink
 
 
-STAGES = ("geometry and W_u (pose_chords, _columns)", "bounds (cable_bounds_into)",
+STAGES = ("geometry and W_u (pose_chords, _columns)", "bounds (cable_bounds_into, a group at once)",
           f"elimination (null_space, {LANES} poses at once)", "reduced QP and Cholesky", "dual active set",
           "equilibrium residual (a group at once)")
 

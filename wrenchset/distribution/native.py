@@ -112,9 +112,9 @@ def _work_arrays(m, n, lanes):
     ``lanes`` poses at a time (:func:`~wrenchset.distribution._kernels.null_space`).
 
     Of one pose: R3 (3, 3), arm, chord (m, 3), W (n, m), rhs (n,), L, c, s,
-    lo, hi (m,), bcode (m,) int8, h, g (m,), Z (m, d), t0 (m,), G (d, d),
-    a (d,), J, Rg (d, d), y (d,), t (m,), dv, z, r (d,), u (d + 1,),
-    active (d + 1,) int64, in_set (2 m,) int8, pos, ang (3,).  Of a group of
+    lo, hi, h, g (m,), Z (m, d), t0 (m,), G (d, d), a (d,), J, Rg (d, d),
+    y (d,), t (m,), dv, z, r (d,), u (d + 1,), active (d + 1,) int64,
+    in_set (2 m,) int8, pos, ang (3,).  Of a group of
     poses, one per lane: U (n, m, L), b (n, L), perm (m, L) int64,
     X (n, d + 1, L), ratio, big, factor (L,), pivot (L,) int64, mask (m, L)
     for the elimination; W_l (n, m, L), rhs_l, fe_l (n, L), t_l (m, L) and
@@ -132,8 +132,7 @@ def _work_arrays(m, n, lanes):
     """
     d = m - n
     pose = (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(m),
-            np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.zeros(m, dtype=np.int8), np.empty(m),
-            np.empty(m), np.empty((m, d)), np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)),
+            np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty((m, d)), np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)),
             np.empty((d, d)), np.empty(d), np.empty(m), np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1),
             np.empty(d + 1, dtype=np.int64), np.zeros(2 * m, dtype=np.int8), np.empty(3), np.empty(3))
     group = (np.zeros((n, m, lanes)), np.zeros((n, lanes)), np.zeros((m, lanes), dtype=np.int64),
@@ -231,7 +230,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
     m = len(m_token) if len(m_token) > 0 else anchors.shape[0]
     n = len(n_token) if len(n_token) > 0 else rows.shape[0]
     S = _work_arrays(m, n, LANES) if work is None else work
-    ((R3, arm, chord, W, rhs, L, c, s, lo, hi, bcode, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active, in_set,
+    ((R3, arm, chord, W, rhs, L, c, s, lo, hi, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active, in_set,
       pos, ang), (U, b, perm, X, ratio, big, factor, pivot, mask, W_l, rhs_l, fe_l, t_l, lane_res, bounds_l, cable_l,
                   bcode_l)) = S
     lanes = len(lane_token) if len(lane_token) > 0 else ratio.shape[0]
