@@ -596,3 +596,25 @@ def test_null_space_of_zero_square_matrices():
     ratio, perm, _, _ = run_null_space(np.zeros((3, 4, 4)), np.zeros((3, 4)))
     np.testing.assert_array_equal(ratio, 0.0)
     assert perm.min() >= 0 and perm.max() < 4
+
+
+@pytest.mark.parametrize("m, n", [(8, 6), (6, 6), (4, 3), (12, 6)])
+def test_pose_work_is_the_one_lane_work_arrays(m, n):
+    """The buffers of the one-pose call, cut by _carve_work, have the arrays of _work_arrays for one
+    lane: the same shapes and dtypes, none overlapping another (every entry written is read back)."""
+    from wrenchset.distribution import native
+
+    fbuf, ibuf, bbuf = native.pose_work(m, n)[:3]
+    carved = native._carve_work(fbuf, ibuf, bbuf, m, n)[0]
+    allocated = native._work_arrays(m, n, 1)
+    for part_c, part_a in zip(carved, allocated, strict=True):
+        for x, y in zip(part_c, part_a, strict=True):
+            assert (x.shape, x.dtype) == (y.shape, y.dtype)
+    views = [x for part in carved for x in part]
+    for k, x in enumerate(views):
+        x[...] = k + 1
+    for k, x in enumerate(views):
+        assert np.all(x == k + 1)
+    assert sum(x.size for x in views if x.dtype == np.float64) == fbuf.size
+    assert sum(x.size for x in views if x.dtype == np.int64) == ibuf.size
+    assert sum(x.size for x in views if x.dtype == np.int8) == bbuf.size

@@ -132,9 +132,10 @@ def _work_arrays(m, n, lanes):
     """
     d = m - n
     pose = (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(m),
-            np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty((m, d)), np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)),
-            np.empty((d, d)), np.empty(d), np.empty(m), np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1),
-            np.empty(d + 1, dtype=np.int64), np.zeros(2 * m, dtype=np.int8), np.empty(3), np.empty(3))
+            np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty((m, d)),
+            np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)), np.empty((d, d)), np.empty(d), np.empty(m),
+            np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1), np.empty(d + 1, dtype=np.int64),
+            np.zeros(2 * m, dtype=np.int8), np.empty(3), np.empty(3))
     group = (np.zeros((n, m, lanes)), np.zeros((n, lanes)), np.zeros((m, lanes), dtype=np.int64),
              np.zeros((n, d + 1, lanes)), np.zeros(lanes), np.zeros(lanes), np.zeros(lanes),
              np.zeros(lanes, dtype=np.int64), np.zeros((m, lanes)), np.zeros((n, m, lanes)), np.zeros((n, lanes)),
@@ -448,10 +449,84 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
                            [weight, validity_k, objective, feas, pivot, singular, max_iter]])
 
 
-@nb.njit(cache=True, error_model="numpy")
-def pose_work(m, n):
-    """Work arrays of :func:`solve_pose_into`: the pose solve's and the one-pose outputs."""
-    return _work_arrays(m, n, 1), np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1)
+def pose_work(m: int, n: int) -> tuple[np.ndarray, ...]:
+    """Work arrays of :func:`solve_pose_into`: three buffers (float64, int64, int8) that
+    :func:`_carve_work` cuts into the arrays of :func:`_work_arrays` for one lane, and the one-pose
+    outputs.  A few buffers rather than some forty arrays, because each array passed from Python
+    costs the call its unboxing."""
+    room = 64 * (m + 1) ** 2  # more than the arrays take; _carve_work then says how much they do
+    carve = getattr(_carve_work, "py_func", _carve_work)
+    floats, ints, bytes_ = carve(np.zeros(room), np.zeros(room, dtype=np.int64), np.zeros(room, dtype=np.int8), m,
+                                 n)[1]
+    return (np.zeros(floats), np.zeros(ints, dtype=np.int64), np.zeros(bytes_, dtype=np.int8),
+            np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1))
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _cut(buf, o, size):
+    return buf[o:o + size], o + size
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _carve_work(f, i, b, m, n):
+    """The arrays of ``_work_arrays(m, n, 1)``, the same shapes in the same nested tuples, as views
+    of the buffers f (float64), i (int64) and b (int8).  Returns (arrays, (floats, ints, bytes)
+    used)."""
+    d = m - n
+    fo = io = bo = 0
+    R3, fo = _cut(f, fo, 9)
+    arm, fo = _cut(f, fo, 3 * m)
+    chord, fo = _cut(f, fo, 3 * m)
+    W, fo = _cut(f, fo, n * m)
+    rhs, fo = _cut(f, fo, n)
+    L, fo = _cut(f, fo, m)
+    c, fo = _cut(f, fo, m)
+    s, fo = _cut(f, fo, m)
+    lo, fo = _cut(f, fo, m)
+    hi, fo = _cut(f, fo, m)
+    h, fo = _cut(f, fo, m)
+    g, fo = _cut(f, fo, m)
+    Z, fo = _cut(f, fo, m * d)
+    t0, fo = _cut(f, fo, m)
+    G, fo = _cut(f, fo, d * d)
+    a, fo = _cut(f, fo, d)
+    J, fo = _cut(f, fo, d * d)
+    Rg, fo = _cut(f, fo, d * d)
+    y, fo = _cut(f, fo, d)
+    t, fo = _cut(f, fo, m)
+    dv, fo = _cut(f, fo, d)
+    z, fo = _cut(f, fo, d)
+    r, fo = _cut(f, fo, d)
+    u, fo = _cut(f, fo, d + 1)
+    active, io = _cut(i, io, d + 1)
+    in_set, bo = _cut(b, bo, 2 * m)
+    pos, fo = _cut(f, fo, 3)
+    ang, fo = _cut(f, fo, 3)
+    U, fo = _cut(f, fo, n * m)
+    rhs_b, fo = _cut(f, fo, n)
+    perm, io = _cut(i, io, m)
+    X, fo = _cut(f, fo, n * (d + 1))
+    ratio, fo = _cut(f, fo, 1)
+    big, fo = _cut(f, fo, 1)
+    factor, fo = _cut(f, fo, 1)
+    pivot, io = _cut(i, io, 1)
+    mask, fo = _cut(f, fo, m)
+    W_l, fo = _cut(f, fo, n * m)
+    rhs_l, fo = _cut(f, fo, n)
+    fe_l, fo = _cut(f, fo, n)
+    t_l, fo = _cut(f, fo, m)
+    lane_res, fo = _cut(f, fo, 3)
+    bounds_l, fo = _cut(f, fo, 5 * m)
+    cable_l, fo = _cut(f, fo, 3 * m)
+    bcode_l, bo = _cut(b, bo, m)
+    pose = (R3.reshape((3, 3)), arm.reshape((m, 3)), chord.reshape((m, 3)), W.reshape((n, m)), rhs, L, c, s, lo, hi,
+            h, g, Z.reshape((m, d)), t0, G.reshape((d, d)), a, J.reshape((d, d)), Rg.reshape((d, d)), y, t, dv, z, r,
+            u, active, in_set, pos, ang)
+    group = (U.reshape((n, m, 1)), rhs_b.reshape((n, 1)), perm.reshape((m, 1)), X.reshape((n, d + 1, 1)), ratio, big,
+             factor, pivot, mask.reshape((m, 1)), W_l.reshape((n, m, 1)), rhs_l.reshape((n, 1)), fe_l.reshape((n, 1)),
+             t_l.reshape((m, 1)), lane_res.reshape((3, 1)), bounds_l.reshape((5, m, 1)), cable_l.reshape((3, m, 1)),
+             bcode_l.reshape((m, 1)))
+    return (pose, group), (fo, io, bo)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -507,7 +582,8 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
                                                                       model[o + 3], model[o + 4], model[o + 5],
                                                                       model[o + 6])
-    S, codes, counts, residual = work
+    fbuf, ibuf, bbuf, codes, counts, residual = work
+    S = _carve_work(fbuf, ibuf, bbuf, m, n)[0]
     status, code, cable, iterations = codes[0:1], codes[1:2], counts[0:1], counts[1:2]
     no_geometry, no_state = residual[:0].reshape((0, m)), residual[:0].reshape((9, 0, m))
     _solve_one_block(0, 1, pose[:3].reshape((1, 3)), pose[3:].reshape((1, 3)), wrench.reshape((1, n)), weight, com,
