@@ -253,7 +253,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
                     x += t[0]
                 sink[group + lane] = x
             if upto >= 5:
-                balance_residual(W_l, t_l, rhs_l, fe_l, res[0], res[1], res[2], ratio.shape[0])
+                balance_residual(W_l, t_l, rhs_l, fe_l, res, ratio.shape[0])
                 for lane in range(count):
                     sink[group + lane] += res[0, lane]
     return sink

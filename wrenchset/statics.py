@@ -195,40 +195,44 @@ def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
             rhs[r] -= fcab[rows[r]]
 
 
-@nb.njit(cache=True, error_model="numpy")
-def balance_residual(W, t, rhs, fe, worst, scale, acc, lanes) -> None:
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def balance_residual(W, t, rhs, fe, out, lanes) -> None:
     """|W t - rhs|_inf over the largest term of the balance, at a group of poses, one per lane.
 
     ``W`` (n, m, L), ``t`` (m, L), ``rhs = f_e - f_cab`` and ``fe`` (n, L);
     the terms are f_e, f_cab and each W[:, i] t_i.  Writes the residuals to
-    ``worst`` (L,); ``scale`` and ``acc`` (L,) are scratch; ``lanes`` is L.  The lanes are
-    the innermost index, so that the compiler vectorises the loops over them.
+    ``out[0]``; ``out`` (3, L) holds the scale in its second row.  ``lanes``
+    is L.  Each row's sum and largest term run in registers, apart from the
+    other rows' and lanes': short chains of dependent operations that the
+    processor overlaps.
     """
     n, m = W.shape[0], W.shape[1]
     for l in range(lanes):
-        scale[l] = 1e-300
-        worst[l] = 0.0
+        out[1, l] = 1e-300
+        out[0, l] = 0.0
     for r in range(n):
         for l in range(lanes):
-            acc[l] = -rhs[r, l]
-            scale[l] = max(scale[l], abs(fe[r, l]), abs(fe[r, l] - rhs[r, l]))
-        for i in range(m):
-            for l in range(lanes):
+            acc = -rhs[r, l]
+            scale = max(abs(fe[r, l]), abs(fe[r, l] - rhs[r, l]))
+            for i in range(m):
                 term = W[r, i, l] * t[i, l]
-                acc[l] += term
-                scale[l] = max(scale[l], abs(term))
-        for l in range(lanes):
-            worst[l] = max(worst[l], abs(acc[l]))
+                acc += term
+                scale = max(scale, abs(term))
+            out[1, l] = max(out[1, l], scale)
+            out[0, l] = max(out[0, l], abs(acc))
     for l in range(lanes):
-        worst[l] /= scale[l]
+        out[0, l] /= out[1, l]
 
 
 @nb.njit(cache=True, error_model="numpy")
 def pose_scratch(m, n):
     """Per-thread scratch of :func:`solve_square_pose` for m cables and n DOF:
-    R, arm, chord, W, A, rhs, t, L, c, s, and ``lane`` (3, 1) for :func:`balance_residual`."""
-    return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty((n, m)),
-            np.empty(n), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty((3, 1)))
+    R, arm, chord, W, A, rhs, t, L, c, s, and ``lane`` for :func:`balance_residual` at one lane:
+    W and rhs as (n, m, 1) and (n, 1) views, t (m, 1), f_e (n, 1) and its scratch (3, 1)."""
+    W, rhs = np.empty((n, m)), np.empty(n)
+    lane = (W.reshape((n, m, 1)), rhs.reshape((n, 1)), np.empty((m, 1)), np.empty((n, 1)), np.empty((3, 1)))
+    return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), W, np.empty((n, m)), rhs, np.empty(m), np.empty(m),
+            np.empty(m), np.empty(m), lane)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -237,7 +241,7 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     """Eq 26 at one pose, in chord forces: fills t, L, c, s (m,), returns (status, residual).
 
     ``R`` (3, 3), ``arm``, ``chord`` (m, 3), ``W``, ``A`` (n, m), ``rhs`` (n,)
-    and ``lane`` (3, 1) are scratch.  Status 0 ok, 1 slack (some t < 0), 2 singular (t is NaN);
+    and ``lane`` (from :func:`pose_scratch`, with views of W and rhs) are scratch.  Status 0 ok, 1 slack (some t < 0), 2 singular (t is NaN);
     the residual is |W t + f_cab - f_e|_inf over the largest term of the balance.
     """
     n, m = W.shape
@@ -256,9 +260,13 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     for i in range(m):
         if t[i] < 0.0:
             status = 1
-    balance_residual(W.reshape((n, m, 1)), t.reshape((m, 1)), rhs.reshape((n, 1)), fe.reshape((n, 1)), lane[0],
-                     lane[1], lane[2], 1)
-    return status, lane[0, 0]
+    W1, rhs1, t1, fe1, res = lane
+    for i in range(m):
+        t1[i, 0] = t[i]
+    for r in range(n):
+        fe1[r, 0] = fe[r]
+    balance_residual(W1, t1, rhs1, fe1, res, 1)
+    return status, res[0, 0]
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")

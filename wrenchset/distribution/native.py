@@ -389,7 +389,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
                     _store_state(state, p, i, t[i], c[i], bounds_l[3, i, lane], bounds_l[4, i, lane], w[i], w[i])
                     slack[p, i] = (unstrained_one(state[2, p, i], state[0, p, i], state[1, p, i], w[i], ea[i])
                                    if ea[i] < np.inf else np.nan)
-        _residual(W_l, t_l, rhs_l, fe_l, lane_res[0], lane_res[1], lane_res[2], lanes)
+        _residual(W_l, t_l, rhs_l, fe_l, lane_res, lanes)
         for lane in range(count):
             if status[group + lane] == K.OPTIMAL:
                 residual[group + lane] = lane_res[0, lane]
