@@ -68,9 +68,9 @@ NATIVE_OBJECTIVES: dict[str, int] = {"min-norm": 0, "min-sum": 1}
 _MIN_NORM = 0
 
 #: From this many poses a batch runs, by default, the kernel compiled for the robot's m as well as
-#: its n: on the shipped 8-cable robot it saved about 0.06 us per pose on two cores (2.23 against
-#: 1.95 million poses/s, side by side), so that above this size a call gains more than the 0.03 s
-#: of loading that kernel from numba's cache.
+#: its n: on the shipped 8-cable robot it saved 0.06 to 0.1 us per pose on two cores (2.85 to 2.91
+#: against 2.25 to 2.47 million poses/s, side by side, in three runs), so that above this size a
+#: call gains more than the 0.03 s of loading that kernel from numba's cache.
 SPECIALIZE_BATCH = 500_000
 
 #: Poses whose eliminations run together in the batch kernel, the innermost index of its group arrays
@@ -753,7 +753,8 @@ def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple
 
     n is always compiled in: it is 3 or 6, so that this costs at most two
     compilations, and it made the batch a few per cent faster (1.95 against
-    1.83 million poses/s side by side on the shipped 8-cable robot).
+    1.83 million poses/s side by side on the shipped 8-cable robot, measured
+    before the poses were grouped).
     """
     return ((0,) * robot.m if specialize else (), (0,) * robot.n, ())
 
@@ -790,11 +791,11 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
         lengths, computed in the same pass over the poses.
     specialize : bool, optional
         Run a kernel compiled for this robot's number of cables m as well as
-        its DOF n (which is always compiled in), so that every loop of the
-        pose solve has a fixed trip count: 10 to 15 % faster per pose on
-        the shipped 8-cable robot when the machine is quiet
-        (``benchmarks/bench_distribution.py`` times both), the same results
-        to the bit.  Each new m is compiled once, in about 15 s, and then
+        its DOF n (which is always compiled in), so that every loop over
+        cables has a fixed trip count: 18 to 28 % more poses per second on
+        the shipped 8-cable robot in three runs of
+        ``benchmarks/bench_distribution.py`` (which times both), the same
+        results to the bit.  Each new m is compiled once, in about 15 s, and then
         loaded from numba's disk cache in about 0.03 s.  Default: on for
         batches of at least :data:`SPECIALIZE_BATCH` poses.
     block : int, optional
