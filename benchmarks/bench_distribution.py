@@ -260,7 +260,8 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
 
 
 STAGES = ("geometry and W_u (pose_chords, _columns)", "bounds (cable_bounds_into, a group at once)",
-          f"elimination (null_space, {LANES} poses at once)", "reduced QP and Cholesky", "dual active set",
+          f"elimination (null_space, {LANES} poses at once)", "t0 and Z of the pose, reduced QP and Cholesky",
+          "dual active set",
           "equilibrium residual (a group at once)")
 
 

@@ -556,8 +556,9 @@ def run_null_space(W, r):
 @given(n=st.sampled_from([3, 6]), d=st.integers(1, 6), lanes=st.integers(1, 9), seed=st.integers(0, 2**31 - 1))
 def test_null_space_is_lu_with_partial_pivoting_of_w_transposed(n, d, lanes, seed):
     """In every lane, t0 solves W t = r, Z spans ker W with the identity in the free rows, the
-    basis is the one LAPACK's LU of W^T with partial pivoting picks, the ratio is |det B| / prod
-    of row norms, and the lane's result is the one it gets alone (to the bit)."""
+    basis is the one LAPACK's LU of W^T with partial pivoting picks (random matrices: no ties),
+    the ratio is |det B| / prod of row norms, and the lane's result is the one it gets alone (to
+    the bit)."""
     rng = np.random.default_rng(seed)
     m = n + d
     Ws = rng.normal(size=(lanes, n, m)) * rng.uniform(0.1, 10.0, size=(lanes, n, 1))
@@ -618,3 +619,14 @@ def test_pose_work_is_the_one_lane_work_arrays(m, n):
     assert sum(x.size for x in views if x.dtype == np.float64) == fbuf.size
     assert sum(x.size for x in views if x.dtype == np.int64) == ibuf.size
     assert sum(x.size for x in views if x.dtype == np.int8) == bbuf.size
+
+
+def test_null_space_breaks_a_tie_for_the_lower_cable():
+    """Row 0 has two largest entries (cables 0 and 1): cable 0 is basic; row 1 then pivots on
+    cable 2, and cable 1 is free."""
+    W = np.array([[[1.0, -1.0, 0.5], [0.0, 1.0, 2.0]]])
+    ratio, perm, Z, t0 = run_null_space(W, np.array([[1.0, 2.0]]))
+    np.testing.assert_array_equal(perm[0], [0, 2, 1])
+    assert np.abs(W[0] @ Z[0]).max() < 1e-15
+    np.testing.assert_allclose(W[0] @ t0[0], [1.0, 2.0], rtol=1e-15)
+    assert ratio[0] == pytest.approx(2.0 / np.prod(np.linalg.norm(W[0], axis=1)), rel=1e-15)

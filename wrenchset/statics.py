@@ -241,7 +241,8 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     """Eq 26 at one pose, in chord forces: fills t, L, c, s (m,), returns (status, residual).
 
     ``R`` (3, 3), ``arm``, ``chord`` (m, 3), ``W``, ``A`` (n, m), ``rhs`` (n,)
-    and ``lane`` (from :func:`pose_scratch`, with views of W and rhs) are scratch.  Status 0 ok, 1 slack (some t < 0), 2 singular (t is NaN);
+    and ``lane`` are scratch, all from one :func:`pose_scratch` call: ``lane``
+    holds views of that call's W and rhs, from which the residual is taken.  Status 0 ok, 1 slack (some t < 0), 2 singular (t is NaN);
     the residual is |W t + f_cab - f_e|_inf over the largest term of the balance.
     """
     n, m = W.shape

@@ -127,8 +127,8 @@ def _work_arrays(m, n, lanes):
 
     Allocated each on its own with the sizes given, so that where m and n
     are compile-time constants the compiler sees every shape.  The group's
-    arrays are zeroed, so that a lane that holds no pose computes on finite
-    numbers.
+    arrays are zeroed: a lane that holds no pose computes on zeros or on an
+    earlier pose's data (NaN included), and what it computes is never read.
     """
     d = m - n
     pose = (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(m),
@@ -212,13 +212,15 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
 
     The poses go in groups of as many as the work arrays have lanes
     (:data:`LANES` in a batch, one for :func:`solve_pose_into`): the balance
-    and the bounds pose by pose, the elimination of the whole group at once,
-    the reduced QP pose by pose, and the residuals of the group at once.  The
+    pose by pose, the bounds of the group's cables in one call, the
+    elimination of the whole group at once, the reduced QP pose by pose, and
+    the residuals of the group at once.  The
     elimination and the residual are chains of dependent operations whose
     latency one pose cannot hide; run on a group, with the poses as the
     innermost index, they are vectorised and the poses fill each other's
     waits (on the shipped 8-cable robot, one thread, m compiled in, the pose
-    solve went from 836 to 656 ns, the results the same to the bit).
+    solve went from 836 to 656 ns; the results are those of the same
+    elimination run pose by pose, to the bit).
 
     The work arrays are unpacked once and the pose solve is written out in the
     loop rather than called: numba counts a reference on every array a
