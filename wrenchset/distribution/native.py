@@ -114,8 +114,8 @@ def _work_arrays(m, n, lanes):
     Of one pose: R3 (3, 3), arm, chord (m, 3), W (n, m), rhs (n,), L, c, s,
     lo, hi, h, g (m,), Z (m, d), t0 (m,), G (d, d), a (d,), J, Rg (d, d),
     y (d,), t (m,), dv, z, r (d,), u (d + 1,), active (d + 1,) int64,
-    in_set (2 m,) int8, pos, ang (3,).  Of a group of
-    poses, one per lane: U (n, m, L), b (n, L), perm (m, L) int64,
+    in_set (2 m,) int8, pos, ang (3,).  Of a group of poses, one per lane:
+    U (n, m, L), b (n, L), perm (m, L) int64,
     X (n, d + 1, L), ratio, big, factor (L,), pivot (L,) int64, mask (m, L)
     for the elimination; W_l (n, m, L), rhs_l, fe_l (n, L), t_l (m, L) and
     lane (3, L) for the residuals (:func:`wrenchset.statics.balance_residual`);
@@ -214,13 +214,13 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
     (:data:`LANES` in a batch, one for :func:`solve_pose_into`): the balance
     pose by pose, the bounds of the group's cables in one call, the
     elimination of the whole group at once, the reduced QP pose by pose, and
-    the residuals of the group at once.  The
-    elimination and the residual are chains of dependent operations whose
-    latency one pose cannot hide; run on a group, with the poses as the
-    innermost index, they are vectorised and the poses fill each other's
-    waits (on the shipped 8-cable robot, one thread, m compiled in, the pose
-    solve went from 836 to 656 ns; the results are those of the same
-    elimination run pose by pose, to the bit).
+    the residuals of the group at once.  The elimination and the residual
+    are chains of dependent operations whose latency one pose cannot hide;
+    run on a group, with the poses as the innermost index, they are
+    vectorised and the poses fill each other's waits (on the shipped 8-cable
+    robot, one thread, m compiled in, the pose solve went from 836 to 656 ns;
+    the results are those of the same elimination run pose by pose, to the
+    bit).
 
     The work arrays are unpacked once and the pose solve is written out in the
     loop rather than called: numba counts a reference on every array a
@@ -465,62 +465,57 @@ def pose_work(m: int, n: int) -> tuple[np.ndarray, ...]:
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _cut(buf, o, size):
-    return buf[o:o + size], o + size
-
-
-@nb.njit(cache=True, error_model="numpy", inline="always")
 def _carve_work(f, i, b, m, n):
     """The arrays of ``_work_arrays(m, n, 1)``, the same shapes in the same nested tuples, as views
     of the buffers f (float64), i (int64) and b (int8).  Returns (arrays, (floats, ints, bytes)
     used)."""
     d = m - n
     fo = io = bo = 0
-    R3, fo = _cut(f, fo, 9)
-    arm, fo = _cut(f, fo, 3 * m)
-    chord, fo = _cut(f, fo, 3 * m)
-    W, fo = _cut(f, fo, n * m)
-    rhs, fo = _cut(f, fo, n)
-    L, fo = _cut(f, fo, m)
-    c, fo = _cut(f, fo, m)
-    s, fo = _cut(f, fo, m)
-    lo, fo = _cut(f, fo, m)
-    hi, fo = _cut(f, fo, m)
-    h, fo = _cut(f, fo, m)
-    g, fo = _cut(f, fo, m)
-    Z, fo = _cut(f, fo, m * d)
-    t0, fo = _cut(f, fo, m)
-    G, fo = _cut(f, fo, d * d)
-    a, fo = _cut(f, fo, d)
-    J, fo = _cut(f, fo, d * d)
-    Rg, fo = _cut(f, fo, d * d)
-    y, fo = _cut(f, fo, d)
-    t, fo = _cut(f, fo, m)
-    dv, fo = _cut(f, fo, d)
-    z, fo = _cut(f, fo, d)
-    r, fo = _cut(f, fo, d)
-    u, fo = _cut(f, fo, d + 1)
-    active, io = _cut(i, io, d + 1)
-    in_set, bo = _cut(b, bo, 2 * m)
-    pos, fo = _cut(f, fo, 3)
-    ang, fo = _cut(f, fo, 3)
-    U, fo = _cut(f, fo, n * m)
-    rhs_b, fo = _cut(f, fo, n)
-    perm, io = _cut(i, io, m)
-    X, fo = _cut(f, fo, n * (d + 1))
-    ratio, fo = _cut(f, fo, 1)
-    big, fo = _cut(f, fo, 1)
-    factor, fo = _cut(f, fo, 1)
-    pivot, io = _cut(i, io, 1)
-    mask, fo = _cut(f, fo, m)
-    W_l, fo = _cut(f, fo, n * m)
-    rhs_l, fo = _cut(f, fo, n)
-    fe_l, fo = _cut(f, fo, n)
-    t_l, fo = _cut(f, fo, m)
-    lane_res, fo = _cut(f, fo, 3)
-    bounds_l, fo = _cut(f, fo, 5 * m)
-    cable_l, fo = _cut(f, fo, 3 * m)
-    bcode_l, bo = _cut(b, bo, m)
+    R3, fo = _take(f, fo, 9)
+    arm, fo = _take(f, fo, 3 * m)
+    chord, fo = _take(f, fo, 3 * m)
+    W, fo = _take(f, fo, n * m)
+    rhs, fo = _take(f, fo, n)
+    L, fo = _take(f, fo, m)
+    c, fo = _take(f, fo, m)
+    s, fo = _take(f, fo, m)
+    lo, fo = _take(f, fo, m)
+    hi, fo = _take(f, fo, m)
+    h, fo = _take(f, fo, m)
+    g, fo = _take(f, fo, m)
+    Z, fo = _take(f, fo, m * d)
+    t0, fo = _take(f, fo, m)
+    G, fo = _take(f, fo, d * d)
+    a, fo = _take(f, fo, d)
+    J, fo = _take(f, fo, d * d)
+    Rg, fo = _take(f, fo, d * d)
+    y, fo = _take(f, fo, d)
+    t, fo = _take(f, fo, m)
+    dv, fo = _take(f, fo, d)
+    z, fo = _take(f, fo, d)
+    r, fo = _take(f, fo, d)
+    u, fo = _take(f, fo, d + 1)
+    active, io = _take(i, io, d + 1)
+    in_set, bo = _take(b, bo, 2 * m)
+    pos, fo = _take(f, fo, 3)
+    ang, fo = _take(f, fo, 3)
+    U, fo = _take(f, fo, n * m)
+    rhs_b, fo = _take(f, fo, n)
+    perm, io = _take(i, io, m)
+    X, fo = _take(f, fo, n * (d + 1))
+    ratio, fo = _take(f, fo, 1)
+    big, fo = _take(f, fo, 1)
+    factor, fo = _take(f, fo, 1)
+    pivot, io = _take(i, io, 1)
+    mask, fo = _take(f, fo, m)
+    W_l, fo = _take(f, fo, n * m)
+    rhs_l, fo = _take(f, fo, n)
+    fe_l, fo = _take(f, fo, n)
+    t_l, fo = _take(f, fo, m)
+    lane_res, fo = _take(f, fo, 3)
+    bounds_l, fo = _take(f, fo, 5 * m)
+    cable_l, fo = _take(f, fo, 3 * m)
+    bcode_l, bo = _take(b, bo, m)
     pose = (R3.reshape((3, 3)), arm.reshape((m, 3)), chord.reshape((m, 3)), W.reshape((n, m)), rhs, L, c, s, lo, hi,
             h, g, Z.reshape((m, d)), t0, G.reshape((d, d)), a, J.reshape((d, d)), Rg.reshape((d, d)), y, t, dv, z, r,
             u, active, in_set, pos, ang)
