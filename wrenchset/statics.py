@@ -201,7 +201,7 @@ def balance_residual(W, t, rhs, fe, out, lanes) -> None:
 
     ``W`` (n, m, L), ``t`` (m, L), ``rhs = f_e - f_cab`` and ``fe`` (n, L);
     the terms are f_e, f_cab and each W[:, i] t_i.  Writes the residuals to
-    ``out[0]``; ``out`` (3, L) holds the scale in its second row.  ``lanes``
+    ``out[0]``; ``out`` (2, L) holds the scale in its second row.  ``lanes``
     is L.  Each row's sum and largest term run in registers, apart from the
     other rows' and lanes': short chains of dependent operations that the
     processor overlaps.
@@ -228,9 +228,9 @@ def balance_residual(W, t, rhs, fe, out, lanes) -> None:
 def pose_scratch(m, n):
     """Per-thread scratch of :func:`solve_square_pose` for m cables and n DOF:
     R, arm, chord, W, A, rhs, t, L, c, s, and ``lane`` for :func:`balance_residual` at one lane:
-    W and rhs as (n, m, 1) and (n, 1) views, t (m, 1), f_e (n, 1) and its scratch (3, 1)."""
+    W and rhs as (n, m, 1) and (n, 1) views, t (m, 1), f_e (n, 1) and its scratch (2, 1)."""
     W, rhs = np.empty((n, m)), np.empty(n)
-    lane = (W.reshape((n, m, 1)), rhs.reshape((n, 1)), np.empty((m, 1)), np.empty((n, 1)), np.empty((3, 1)))
+    lane = (W.reshape((n, m, 1)), rhs.reshape((n, 1)), np.empty((m, 1)), np.empty((n, 1)), np.empty((2, 1)))
     return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), W, np.empty((n, m)), rhs, np.empty(m), np.empty(m),
             np.empty(m), np.empty(m), lane)
 
@@ -242,8 +242,9 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
 
     ``R`` (3, 3), ``arm``, ``chord`` (m, 3), ``W``, ``A`` (n, m), ``rhs`` (n,)
     and ``lane`` are scratch, all from one :func:`pose_scratch` call: ``lane``
-    holds views of that call's W and rhs, from which the residual is taken.  Status 0 ok, 1 slack (some t < 0), 2 singular (t is NaN);
-    the residual is |W t + f_cab - f_e|_inf over the largest term of the balance.
+    holds views of that call's W and rhs, from which the residual is taken.
+    Status 0 ok, 1 slack (some t < 0), 2 singular (t is NaN); the residual is
+    |W t + f_cab - f_e|_inf over the largest term of the balance.
     """
     n, m = W.shape
     pose_chords(position, rpy, anchors, attachments, R, arm, chord)

@@ -118,7 +118,7 @@ def _work_arrays(m, n, lanes):
     U (n, m, L), b (n, L), perm (m, L) int64,
     X (n, d + 1, L), ratio, big, factor (L,), pivot (L,) int64, mask (m, L)
     for the elimination; W_l (n, m, L), rhs_l, fe_l (n, L), t_l (m, L) and
-    lane (3, L) for the residuals (:func:`wrenchset.statics.balance_residual`);
+    lane (2, L) for the residuals (:func:`wrenchset.statics.balance_residual`);
     bounds_l (5, m, L): lo, hi, cos, sin and length, with cable_l (3, m, L)
     (rho g, tension_min and tension_max repeated over the lanes) and
     bcode_l (m, L) int8 for the bounds of the group
@@ -139,7 +139,7 @@ def _work_arrays(m, n, lanes):
     group = (np.zeros((n, m, lanes)), np.zeros((n, lanes)), np.zeros((m, lanes), dtype=np.int64),
              np.zeros((n, d + 1, lanes)), np.zeros(lanes), np.zeros(lanes), np.zeros(lanes),
              np.zeros(lanes, dtype=np.int64), np.zeros((m, lanes)), np.zeros((n, m, lanes)), np.zeros((n, lanes)),
-             np.zeros((n, lanes)), np.zeros((m, lanes)), np.zeros((3, lanes)), np.zeros((5, m, lanes)),
+             np.zeros((n, lanes)), np.zeros((m, lanes)), np.zeros((2, lanes)), np.zeros((5, m, lanes)),
              np.zeros((3, m, lanes)), np.zeros((m, lanes), dtype=np.int8))
     return pose, group
 
@@ -512,7 +512,7 @@ def _carve_work(f, i, b, m, n):
     rhs_l, fo = _take(f, fo, n)
     fe_l, fo = _take(f, fo, n)
     t_l, fo = _take(f, fo, m)
-    lane_res, fo = _take(f, fo, 3)
+    lane_res, fo = _take(f, fo, 2)
     bounds_l, fo = _take(f, fo, 5 * m)
     cable_l, fo = _take(f, fo, 3 * m)
     bcode_l, bo = _take(b, bo, m)
@@ -521,7 +521,7 @@ def _carve_work(f, i, b, m, n):
             u, active, in_set, pos, ang)
     group = (U.reshape((n, m, 1)), rhs_b.reshape((n, 1)), perm.reshape((m, 1)), X.reshape((n, d + 1, 1)), ratio, big,
              factor, pivot, mask.reshape((m, 1)), W_l.reshape((n, m, 1)), rhs_l.reshape((n, 1)), fe_l.reshape((n, 1)),
-             t_l.reshape((m, 1)), lane_res.reshape((3, 1)), bounds_l.reshape((5, m, 1)), cable_l.reshape((3, m, 1)),
+             t_l.reshape((m, 1)), lane_res.reshape((2, 1)), bounds_l.reshape((5, m, 1)), cable_l.reshape((3, m, 1)),
              bcode_l.reshape((m, 1)))
     return (pose, group), (fo, io, bo)
 
