@@ -32,6 +32,8 @@ from enum import IntEnum
 import numba as nb
 import numpy as np
 
+from ._jit import njit
+
 from .cables.parabolic import ASINHC_SERIES_MAX, asinhc_series, length_ratio_from, parabolic_cable, same_sign_terms
 from .geometry import ChordGeometry, pose_chords
 from .poses import Poses
@@ -79,7 +81,7 @@ _MESSAGES = {
 }
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _tangents(t, c, s, L, w):
     """h = rho g L / 2, eps = h / t, m_j = s +- eps and n_j = sqrt(c^2 + m_j^2) at chord force t."""
     h = 0.5 * w * L
@@ -90,7 +92,7 @@ def _tangents(t, c, s, L, w):
     return h, eps, m1, m2, np.sqrt(c2 + m1 * m1), np.sqrt(c2 + m2 * m2)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _anchor_from_ratio(t, c, s, L, w, h, n1, n2, ratio):
     """T_A and dT_A/dt at chord force t from the length ratio l / L and the n_j of :func:`_tangents`."""
     tau_x = t * c
@@ -101,14 +103,14 @@ def _anchor_from_ratio(t, c, s, L, w, h, n1, n2, ratio):
     return t_a, (t * (c * c) + v_a * (s - w * dl_dt)) / t_a
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _anchor_tension_slope(t, c, s, L, w):
     """T_A and dT_A/dt of the parabolic cable at chord force t > 0."""
     h, eps, m1, m2, n1, n2 = _tangents(t, c, s, L, w)
     return _anchor_from_ratio(t, c, s, L, w, h, n1, n2, length_ratio_from(c, s, eps, m1, m2, n1, n2))
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _last_newton_step(t, t_new, h, side):
     """Whether the Newton step from t to t_new ends :func:`_convex_anchor_root`.
 
@@ -126,7 +128,7 @@ def _last_newton_step(t, t_new, h, side):
     return (step <= _NEWTON_STEP_RTOL * t) | quadratic
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _convex_anchor_root(target, t, c, s, L, w, side):
     """Root of T_A(t) = target by Newton's method from t > 0 on one side of it.
 
@@ -159,7 +161,7 @@ def _convex_anchor_root(target, t, c, s, L, w, side):
     return np.nan
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _least_tension_slope(t, c, s, L, w):
     """The smallest tension along the cable and its derivative in t."""
     tau_x, tau_z, length, t_a, t_b = parabolic_cable(t, c, s, L, w)
@@ -170,7 +172,7 @@ def _least_tension_slope(t, c, s, L, w):
     return tau_x, c
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _least_tension_root(target, hi, c, s, L, w):
     """Smallest t in (0, hi] with least tension >= target, by safeguarded Newton.
 
@@ -195,7 +197,7 @@ def _least_tension_root(target, hi, c, s, L, w):
     return hi
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _surely_within(t, c, s, L, w, limit):
     """max(T_A, T_B) <= limit at chord force t > 0, by a bound without square roots (False: undecided).
 
@@ -209,7 +211,7 @@ def _surely_within(t, c, s, L, w, limit):
     return tau_x * tau_x + max(tau_z * tau_z, v_far * v_far) <= limit * limit
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _max_tension_exceeds(t, c, s, L, w, limit):
     """max(T_A, T_B) > limit at chord force t > 0.
 
@@ -238,7 +240,7 @@ def _max_tension_exceeds(t, c, s, L, w, limit):
     return max(t_a, t_b) > limit
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _upper(L, c, s, w, tension_max):
     """Largest t with max(T_A, T_B) <= tension_max; NaN when there is none."""
     h = 0.5 * w * L
@@ -259,7 +261,7 @@ def _upper(L, c, s, w, tension_max):
     return _convex_anchor_root(tension_max, t_b, c, s, L, w, 1.0)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _lower(L, c, s, w, tension_min):
     """Smallest t >= 0 whose least tension along the cable is >= tension_min."""
     if tension_min <= 0.0:
@@ -276,7 +278,7 @@ def _lower(L, c, s, w, tension_min):
     return _least_tension_root(tension_min, tension_min / c if c > 0.0 else tension_min + h, c, s, L, w)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
     """Feasible interval (t_lo, t_hi) [N] of one parabolic cable's chord force.
 
@@ -321,7 +323,7 @@ def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
     return t_lo, t_hi
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def cable_bound(L, c, s, w, tension_min, tension_max, k):
     """(t_lo, t_hi, :class:`BoundCode`) of one cable: :func:`chord_force_bounds` and why it is empty.
 
@@ -339,7 +341,7 @@ def cable_bound(L, c, s, w, tension_min, tension_max, k):
     return lo, hi, 0
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _hanging_bound(L, c, s, w, tension_min, tension_max, k):
     """(t_lo, t_hi, done): :func:`cable_bound` in its common case, without branches.
 
@@ -373,7 +375,7 @@ def _hanging_bound(L, c, s, w, tension_min, tension_max, k):
     return t_lo, t_hi, done
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
     """Bounds and :class:`BoundCode` of the m cables of one pose (arrays (m,)).
 
@@ -393,7 +395,7 @@ def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
             t_lo[i], t_hi[i], code[i] = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True)
 def _bounds_from_poses(position, rpy, anchors, attachments, w, tmin, tmax, k, block):
     P, m = position.shape[0], anchors.shape[0]
     t_lo = np.empty((P, m))
@@ -418,7 +420,7 @@ def _bounds_from_poses(position, rpy, anchors, attachments, w, tmin, tmax, k, bl
     return t_lo, t_hi, cos_beta, code
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True)
 def _bounds_from_chords(L, c, s, w, tmin, tmax, k):
     P, m = L.shape
     t_lo = np.empty((P, m))

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from ._jit import njit
+
 from .parallel import threads_for
 from .poses import Poses, as_poses, rotation_into
 from .robot import Robot
@@ -24,7 +26,7 @@ from .robot import Robot
 __all__ = ["ChordGeometry", "chord_geometry"]
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def pose_chords(position, rpy, anchors, attachments, R, arm, chord) -> None:
     """Fill arm[i] = Q b_i and chord[i] = B_i - A_i for one pose."""
     rotation_into(rpy[0], rpy[1], rpy[2], R)
@@ -34,7 +36,7 @@ def pose_chords(position, rpy, anchors, attachments, R, arm, chord) -> None:
             chord[i, k] = position[k] + arm[i, k] - anchors[i, k]
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True)
 def _batch_chords(position, rpy, anchors, attachments):
     P, m = position.shape[0], anchors.shape[0]
     arm = np.empty((P, m, 3))

@@ -8,13 +8,14 @@ instead.  Outside compiled kernels, use numpy.
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
+
+from ._jit import njit
 
 __all__ = ["lu_solve_inplace"]
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def lu_solve_inplace(A: np.ndarray, b: np.ndarray) -> float:
     """Solve ``A x = b`` by Gaussian elimination with partial pivoting.
 

@@ -13,8 +13,9 @@ import csv
 from dataclasses import dataclass
 from pathlib import Path
 
-import numba as nb
 import numpy as np
+
+from ._jit import njit
 
 from .exceptions import PoseError
 
@@ -98,7 +99,7 @@ def _as_batch(value, name: str) -> np.ndarray:
     return a
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def rotation_into(roll: float, pitch: float, yaw: float, R: np.ndarray) -> None:
     """Write ``Rz(yaw) Ry(pitch) Rx(roll)`` into the 3x3 array R (the one
     implementation of the convention, shared by the compiled kernels)."""
@@ -116,7 +117,7 @@ def rotation_into(roll: float, pitch: float, yaw: float, R: np.ndarray) -> None:
     R[2, 2] = cp * cr
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _rotations(rpy: np.ndarray) -> np.ndarray:
     R = np.empty((rpy.shape[0], 3, 3))
     for p in range(rpy.shape[0]):

@@ -21,6 +21,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from ._jit import njit
+
 from .exceptions import ModelError, PoseError
 from .geometry import ChordGeometry, chord_geometry, pose_chords
 from .linalg import lu_solve_inplace
@@ -159,7 +161,7 @@ def equilibrium_residual(W: np.ndarray, x: np.ndarray, offset: np.ndarray, fe: n
     return np.abs(res).max(-1) / scale
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _unit_column(arm, chord, i):
     """L [m], cos and sin of beta_0 and the six entries of the chord-basis column of cable i."""
     dx, dy, dz = chord[i, 0], chord[i, 1], chord[i, 2]
@@ -172,7 +174,7 @@ def _unit_column(arm, chord, i):
     return length, span * inv, dz * inv, (ex, ey, ez, ay * ez - az * ey, az * ex - ax * ez, ax * ey - ay * ex)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
     """Chord-basis columns W (n, m) and rhs -= f_cab for one pose.
 
@@ -195,7 +197,7 @@ def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
             rhs[r] -= fcab[rows[r]]
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def balance_residual(W, t, rhs, fe, out, lanes) -> None:
     """|W t - rhs|_inf over the largest term of the balance, at a group of poses, one per lane.
 
@@ -224,7 +226,7 @@ def balance_residual(W, t, rhs, fe, out, lanes) -> None:
         out[0, l] /= out[1, l]
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def pose_scratch(m, n):
     """Per-thread scratch of :func:`solve_square_pose` for m cables and n DOF:
     R, arm, chord, W, A, rhs, t, L, c, s, and ``lane`` for :func:`balance_residual` at one lane:
@@ -235,7 +237,7 @@ def pose_scratch(m, n):
             np.empty(m), np.empty(m), lane)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular_tol,
                       R, arm, chord, W, A, rhs, t, L, c, s, lane):
     """Eq 26 at one pose, in chord forces: fills t, L, c, s (m,), returns (status, residual).
@@ -271,7 +273,7 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     return status, res[0, 0]
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True)
 def _linear_square_kernel(position, rpy, anchors, attachments, w, fe, rows, singular_tol, block):
     P, m = position.shape[0], anchors.shape[0]
     n = rows.shape[0]

@@ -12,13 +12,14 @@ generator at +1), as in :mod:`wrenchset.aws.zonotope`.
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
+
+from .._jit import njit
 
 from .kernels import hyperplane_normals
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def merged_span(G, parallel_tol, flat_tol):
     """Merge the parallel columns of G (n, k) and find the rank of the result.
 
@@ -94,7 +95,7 @@ def merged_span(G, parallel_tol, flat_tol):
     return group, orient, merged, rank, U
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _popcount(x) -> int:
     c = 0
     while x:
@@ -103,7 +104,7 @@ def _popcount(x) -> int:
     return c
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _bits_list(x, out) -> int:
     """Write the set bits of x into out (ascending); return how many."""
     c = 0
@@ -117,7 +118,7 @@ def _bits_list(x, out) -> int:
     return c
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def null_vector_into(M, x) -> None:
     """A null vector x (d,) of the square matrix M of rank d - 1 (overwritten):
     Gaussian elimination with complete pivoting over its first d - 1 pivots,
@@ -150,7 +151,7 @@ def null_vector_into(M, x) -> None:
         x[col[k]] = y[k]
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def hyperplane_table(hull, merged, flat_tol, Jall, Joff, rowsets, drop, counts):
     """The distinct facet hyperplanes of the full-dimensional zonotope of the
     merged generators in the coordinates of their span, and the corner
@@ -291,7 +292,7 @@ def hyperplane_table(hull, merged, flat_tol, Jall, Joff, rowsets, drop, counts):
     return D, normals, on, side, table, keep, general
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def facet_list(table, keep, g, normals_d, hull, centre, merged, scale):
     """The facets of a zonotope from its hyperplane table: both sides of each
     hyperplane (facet 2h = +normal, 2h + 1 = -normal), their offsets, and the
@@ -367,7 +368,7 @@ def facet_list(table, keep, g, normals_d, hull, centre, merged, scale):
     return normals, offsets, euclidean_normals, euclidean_offsets, vertex_keys, facet_vertices, facet_counts
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def unique_keys(keys, g):
     """Sorted distinct keys and the index of each key among them."""
     index = np.empty(keys.shape[0], dtype=np.int64)
@@ -397,7 +398,7 @@ def unique_keys(keys, g):
     return distinct[:count].copy(), index
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def signs_of(keys, g):
     """Sign vectors (V, g) int8 of the keys."""
     out = np.empty((keys.shape[0], g), dtype=np.int8)
@@ -407,7 +408,7 @@ def signs_of(keys, g):
     return out
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def vertices_of(keys, group, orient, centre, generators):
     """Vertices (V, n) ``centre + generators @ sign`` and the sign vectors
     (V, k) int8 of the keys over the merged generators (``group``, ``orient``
@@ -430,7 +431,7 @@ def vertices_of(keys, group, orient, centre, generators):
 
 
 # --------------------------------------------------------------------------- slices
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _triple_inverses(Gm, flat_tol):
     """For every 3-set T of the columns of Gm (3, g) whose unit columns have a
     determinant above ``flat_tol``: ``inv_T = Gm_T^-1`` and
@@ -473,7 +474,7 @@ def _triple_inverses(Gm, flat_tol):
     return tid, inv, B
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _triples_in(F, nF, tid, out) -> int:
     """The 3-sets of ``F[:nF]`` with an inverse (``tid`` >= 0): rows
     ``(tid, x, y, z)`` of ``out``, x < y < z positions in F; returns how many."""
@@ -488,7 +489,7 @@ def _triples_in(F, nF, tid, out) -> int:
     return c
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _triples_of_hyperplanes(on, tid, nT):
     """For every 3-set T (index ``tid``), the hyperplanes holding it, in
     order: ``members[starts[t]:starts[t + 1]]``."""
@@ -513,7 +514,7 @@ def _triples_of_hyperplanes(on, tid, nT):
     return starts, members
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def slice_candidates(merged, centre, moment, on, side, flat_tol, slack):
     """Points of the slice ``{f : (f, moment) in Z}`` of the 6-D zonotope
     ``Z = centre + merged [-1, 1]^g`` among which are all its vertices.
@@ -661,7 +662,7 @@ def slice_candidates(merged, centre, moment, on, side, flat_tol, slack):
     return points[:count]
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def distinct_points(points, atol):
     """The points (P, 3) without those within ``atol`` (max norm) of an
     earlier kept one, in their order."""
@@ -690,7 +691,7 @@ def distinct_points(points, atol):
     return out
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offsets, M0, extent, flat_tol, slack):
     """The slice at moment M0 [N m] of a full-dimensional 6-D zonotope:
     points that include its vertices (:func:`slice_candidates`, repeats
@@ -742,12 +743,12 @@ def slice_polytope(merged, centre, moment, force_scale, on, side, normals, offse
     return distinct_points(raw, flat_tol * extent), A, d
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _cross(P2, a, b, c) -> float:
     return (P2[b, 0] - P2[a, 0]) * (P2[c, 1] - P2[a, 1]) - (P2[b, 1] - P2[a, 1]) * (P2[c, 0] - P2[a, 0])
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _polygon_ring(P2, order, atol, ring) -> int:
     """Convex hull of the 2-D points ``P2[order]``, counter-clockwise (Andrew's
     monotone chain), then without the corners within ``atol`` of the line
@@ -787,7 +788,7 @@ def _polygon_ring(P2, order, atol, ring) -> int:
     return k
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def facet_mesh(points, A, d, atol, flat_atol):
     """The polytope ``{x : A x <= d}`` (unit rows) as a closed triangle mesh
     on the given points, when they include its vertices and lie in it.
@@ -923,7 +924,7 @@ def facet_mesh(points, A, d, atol, flat_atol):
     return True, vertices, faces
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def outward_faces(points, simplices, equations, vertices):
     """Triangles of a qhull hull wound counter-clockwise about their outward
     ``equations[:, :3]``, indexed into ``points[vertices]``."""
@@ -945,7 +946,7 @@ def outward_faces(points, simplices, equations, vertices):
     return faces
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def polygon_fans(vertices, corners, counts, normals):
     """Triangles of convex polygons wound counter-clockwise about their
     outward ``normals`` (F, 3): polygon f is ``vertices[corners[a:a + counts[f]]]``

@@ -26,6 +26,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .._jit import njit
+
 from ..bounds import cable_bounds_into
 from ..geometry import pose_chords
 from ..statics import _columns
@@ -34,7 +36,7 @@ from ..statics import _columns
 OK, EMPTY, FLAT = 0, 1, 2
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
     """Gauss-Jordan elimination of X (n, m + e) with complete pivoting over the
     active columns among its first m; returns the rank found.
@@ -91,7 +93,7 @@ def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
     return n
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors) -> None:
     """Every s x s minor of the non-basis columns ``J = Jall[jq]``, s = 1..k.
 
@@ -114,7 +116,7 @@ def column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors) -> None:
             minors[sz, i] = acc
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def null_vector(k, fi, minors, drop, y, bound) -> bool:
     """The normal of one facet hyperplane in basis coordinates.
 
@@ -138,7 +140,7 @@ def null_vector(k, fi, minors, drop, y, bound) -> bool:
     return big > bound
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis) -> int:
     """Copy the non-basis generator columns of the tableau X into TN (n, m - n)
     with their sizes ``ref`` (max(1, max |entry|)), half-lengths HN and
@@ -162,7 +164,7 @@ def split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN
     return nn
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def tableau_scratch(m, n, cmax):
     """Work arrays of the tableau and the facet loop for m generators in R^n:
     row_of, col_of_row, done, TN, ref, HB, HN, activeN, nonbasis, minors, y."""
@@ -172,7 +174,7 @@ def tableau_scratch(m, n, cmax):
             np.empty(nn, dtype=np.int64), np.empty((n + 1, cmax)), np.empty(n + 1))
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def hyperplane_normals(directions, rank_tol, Jall, Joff, rowsets, drop, counts):
     """Normals (S, d) of the facet hyperplanes of the zonotope of the unit
     generator directions (d, g), one per subset in the order of
@@ -216,7 +218,7 @@ def hyperplane_normals(directions, rank_tol, Jall, Joff, rowsets, drop, counts):
     return normals, ok, rank
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows,
                 R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code) -> bool:
     """One pose's unit-chord wrench matrix W (n, m), f_cab (n,), chords
@@ -235,14 +237,14 @@ def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, 
     return True
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def cable_scratch(m, n):
     """Work arrays of :func:`pose_cables`: R, arm, chord, W, f_cab, L, c, s, t_lo, t_hi, code."""
     return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(m),
             np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.zeros(m, dtype=np.int8))
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def pose_aws(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows):
     """W_u (n, m), f_cab (n,), cos(beta_0) (m,), t_lo, t_hi (m,) [N] and the
     bound codes (m,) of one pose (a scalar path: no thread start-up)."""
@@ -252,7 +254,7 @@ def pose_aws(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, row
     return W, fcab, c, t_lo, t_hi, code
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre) -> float:
     """The AWS in the scaled wrench space: unit directions X[:, :m], half-lengths
     hlen, which are non-zero (active) and the centre ``f_cab + W_u t_mid``;
@@ -283,7 +285,7 @@ def scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre) -
     return np.sqrt(cnorm) + total
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens, force_point,
                   X, col_d, w6) -> None:
     """Columns ``col_d ..`` of the tableau X: the scaled required set relative
@@ -321,7 +323,7 @@ def required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, forc
             X[r, col_e + e] = 1.0 if e == r else 0.0
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def facet_scratch(m, n, extra):
     """Work arrays of :func:`facet_minimum` for m generators in R^n and
     ``extra`` columns of the required set: TN, weight, acc, rf.  The columns
@@ -330,7 +332,7 @@ def facet_scratch(m, n, extra):
     return np.zeros((n, width)), np.zeros(width), np.empty(width), np.empty(n + 1, dtype=np.int64)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract"})
+@njit(fastmath={"reassoc", "contract"})
 def facet_minimum(k_count, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN, activeN, box, rank_tol,
                   minors, y, weight, acc, rf) -> float:
     """``min (h_Z(nu) - h_R(nu)) / |nu|`` over both facets of every hyperplane.
@@ -408,7 +410,7 @@ def facet_minimum(k_count, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, r
     return np.sign(best) * np.sqrt(abs(best))
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def rows_times_y(nf, rf, y, TN, acc) -> None:
     """``acc = sum_f y[f] TN[rf[f], :]``, written out for up to three rows
     (every facet of a robot with m <= n + 2 cables) so that the column loop
@@ -435,7 +437,7 @@ def rows_times_y(nf, rf, y, TN, acc) -> None:
                 acc[c] += yf * TN[r, c]
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True)
 def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows, dscale,
                   Jall, Joff, rowsets, drop, counts, req_centre, req_gens, req_verts, req_box, force_centre, force_gens,
                   force_point, rank_tol, block):

@@ -22,8 +22,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import numba as nb
 import numpy as np
+
+from .._jit import njit
 
 from ..geometry import ChordGeometry, chord_geometry
 from ..tolerances import tol
@@ -44,10 +45,18 @@ __all__ = [
 ]
 
 
-@nb.vectorize(["float64(float64)"], cache=True)
+@njit
+def _asinhc_into(x, out) -> None:
+    for i in range(x.shape[0]):
+        out[i] = asinhc(x[i])
+
+
 def _asinhc(x):
     """asinh(x) / x elementwise, continuous at 0 (the parabolic model's kernel)."""
-    return asinhc(x)
+    x = np.ascontiguousarray(x, dtype=float)
+    out = np.empty(x.size)
+    _asinhc_into(x.reshape(-1), out)
+    return out.reshape(x.shape)
 
 
 def _divided(vb, va, tau):

@@ -17,6 +17,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .._jit import njit
+
 from typing import TYPE_CHECKING
 
 from ..geometry import ChordGeometry
@@ -43,7 +45,7 @@ _ASINHC_SERIES = (-0.009761609529194078, 0.011551800896139705, -0.01396484375, 0
                   -0.16666666666666666, 1.0)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def asinhc_series(x2: float) -> float:
     """asinh(x) / x from x^2 by its Taylor series, for |x| < ASINHC_SERIES_MAX (within 1 ulp there)."""
     acc = _ASINHC_SERIES[0]
@@ -52,7 +54,7 @@ def asinhc_series(x2: float) -> float:
     return acc
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def asinhc(x: float) -> float:
     """asinh(x) / x, continuous at 0."""
     if abs(x) < ASINHC_SERIES_MAX:
@@ -60,7 +62,7 @@ def asinhc(x: float) -> float:
     return np.arcsinh(x) / x
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def length_ratio(c: float, s: float, eps: float) -> float:
     """Parabolic cable length over chord length, l / L (Section V.D).
 
@@ -88,7 +90,7 @@ def length_ratio(c: float, s: float, eps: float) -> float:
     return length_ratio_from(c, s, eps, m1, m2, np.sqrt(c2 + m1 * m1), np.sqrt(c2 + m2 * m2))
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def length_ratio_from(c, s, eps, m1, m2, n1, n2):
     """:func:`length_ratio` from m_j = s +- eps and n_j = sqrt(c^2 + m_j^2),
     for callers that need n_j too (the slope of the anchor tension)."""
@@ -104,7 +106,7 @@ def length_ratio_from(c, s, eps, m1, m2, n1, n2):
     return (m1 * n1 - m2 * n2 + logs) / (4.0 * eps)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def same_sign_terms(c, s, eps, m1, m2, n1, n2):
     """(first, factor, x) with l / L = first + factor asinhc(x), when m1 m2 > 0.
 
@@ -118,7 +120,7 @@ def same_sign_terms(c, s, eps, m1, m2, n1, n2):
     return first, c2 * s / den, 4.0 * s * eps / den
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def parabolic_cable(t, c, s, L, w):
     """End forces and length of one parabolic cable from its chord force.
 
@@ -138,7 +140,7 @@ def parabolic_cable(t, c, s, L, w):
     return tau_x, tau_z, length, np.sqrt(tau_x * tau_x + v_a * v_a), np.sqrt(tau_x * tau_x + tau_z * tau_z)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _store_state(out, p, i, t, c, s, L, w, validity_weight) -> None:
     """Write the nine state fields of cable i at pose p into out (9, P, m)."""
     tx, tz, ln, ta, tb = parabolic_cable(t, c, s, L, w)
@@ -154,7 +156,7 @@ def _store_state(out, p, i, t, c, s, L, w, validity_weight) -> None:
     out[8, p, i] = t
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True)
 def _state_kernel(t, c, s, L, w, validity_weight):
     P, m = t.shape
     out = np.empty((9, P, m))
@@ -164,7 +166,7 @@ def _state_kernel(t, c, s, L, w, validity_weight):
     return out
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True)
 def _square_state_kernel(position, rpy, anchors, attachments, w, validity_weight, fe, rows, singular_tol, block):
     """Eq 26 and the cable states in one pass over the poses (no (P, m) temporaries)."""
     P, m = position.shape[0], anchors.shape[0]

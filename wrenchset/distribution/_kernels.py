@@ -34,8 +34,9 @@ of the work arrays, which the specialised pose solve knows at compile time.
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
+
+from .._jit import njit
 
 #: Outcome codes of the solvers (the ``status`` of :mod:`wrenchset.distribution.native`).
 OPTIMAL = 0
@@ -48,7 +49,7 @@ SOLVER_ERROR = 4
 _TINY = 1e-13
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def null_space(U, b, perm, X, ratio, big, factor, pivot, mask, lanes) -> None:
     """Solutions of ``W t = r`` and bases of ker W at a group of poses, one per lane.
 
@@ -146,7 +147,7 @@ def null_space(U, b, perm, X, ratio, big, factor, pivot, mask, lanes) -> None:
                 X[k, j, l] *= factor[l]
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def scatter_null_space(perm, X, l, Z, t0) -> None:
     """t0 (m,) and Z (m, d) of lane ``l`` of :func:`null_space`: a solution of
     W t = r and a basis of ker W, every solution being t0 + Z y."""
@@ -162,7 +163,7 @@ def scatter_null_space(perm, X, l, Z, t0) -> None:
             Z[perm[n + k, l], j] = 1.0 if j == k else 0.0
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def reduced_objective(Z, t0, h, g, G, a) -> None:
     """G = Z^T diag(h) Z and a = Z^T (h t0 + g): the objective in y."""
     m, d = Z.shape
@@ -179,7 +180,7 @@ def reduced_objective(Z, t0, h, g, G, a) -> None:
             G[l, k] = acc
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def inverse_cholesky(G, J, pivot_rtol) -> bool:
     """J = L^-T for G = L L^T (d x d), L written into the lower triangle of G.
 
@@ -213,7 +214,7 @@ def inverse_cholesky(G, J, pivot_rtol) -> bool:
     return True
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _forces(Z, t0, y, t) -> None:
     """t = t0 + Z y."""
     m, d = Z.shape
@@ -224,7 +225,7 @@ def _forces(Z, t0, y, t) -> None:
         t[i] = acc
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _normal_in_j(Z, J, j, dv) -> None:
     """dv = J^T n_j for constraint j (n_j = +-Z_i)."""
     d = J.shape[0]
@@ -237,7 +238,7 @@ def _normal_in_j(Z, J, j, dv) -> None:
         dv[k] = sign * acc
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _rotate_columns(J, k, cs, sn) -> None:
     for l in range(J.shape[0]):
         x, y = J[l, k], J[l, k + 1]
@@ -245,7 +246,7 @@ def _rotate_columns(J, k, cs, sn) -> None:
         J[l, k + 1] = cs * y - sn * x
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _add_active(J, R, dv, q) -> None:
     """Append the constraint whose J^T n is ``dv`` as active column q."""
     d = J.shape[0]
@@ -263,7 +264,7 @@ def _add_active(J, R, dv, q) -> None:
         R[k, q] = dv[k]
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _drop_active(J, R, active, u, in_set, k, q) -> None:
     """Remove active column k of q, restoring R to triangular form."""
     in_set[active[k]] = 0
@@ -286,7 +287,7 @@ def _drop_active(J, R, active, u, in_set, k, q) -> None:
         _rotate_columns(J, j, cs, sn)
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def dual_active_set(Z, t0, lo, hi, J, R, y, t, dv, z, r, u, active, in_set, feas_tol, max_iter):
     """Goldfarb-Idnani from the unconstrained minimum y (with its J = L^-T).
 
@@ -368,7 +369,7 @@ def dual_active_set(Z, t0, lo, hi, J, R, y, t, dv, z, r, u, active, in_set, feas
             q -= 1
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def primal_lp_pass(Z, t0, lo, hi, a, J, R, y, t, dv, z, r, u, active, in_set, q, max_iter):
     """Minimise a^T y from the feasible y with active set ``active[:q]`` and
     orthogonal J (J^T N_A = [R; 0]), moving along the projected descent

@@ -47,6 +47,8 @@ from enum import IntEnum
 import numba as nb
 import numpy as np
 
+from .._jit import njit
+
 from ..bounds import BoundCode, cable_bounds_into
 from ..cables.base import CableState
 from ..cables.parabolic import _state_from, _store_state
@@ -106,7 +108,7 @@ _UNBOUNDED = 2
 
 
 # --------------------------------------------------------------------------- kernel
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _work_arrays(m, n, lanes):
     """The work arrays of the pose solve for m cables and n DOF (d = m - n), whose eliminations run
     ``lanes`` poses at a time (:func:`~wrenchset.distribution._kernels.null_space`).
@@ -144,21 +146,15 @@ def _work_arrays(m, n, lanes):
     return pose, group
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _take(buf, start, size):
     return buf[start:start + size], start + size
 
 
-def _inlined(kernel):
-    """``kernel`` compiled to be inlined into the pose solve, where the compiler knows the sizes of the
-    work arrays once m and n are constants (a call would hide them)."""
-    return nb.njit(cache=True, error_model="numpy", inline="always")(getattr(kernel, "py_func", kernel))
+_pose_chords, _columns_into, _residual = pose_chords, _columns, balance_residual
 
 
-_pose_chords, _columns_into, _residual = _inlined(pose_chords), _inlined(_columns), _inlined(balance_residual)
-
-
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _fail(p, st, cd, cb, it, status, code, cable, iterations, residual, t_out, tau_out, active_out, state,
           slack) -> None:
     """Record a pose without a distribution: its status, NaN forces and states, no active bound."""
@@ -178,7 +174,7 @@ def _fail(p, st, cd, cb, it, status, code, cable, iterations, residual, t_out, t
                 state[f, p, i] = np.nan
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
+@njit(nogil=True)
 def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k, rows, objective, weights, ref, tols,
                  work, outputs, extras, sizes):
     """Distributions at poses ``first`` to ``last - 1``, written into the (P, ...) outputs.
@@ -397,12 +393,10 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
                 residual[group + lane] = lane_res[0, lane]
 
 
-#: the same code inlined into the one-pose entry point, where a call with its work arrays
-#: would cost as much as the solve.
-_solve_one_block = _inlined(_solve_block)
+_solve_one_block = _solve_block
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _unconstrained_minimum(J, a, y) -> None:
     """y = -G^-1 a = -J J^T a."""
     d = J.shape[0]
@@ -416,7 +410,7 @@ def _unconstrained_minimum(J, a, y) -> None:
         y[l] = -acc
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _far_point(a, radius, J, y) -> None:
     """J = I and y = -radius a / |a|: a point beyond the feasible set along the
     LP's descent direction, whose projection lies on or near the optimal face."""
@@ -464,7 +458,7 @@ def pose_work(m: int, n: int) -> tuple[np.ndarray, ...]:
             np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1))
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@njit
 def _carve_work(f, i, b, m, n):
     """The arrays of ``_work_arrays(m, n, 1)``, the same shapes in the same nested tuples, as views
     of the buffers f (float64), i (int64) and b (int8).  Returns (arrays, (floats, ints, bytes)
@@ -526,7 +520,7 @@ def _carve_work(f, i, b, m, n):
     return (pose, group), (fo, io, bo)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     """The single-pose entry point for planning code: compiled, allocation-free.
 

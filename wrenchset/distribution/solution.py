@@ -8,6 +8,8 @@ from typing import Any
 import numba as nb
 import numpy as np
 
+from .._jit import njit
+
 from ..cables.parabolic import parabolic_state
 from ..statics import equilibrium_residual
 from ..status import PoseStatus
@@ -34,13 +36,13 @@ OUTSIDE_AWS = "wrench outside the available set"
 OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraints balance the wrench"
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _tension_antiderivative(a, v, t):
     """2 int_0^v sqrt(a^2 + V^2) dV = v t + a^2 asinh(v / a), with t = sqrt(a^2 + v^2)."""
     return v * t + a * a * np.arcsinh(v / a) if a > 0.0 else v * t
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def _mean_tension(a, v_a, v_b, t_b, upper):
     """Mean of T = sqrt(a^2 + V^2), a = |tau_x|, over V from v_a to v_b (V is linear along the cable).
 
@@ -54,7 +56,7 @@ def _mean_tension(a, v_a, v_b, t_b, upper):
     return 0.5 * (upper - _tension_antiderivative(a, v_a, np.sqrt(a * a + v_a * v_a))) / span
 
 
-@nb.njit(cache=True, error_model="numpy")
+@njit
 def unstrained_one(length, tau_x, tau_z, w, ea):
     """[m] Unstrained length of one elastic cable of arc length ``length`` (see :func:`unstrained_length`)."""
     a = abs(tau_x)
@@ -66,7 +68,7 @@ def unstrained_one(length, tau_x, tau_z, w, ea):
     return l0
 
 
-@nb.njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True)
 def _unstrained_kernel(length, tau_x, tau_z, w, ea):
     P, m = length.shape
     out = np.empty((P, m))

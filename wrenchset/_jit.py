@@ -1,0 +1,174 @@
+"""Compilation of wrenchset's numba kernels: the cache, its key, and what a user is told.
+
+Every kernel is compiled with :func:`njit`, which is ``numba.njit`` with
+``cache=True`` and ``error_model="numpy"``, and one difference: the compiled
+code goes into a cache folder of wrenchset's own whose name holds a hash of
+the sources of every kernel module and the numba version,
+
+    <base>/numba-<numba version>-<12 hex digits>/
+
+with ``<base>`` the ``NUMBA_CACHE_DIR`` of the environment when it is set,
+else ``$XDG_CACHE_HOME/wrenchset`` (``~/.cache/wrenchset``).  numba's own
+check of a cached kernel looks only at the file that defines it, so a change
+to a function it calls in another module would leave it stale; with the hash
+in the folder's name, any change to any kernel module opens a new, empty
+folder.  The folder lies in the user's cache, so a read-only install
+(site-packages of a system Python, a wheel) caches like a clone.  The other
+numba code of the process keeps its own ``numba.config.CACHE_DIR``: it is set
+only while a kernel is declared.
+
+A kernel that is not in the cache is compiled at its first call.  The
+outermost such compilation is logged once, before it starts, on the logger
+``wrenchset.jit`` at level INFO (the command line prints it on stderr); the
+seconds spent compiling are added up in :func:`compile_seconds`.
+``wrenchset warmup`` (:mod:`wrenchset.warmup`) compiles everything the shipped
+commands use, ahead of time.
+
+This module imports numba only when a kernel is declared, so that
+:func:`cache_dir` costs no more than reading the kernel sources.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import logging
+import os
+import threading
+import time
+from importlib import metadata
+from pathlib import Path
+from typing import Any, Callable
+
+__all__ = ["cache_dir", "compile_seconds", "kernel_sources", "njit"]
+
+log = logging.getLogger("wrenchset.jit")
+
+_PACKAGE = Path(__file__).resolve().parent
+#: a module is a kernel module when its source contains one of these
+_KERNEL_MARKS = (b"_jit import njit", b"import numba")
+
+
+def kernel_sources() -> list[Path]:
+    """The package's modules that declare or call compiled kernels, sorted."""
+    return sorted(p for p in _PACKAGE.rglob("*.py") if any(mark in p.read_bytes() for mark in _KERNEL_MARKS))
+
+
+@functools.lru_cache(maxsize=1)
+def cache_dir() -> Path:
+    """The folder of the compiled kernels of this version of the sources (see the module notes)."""
+    digest = hashlib.sha256()
+    for path in kernel_sources():
+        digest.update(path.relative_to(_PACKAGE).as_posix().encode())
+        digest.update(b"\0")
+        digest.update(path.read_bytes())
+        digest.update(b"\0")
+    try:
+        numba_version = metadata.version("numba")
+    except metadata.PackageNotFoundError:  # pragma: no cover - numba is a dependency
+        numba_version = "unknown"
+    base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "wrenchset")
+    return Path(base) / f"numba-{numba_version}-{digest.hexdigest()[:12]}"
+
+
+def njit(function: Callable | None = None, **options: Any) -> Any:
+    """``numba.njit(cache=True, error_model="numpy", **options)``, cached in :func:`cache_dir`.
+
+    Used as ``@njit`` or ``@njit(nogil=True)``; ``function`` may also be a
+    dispatcher, whose Python function is then compiled anew with ``options``.
+    """
+    if function is None:
+        return functools.partial(njit, **options)
+    import numba
+
+    _listen()
+    function = getattr(function, "py_func", function)
+    config = numba.config
+    previous = config.CACHE_DIR
+    # numba's cache locator reads the folder when the dispatcher is made, and keeps it
+    config.CACHE_DIR = str(cache_dir())
+    try:
+        return numba.njit(cache=True, error_model="numpy", **options)(function)
+    finally:
+        config.CACHE_DIR = previous
+
+
+def compile_seconds() -> float:
+    """Seconds [s] spent so far in this process compiling wrenchset's kernels (wall time, all threads)."""
+    return _listener.seconds if _listener is not None else 0.0
+
+
+class _CompileTimer:
+    """Logs the first of a nest of compilations of wrenchset kernels, and times the nest."""
+
+    def __init__(self) -> None:
+        self.seconds = 0.0
+        self._local = threading.local()
+
+    def on_start(self, event: Any) -> None:
+        local = self._local
+        depth = getattr(local, "depth", 0)
+        local.depth = depth + 1
+        if depth == 0:
+            local.start = time.perf_counter()
+            local.ours = _is_ours(event)
+            if local.ours:
+                log.info("compiling %s, once (a command's kernels take %s; `wrenchset warmup` compiles them "
+                         "all ahead)", _describe(event), _EXPECTED)
+
+    def on_end(self, event: Any) -> None:
+        local = self._local
+        local.depth -= 1
+        if local.depth == 0 and local.ours:
+            elapsed = time.perf_counter() - local.start
+            self.seconds += elapsed
+            log.debug("compiled %s in %.1f s", _describe(event), elapsed)
+
+
+#: what a command's kernels cost to compile, from ``benchmarks/bench_startup.py`` on 2 cores
+_EXPECTED = "10 to 30 s"
+
+_listener: _CompileTimer | None = None
+_lock = threading.Lock()
+
+
+def _listen() -> None:
+    global _listener
+    if _listener is not None:
+        return
+    with _lock:
+        if _listener is not None:
+            return
+        from numba.core import event
+
+        class Listener(_CompileTimer, event.Listener):
+            pass
+
+        listener = Listener()
+        event.register("numba:compile", listener)
+        _listener = listener
+
+
+def _is_ours(event: Any) -> bool:
+    function = getattr(event.data.get("dispatcher"), "py_func", None)
+    return getattr(function, "__module__", "").startswith("wrenchset")
+
+
+def _describe(event: Any) -> str:
+    function = event.data["dispatcher"].py_func
+    module = function.__module__.removeprefix("wrenchset.")
+    label = _LABELS.get(module.split(".")[0], "wrenchset's kernels")
+    return f"{label} ({module}.{function.__name__})"
+
+
+_LABELS = {
+    "distribution": "the tension-distribution kernels",
+    "aws": "the available-wrench-set kernels",
+    "bounds": "the cable-force bound kernels",
+    "statics": "the statics kernels",
+    "cables": "the cable-model kernels",
+    "geometry": "the geometry kernels",
+    "poses": "the pose kernels",
+    "sweep": "the workspace-sweep kernels",
+}
