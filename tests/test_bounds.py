@@ -112,7 +112,9 @@ def test_vectorised_pass_gives_the_scalar_bounds_to_the_bit(cables, k):
     with np.errstate(invalid="ignore"):  # the odd values make NaN here, on purpose
         c, s = np.cos(beta), np.sin(beta)
         tmin = fmin * tmax
-    lo, hi, code = _bounds_from_chords(L[None], c[None], s[None], w, tmin, tmax, k)
+    m = len(L)
+    lo, hi, code = np.empty((1, m)), np.empty((1, m)), np.zeros((1, m), dtype=np.int8)
+    _bounds_from_chords(0, 1, L[None], c[None], s[None], w, tmin, tmax, k, lo, hi, code)
     for i in range(len(L)):
         expected = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
         np.testing.assert_array_equal([lo[0, i], hi[0, i], code[0, i]], expected)

@@ -84,14 +84,50 @@ def njit(function: Callable | None = None, **options: Any) -> Any:
 
     _listen()
     function = getattr(function, "py_func", function)
+    if numba.config.DISABLE_JIT:
+        return function
     config = numba.config
     previous = config.CACHE_DIR
     # numba's cache locator reads the folder when the dispatcher is made, and keeps it
     config.CACHE_DIR = str(cache_dir())
     try:
-        return numba.njit(cache=True, error_model="numpy", **options)(function)
+        dispatcher = _dispatcher_class()(py_func=function, locals={},
+                                         targetoptions={"nopython": True, "error_model": "numpy", **options})
+        dispatcher.enable_caching()
     finally:
         config.CACHE_DIR = previous
+    return dispatcher
+
+
+@functools.lru_cache(maxsize=1)
+def _dispatcher_class() -> type:
+    """numba's CPU dispatcher, compiling a kernel called from another for the plain types of its
+    arguments.
+
+    numba types a constant argument (``f(x, 0)``, or a variable that only
+    ever holds 0) as that literal value and compiles the callee once for
+    each literal it meets: one kernel was compiled five times for one
+    command.  A literal compiled in gains nothing here that the optimiser
+    does not find itself once the callee is linked into its caller.
+    """
+    from numba.core import types
+    from numba.core.registry import CPUDispatcher
+
+    class Dispatcher(CPUDispatcher):
+        def get_call_template(self, args, kws):
+            return super().get_call_template(tuple(types.unliteral(a) for a in args),
+                                             {k: types.unliteral(v) for k, v in kws.items()})
+
+    Dispatcher.__name__ = Dispatcher.__qualname__ = "KernelDispatcher"
+    Dispatcher.__module__ = __name__
+    return Dispatcher
+
+
+def __getattr__(name: str) -> Any:
+    # pickle finds the dispatcher class by name (a kernel sent to a worker process)
+    if name == "KernelDispatcher":
+        return _dispatcher_class()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def compile_seconds() -> float:

@@ -29,13 +29,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import IntEnum
 
-import numba as nb
 import numpy as np
 
 from ._jit import njit
 
 from .cables.parabolic import ASINHC_SERIES_MAX, asinhc_series, length_ratio_from, parabolic_cable, same_sign_terms
-from .geometry import ChordGeometry, pose_chords
+from .geometry import ChordGeometry
+from .pose_core import chord_frame, pose_chords
+from .parallel import run_batch
 from .poses import Poses
 from .robot import Robot
 
@@ -81,7 +82,7 @@ _MESSAGES = {
 }
 
 
-@njit
+@njit(inline="always")
 def _tangents(t, c, s, L, w):
     """h = rho g L / 2, eps = h / t, m_j = s +- eps and n_j = sqrt(c^2 + m_j^2) at chord force t."""
     h = 0.5 * w * L
@@ -92,7 +93,7 @@ def _tangents(t, c, s, L, w):
     return h, eps, m1, m2, np.sqrt(c2 + m1 * m1), np.sqrt(c2 + m2 * m2)
 
 
-@njit
+@njit(inline="always")
 def _anchor_from_ratio(t, c, s, L, w, h, n1, n2, ratio):
     """T_A and dT_A/dt at chord force t from the length ratio l / L and the n_j of :func:`_tangents`."""
     tau_x = t * c
@@ -110,7 +111,7 @@ def _anchor_tension_slope(t, c, s, L, w):
     return _anchor_from_ratio(t, c, s, L, w, h, n1, n2, length_ratio_from(c, s, eps, m1, m2, n1, n2))
 
 
-@njit
+@njit(inline="always")
 def _last_newton_step(t, t_new, h, side):
     """Whether the Newton step from t to t_new ends :func:`_convex_anchor_root`.
 
@@ -161,7 +162,7 @@ def _convex_anchor_root(target, t, c, s, L, w, side):
     return np.nan
 
 
-@njit
+@njit(inline="always")
 def _least_tension_slope(t, c, s, L, w):
     """The smallest tension along the cable and its derivative in t."""
     tau_x, tau_z, length, t_a, t_b = parabolic_cable(t, c, s, L, w)
@@ -172,7 +173,7 @@ def _least_tension_slope(t, c, s, L, w):
     return tau_x, c
 
 
-@njit
+@njit(inline="always")
 def _least_tension_root(target, hi, c, s, L, w):
     """Smallest t in (0, hi] with least tension >= target, by safeguarded Newton.
 
@@ -197,7 +198,7 @@ def _least_tension_root(target, hi, c, s, L, w):
     return hi
 
 
-@njit
+@njit(inline="always")
 def _surely_within(t, c, s, L, w, limit):
     """max(T_A, T_B) <= limit at chord force t > 0, by a bound without square roots (False: undecided).
 
@@ -211,7 +212,7 @@ def _surely_within(t, c, s, L, w, limit):
     return tau_x * tau_x + max(tau_z * tau_z, v_far * v_far) <= limit * limit
 
 
-@njit
+@njit(inline="always")
 def _max_tension_exceeds(t, c, s, L, w, limit):
     """max(T_A, T_B) > limit at chord force t > 0.
 
@@ -240,7 +241,7 @@ def _max_tension_exceeds(t, c, s, L, w, limit):
     return max(t_a, t_b) > limit
 
 
-@njit
+@njit(inline="always")
 def _upper(L, c, s, w, tension_max):
     """Largest t with max(T_A, T_B) <= tension_max; NaN when there is none."""
     h = 0.5 * w * L
@@ -261,7 +262,7 @@ def _upper(L, c, s, w, tension_max):
     return _convex_anchor_root(tension_max, t_b, c, s, L, w, 1.0)
 
 
-@njit
+@njit(inline="always")
 def _lower(L, c, s, w, tension_min):
     """Smallest t >= 0 whose least tension along the cable is >= tension_min."""
     if tension_min <= 0.0:
@@ -341,7 +342,7 @@ def cable_bound(L, c, s, w, tension_min, tension_max, k):
     return lo, hi, 0
 
 
-@njit
+@njit(inline="always")
 def _hanging_bound(L, c, s, w, tension_min, tension_max, k):
     """(t_lo, t_hi, done): :func:`cable_bound` in its common case, without branches.
 
@@ -375,7 +376,7 @@ def _hanging_bound(L, c, s, w, tension_min, tension_max, k):
     return t_lo, t_hi, done
 
 
-@njit
+@njit(inline="always")
 def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
     """Bounds and :class:`BoundCode` of the m cables of one pose (arrays (m,)).
 
@@ -395,40 +396,26 @@ def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
             t_lo[i], t_hi[i], code[i] = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
 
 
-@njit(parallel=True)
-def _bounds_from_poses(position, rpy, anchors, attachments, w, tmin, tmax, k, block):
-    P, m = position.shape[0], anchors.shape[0]
-    t_lo = np.empty((P, m))
-    t_hi = np.empty((P, m))
-    cos_beta = np.empty((P, m))
-    code = np.zeros((P, m), dtype=np.int8)
-    nblocks = (P + block - 1) // block
-    for blk in nb.prange(nblocks):
-        R = np.empty((3, 3))
-        arm = np.empty((m, 3))
-        chord = np.empty((m, 3))
-        L = np.empty(m)
-        s = np.empty(m)
-        for p in range(blk * block, min(P, (blk + 1) * block)):
-            pose_chords(position[p], rpy[p], anchors, attachments, R, arm, chord)
-            for i in range(m):
-                span = np.sqrt(chord[i, 0] ** 2 + chord[i, 1] ** 2)
-                L[i] = np.sqrt(span * span + chord[i, 2] ** 2)
-                cos_beta[p, i] = span / L[i] if L[i] > 0.0 else np.nan
-                s[i] = chord[i, 2] / L[i] if L[i] > 0.0 else np.nan
-            cable_bounds_into(L, cos_beta[p], s, w, tmin, tmax, k, t_lo[p], t_hi[p], code[p])
-    return t_lo, t_hi, cos_beta, code
+@njit(nogil=True)
+def _bounds_from_poses(first, last, position, rpy, anchors, attachments, w, tmin, tmax, k, t_lo, t_hi, cos_beta,
+                       code) -> None:
+    m = anchors.shape[0]
+    R = np.empty((3, 3))
+    arm = np.empty((m, 3))
+    chord = np.empty((m, 3))
+    L = np.empty(m)
+    s = np.empty(m)
+    for p in range(first, last):
+        pose_chords(position[p], rpy[p], anchors, attachments, R, arm, chord)
+        for i in range(m):
+            L[i], cos_beta[p, i], s[i] = chord_frame(chord[i, 0], chord[i, 1], chord[i, 2])
+        cable_bounds_into(L, cos_beta[p], s, w, tmin, tmax, k, t_lo[p], t_hi[p], code[p])
 
 
-@njit(parallel=True)
-def _bounds_from_chords(L, c, s, w, tmin, tmax, k):
-    P, m = L.shape
-    t_lo = np.empty((P, m))
-    t_hi = np.empty((P, m))
-    code = np.zeros((P, m), dtype=np.int8)
-    for p in nb.prange(P):
+@njit(nogil=True)
+def _bounds_from_chords(first, last, L, c, s, w, tmin, tmax, k, t_lo, t_hi, code) -> None:
+    for p in range(first, last):
         cable_bounds_into(L[p], c[p], s[p], w, tmin, tmax, k, t_lo[p], t_hi[p], code[p])
-    return t_lo, t_hi, code
 
 
 @dataclass(frozen=True, eq=False)
@@ -510,8 +497,13 @@ def tension_bounds(robot: Robot, poses: Poses | ChordGeometry, validity: bool = 
         with np.errstate(divide="ignore", invalid="ignore"):
             c = np.ascontiguousarray(poses.cos_beta)
             s = np.ascontiguousarray(poses.sin_beta)
-        t_lo, t_hi, code = _bounds_from_chords(L, c, s, w, tmin, tmax, kk)
+        P = L.shape[0]
+        t_lo, t_hi, code = np.empty((P, robot.m)), np.empty((P, robot.m)), np.zeros((P, robot.m), dtype=np.int8)
+        run_batch(_bounds_from_chords, P, L, c, s, w, tmin, tmax, kk, t_lo, t_hi, code)
     else:
-        t_lo, t_hi, c, code = _bounds_from_poses(np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
-                                                 robot.anchors, robot.attachments, w, tmin, tmax, kk, 256)
+        P = len(poses)
+        t_lo, t_hi, c = np.empty((P, robot.m)), np.empty((P, robot.m)), np.empty((P, robot.m))
+        code = np.zeros((P, robot.m), dtype=np.int8)
+        run_batch(_bounds_from_poses, P, np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
+                  robot.anchors, robot.attachments, w, tmin, tmax, kk, t_lo, t_hi, c, code)
     return Bounds(t_lo, t_hi, t_lo * c, t_hi * c, code, kk)

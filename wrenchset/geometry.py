@@ -14,37 +14,23 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 
 from ._jit import njit
 
-from .parallel import threads_for
-from .poses import Poses, as_poses, rotation_into
+from .parallel import run_batch
+from .pose_core import pose_chords
+from .poses import Poses, as_poses
 from .robot import Robot
 
 __all__ = ["ChordGeometry", "chord_geometry"]
 
 
-@njit
-def pose_chords(position, rpy, anchors, attachments, R, arm, chord) -> None:
-    """Fill arm[i] = Q b_i and chord[i] = B_i - A_i for one pose."""
-    rotation_into(rpy[0], rpy[1], rpy[2], R)
-    for i in range(arm.shape[0]):
-        for k in range(3):
-            arm[i, k] = R[k, 0] * attachments[i, 0] + R[k, 1] * attachments[i, 1] + R[k, 2] * attachments[i, 2]
-            chord[i, k] = position[k] + arm[i, k] - anchors[i, k]
-
-
-@njit(parallel=True)
-def _batch_chords(position, rpy, anchors, attachments):
-    P, m = position.shape[0], anchors.shape[0]
-    arm = np.empty((P, m, 3))
-    chord = np.empty((P, m, 3))
-    for p in nb.prange(P):
-        R = np.empty((3, 3))
+@njit(nogil=True)
+def _batch_chords(first, last, position, rpy, anchors, attachments, arm, chord) -> None:
+    R = np.empty((3, 3))
+    for p in range(first, last):
         pose_chords(position[p], rpy[p], anchors, attachments, R, arm[p], chord[p])
-    return arm, chord
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,9 +84,10 @@ def chord_geometry(robot: Robot, poses: Poses | np.ndarray) -> ChordGeometry:
     batch (P, 3) [m] at zero orientation (see :func:`~wrenchset.poses.as_poses`).
     """
     poses = as_poses(poses)
-    with threads_for(len(poses)):
-        arm, chord = _batch_chords(np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
-                                   robot.anchors, robot.attachments)
+    P, m = len(poses), robot.m
+    arm, chord = np.empty((P, m, 3)), np.empty((P, m, 3))
+    run_batch(_batch_chords, P, np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors,
+              robot.attachments, arm, chord)
     span = np.hypot(chord[..., 0], chord[..., 1])
     length = np.sqrt(span**2 + chord[..., 2] ** 2)
     direction = np.zeros_like(chord)

@@ -18,6 +18,7 @@ import numpy as np
 from ._jit import njit
 
 from .exceptions import PoseError
+from .pose_core import rotation_into
 
 __all__ = ["Poses", "as_poses", "read_poses_csv", "rotation_matrices"]
 
@@ -97,24 +98,6 @@ def _as_batch(value, name: str) -> np.ndarray:
         bad = int(np.flatnonzero(~np.all(np.isfinite(a), axis=1))[0])
         raise PoseError(f"{name}[{bad}]: non-finite value {a[bad].tolist()}")
     return a
-
-
-@njit
-def rotation_into(roll: float, pitch: float, yaw: float, R: np.ndarray) -> None:
-    """Write ``Rz(yaw) Ry(pitch) Rx(roll)`` into the 3x3 array R (the one
-    implementation of the convention, shared by the compiled kernels)."""
-    cr, sr = np.cos(roll), np.sin(roll)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    R[0, 0] = cy * cp
-    R[0, 1] = cy * sp * sr - sy * cr
-    R[0, 2] = cy * sp * cr + sy * sr
-    R[1, 0] = sy * cp
-    R[1, 1] = sy * sp * sr + cy * cr
-    R[1, 2] = sy * sp * cr - cy * sr
-    R[2, 0] = -sp
-    R[2, 1] = cp * sr
-    R[2, 2] = cp * cr
 
 
 @njit

@@ -18,15 +18,15 @@ the forces, planar robots (x-z plane) keep Fx, Fz and My.
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from ._jit import njit
 
 from .exceptions import ModelError, PoseError
-from .geometry import ChordGeometry, chord_geometry, pose_chords
+from .geometry import ChordGeometry, chord_geometry
+from .pose_core import balance_residual, columns_into, pose_chords
 from .linalg import lu_solve_inplace
-from .parallel import threads_for
+from .parallel import run_batch
 from .poses import Poses, as_poses
 from .robot import Robot
 from .tolerances import tol
@@ -162,71 +162,6 @@ def equilibrium_residual(W: np.ndarray, x: np.ndarray, offset: np.ndarray, fe: n
 
 
 @njit
-def _unit_column(arm, chord, i):
-    """L [m], cos and sin of beta_0 and the six entries of the chord-basis column of cable i."""
-    dx, dy, dz = chord[i, 0], chord[i, 1], chord[i, 2]
-    span = np.sqrt(dx * dx + dy * dy)
-    length = np.sqrt(span * span + dz * dz)
-    inv = 1.0 / length  # one division, not five
-    ex, ey, ez = dx * inv, dy * inv, dz * inv
-    ax, ay, az = arm[i, 0], arm[i, 1], arm[i, 2]
-    # Tuples, not arrays: no allocation per pose inside the parallel loops.
-    return length, span * inv, dz * inv, (ex, ey, ez, ay * ez - az * ey, az * ex - ax * ez, ax * ey - ay * ex)
-
-
-@njit
-def _columns(arm, chord, w, rows, W, rhs, L, c, s) -> None:
-    """Chord-basis columns W (n, m) and rhs -= f_cab for one pose.
-
-    f_cab = sum_i (0, 0, h, arm_y h, -arm_x h, 0) with h = rho g L / 2,
-    taken off cable by cable.
-    """
-    m, n = W.shape[1], W.shape[0]
-    for i in range(m):
-        L[i], c[i], s[i], col = _unit_column(arm, chord, i)
-        h = 0.5 * w[i] * L[i]
-        if n == 6:  # rows 0 ... 5 (the one 6-DOF motion, 'spatial'), without the look-up
-            W[0, i], W[1, i], W[2, i], W[3, i], W[4, i], W[5, i] = col
-            rhs[2] -= h
-            rhs[3] -= arm[i, 1] * h
-            rhs[4] += arm[i, 0] * h
-            continue
-        fcab = (0.0, 0.0, h, arm[i, 1] * h, -arm[i, 0] * h, 0.0)
-        for r in range(n):
-            W[r, i] = col[rows[r]]
-            rhs[r] -= fcab[rows[r]]
-
-
-@njit
-def balance_residual(W, t, rhs, fe, out, lanes) -> None:
-    """|W t - rhs|_inf over the largest term of the balance, at a group of poses, one per lane.
-
-    ``W`` (n, m, L), ``t`` (m, L), ``rhs = f_e - f_cab`` and ``fe`` (n, L);
-    the terms are f_e, f_cab and each W[:, i] t_i.  Writes the residuals to
-    ``out[0]``; ``out`` (2, L) holds the scale in its second row.  ``lanes``
-    is L.  Each row's sum and largest term run in registers, apart from the
-    other rows' and lanes': short chains of dependent operations that the
-    processor overlaps.
-    """
-    n, m = W.shape[0], W.shape[1]
-    for l in range(lanes):
-        out[1, l] = 1e-300
-        out[0, l] = 0.0
-    for r in range(n):
-        for l in range(lanes):
-            acc = -rhs[r, l]
-            scale = max(abs(fe[r, l]), abs(fe[r, l] - rhs[r, l]))
-            for i in range(m):
-                term = W[r, i, l] * t[i, l]
-                acc += term
-                scale = max(scale, abs(term))
-            out[1, l] = max(out[1, l], scale)
-            out[0, l] = max(out[0, l], abs(acc))
-    for l in range(lanes):
-        out[0, l] /= out[1, l]
-
-
-@njit
 def pose_scratch(m, n):
     """Per-thread scratch of :func:`solve_square_pose` for m cables and n DOF:
     R, arm, chord, W, A, rhs, t, L, c, s, and ``lane`` for :func:`balance_residual` at one lane:
@@ -252,7 +187,7 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     pose_chords(position, rpy, anchors, attachments, R, arm, chord)
     for r in range(n):
         rhs[r] = fe[r]
-    _columns(arm, chord, w, rows, W, rhs, L, c, s)
+    columns_into(arm, chord, w, rows, W, rhs, L, c, s)
     A[:, :] = W
     t[:] = rhs
     ratio = lu_solve_inplace(A, t)
@@ -273,24 +208,15 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     return status, res[0, 0]
 
 
-@njit(parallel=True)
-def _linear_square_kernel(position, rpy, anchors, attachments, w, fe, rows, singular_tol, block):
-    P, m = position.shape[0], anchors.shape[0]
-    n = rows.shape[0]
-    t = np.empty((P, m))
-    L = np.empty((P, m))
-    c = np.empty((P, m))
-    s = np.empty((P, m))
-    status = np.zeros(P, dtype=np.int8)
-    residual = np.empty(P)
-    nblocks = (P + block - 1) // block
-    for blk in nb.prange(nblocks):
-        R, arm, chord, W, A, rhs, _, _, _, _, lane = pose_scratch(m, n)
-        for p in range(blk * block, min(P, (blk + 1) * block)):
-            status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
-                                                       singular_tol, R, arm, chord, W, A, rhs, t[p], L[p], c[p], s[p],
-                                                       lane)
-    return t, L, c, s, status, residual
+@njit(nogil=True)
+def _linear_square_kernel(first, last, position, rpy, anchors, attachments, w, fe, rows, singular_tol, t, L, c, s,
+                          status, residual) -> None:
+    m, n = anchors.shape[0], rows.shape[0]
+    R, arm, chord, W, A, rhs, _, _, _, _, lane = pose_scratch(m, n)
+    for p in range(first, last):
+        status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
+                                                   singular_tol, R, arm, chord, W, A, rhs, t[p], L[p], c[p], s[p],
+                                                   lane)
 
 
 def require_in_plane(robot: Robot, poses: Poses) -> None:
@@ -323,11 +249,14 @@ def linear_square_solve(robot: Robot, poses: Poses, external: np.ndarray, weight
     (P, m), status codes (P,) and relative residuals (P,).
     """
     require_square(robot)
-    with threads_for(len(poses)):
-        return _linear_square_kernel(
-            np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,
-            np.ascontiguousarray(weight_per_length, dtype=float), np.ascontiguousarray(external, dtype=float),
-            np.array(robot.wrench_rows, dtype=np.int64), tol.singular, 256)
+    P, m = len(poses), robot.m
+    t, L, c, s = (np.empty((P, m)) for _ in range(4))
+    status, residual = np.zeros(P, dtype=np.int8), np.empty(P)
+    run_batch(_linear_square_kernel, P, np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
+              robot.anchors, robot.attachments, np.ascontiguousarray(weight_per_length, dtype=float),
+              np.ascontiguousarray(external, dtype=float), np.array(robot.wrench_rows, dtype=np.int64), tol.singular,
+              t, L, c, s, status, residual)
+    return t, L, c, s, status, residual
 
 
 def solve_statics(robot: Robot, position, rpy=None, *, model: str = "parabolic", payload=None, wrench=None):

@@ -23,14 +23,12 @@ dot product over those k + 1 rows.  The subsets are enumerated as the pairs
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from .._jit import njit
 
 from ..bounds import cable_bounds_into
-from ..geometry import pose_chords
-from ..statics import _columns
+from ..pose_core import columns_into, pose_chords
 
 #: status codes of :func:`margin_kernel`, see :class:`wrenchset.aws.MarginStatus`.
 OK, EMPTY, FLAT = 0, 1, 2
@@ -227,9 +225,9 @@ def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, 
     pose_chords(position, rpy, anchors, attachments, R, arm, chord)
     for r in range(fcab.shape[0]):
         fcab[r] = 0.0
-    _columns(arm, chord, w, rows, W, fcab, L, c, s)
+    columns_into(arm, chord, w, rows, W, fcab, L, c, s)
     for r in range(fcab.shape[0]):
-        fcab[r] = -fcab[r]  # _columns subtracts f_cab from a right-hand side
+        fcab[r] = -fcab[r]  # columns_into subtracts f_cab from a right-hand side
     cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, t_lo, t_hi, code)
     for i in range(code.shape[0]):
         if code[i] != 0:
@@ -437,13 +435,13 @@ def rows_times_y(nf, rf, y, TN, acc) -> None:
                 acc[c] += yf * TN[r, c]
 
 
-@njit(parallel=True)
-def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows, dscale,
+@njit(nogil=True)
+def margin_kernel(first, last, position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows, dscale,
                   Jall, Joff, rowsets, drop, counts, req_centre, req_gens, req_verts, req_box, force_centre, force_gens,
-                  force_point, rank_tol, block):
+                  force_point, rank_tol, margin, status, size) -> None:
     """Capacity margin of a required set at every pose, in the scaled wrench space.
 
-    Per pose: chord geometry, W_u and f_cab (``statics._columns``), chord-force
+    Per pose: chord geometry, W_u and f_cab (``pose_core.columns_into``), chord-force
     bounds (``bounds.cable_bounds_into``), the basis tableau of
     ``[u_i | r0 - c | required generators | required vertices | I]``, then
     ``min (h_Z(nu) - h_R(nu)) / |nu|`` over both facets of every hyperplane
@@ -453,28 +451,21 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
     through the normal's components rather than as tableau columns), plus
     the force zonotope ``force_centre + Z(force_gens)`` applied at the
     platform point ``force_point``; everything is scaled by ``dscale``
-    (moments over the characteristic length) before use.  Poses are done in
-    blocks of ``block``, one block per parallel task, with work arrays
-    created once per block.
+    (moments over the characteristic length) before use.  Poses ``first``
+    to ``last - 1`` are done, with work arrays created once per call
+    (:func:`wrenchset.parallel.run_batch` hands a batch to the threads a
+    chunk at a time).
 
     No array is counted per pose: a view such as ``position[p]`` counts a
     reference on its memory (an atomic operation, on a cache line every
     thread shares), and so does each array a function passes on to others
     that may raise, at every call (about 6 ns an array).  The pose's inputs
-    and the cable data go through thread-owned copies, and the helpers
-    called per pose are leaves.  The loop body stays in the parallel loop:
-    as a function of its own called from it, the first compile of the
-    chord-force bounds took three times as long.
+    and the cable data go through thread-owned copies.
 
-    Returns margin (P,) [N], status (P,) int8 (OK, EMPTY, FLAT) and the size
+    Writes margin (P,) [N], status (P,) int8 (OK, EMPTY, FLAT) and the size
     (P,) [N] of the AWS, ``|c| + sum_i h_i |u_i|``, that scales tolerances.
     """
-    P = position.shape[0]
-    margin = np.empty(P)
-    status = np.zeros(P, dtype=np.int8)
-    size = np.empty(P)
-    nblocks = (P + block - 1) // block
-    for blk in nb.prange(nblocks):
+    if first < last:
         m = anchors.shape[0]
         n = rows.shape[0]
         ng = req_gens.shape[0] + force_gens.shape[0]
@@ -496,7 +487,7 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
             box[r] = dscale[r] * req_box[r]
         pos = np.empty(3)
         ang = np.empty(3)
-        for p in range(blk * block, min(P, (blk + 1) * block)):
+        for p in range(first, last):
             for k in range(3):
                 pos[k] = position[p, k]
                 ang[k] = rpy[p, k]
@@ -504,7 +495,7 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
             pose_chords(pos, ang, anchors, attachments, R, arm, chord)
             for r in range(n):
                 fcab[r] = 0.0
-            _columns(arm, chord, w_, rows, W, fcab, L, c, s)
+            columns_into(arm, chord, w_, rows, W, fcab, L, c, s)
             for r in range(n):
                 fcab[r] = -fcab[r]
             cable_bounds_into(L, c, s, w_, tmin_, tmax_, validity_k, t_lo, t_hi, code)
@@ -531,4 +522,3 @@ def margin_kernel(position, rpy, anchors, attachments, w, tmin, tmax, validity_k
                     TN[r, nnb + e] = X[r, m + e]
             margin[p] = facet_minimum(Joff.shape[0] - 1, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref,
                                       HB, HN, activeN, box, rank_tol, minors, y, weight, acc, rf)
-    return margin, status, size

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..parallel import threads_for
+from ..parallel import run_batch
 from ..poses import Poses, as_poses
 from ..robot import Robot
 from ..status import PoseStatus
@@ -37,10 +37,6 @@ from .required import as_required
 from .zonotope import index_sets
 
 __all__ = ["MarginResult", "MarginStatus", "capacity_margin"]
-
-#: poses per parallel work unit of the kernel.
-_BLOCK = 256
-
 
 class MarginStatus(PoseStatus):
     """How the margin of a pose was obtained."""
@@ -111,9 +107,7 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     kk = float(k) if validity else 0.0
     rows = np.array(robot.wrench_rows, dtype=np.int64)
     sets = index_sets(m, n)
-    # small batches run on one thread; a pose is C(m, n - 1) hyperplanes, weighed in units of 16
-    with threads_for(len(poses) * max(1, math.comb(m, n - 1) // 16)):
-        margin, status, size = _run(robot, poses, R, ell, kk, rows, sets)
+    margin, status, size = _run(robot, poses, R, ell, kk, rows, sets)
     feasible = margin >= -tol.membership * size
     for p in np.flatnonzero(status == FLAT):
         aws = available_wrench_set(robot, poses.position[p], poses.rpy[p], validity=validity, k=k,
@@ -124,11 +118,15 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
 
 
 def _run(robot: Robot, poses: Poses, R, ell: float, kk: float, rows: np.ndarray, sets) -> tuple[np.ndarray, ...]:
-    return margin_kernel(
-        np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors, robot.attachments,
-        np.ascontiguousarray(robot.weight_per_length, dtype=float),
-        np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
-        kk, rows, wrench_scale(robot, ell), *sets, *kernel_required(R), tol.flat, _BLOCK)
+    P = len(poses)
+    margin, status, size = np.empty(P), np.zeros(P, dtype=np.int8), np.empty(P)
+    # a pose is C(m, n - 1) hyperplanes: small batches run on one thread, weighed in units of 16 of them
+    run_batch(margin_kernel, P, np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors,
+              robot.attachments, np.ascontiguousarray(robot.weight_per_length, dtype=float),
+              np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
+              kk, rows, wrench_scale(robot, ell), *sets, *kernel_required(R), tol.flat, margin, status, size,
+              cost=max(1, math.comb(robot.m, robot.n - 1) // 16))
+    return margin, status, size
 
 
 def kernel_required(R) -> tuple[np.ndarray, ...]:

@@ -14,7 +14,6 @@ free of cancellation for small sag (r -> 0) and for steep chords (B_ix -> 0).
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from .._jit import njit
@@ -22,7 +21,7 @@ from .._jit import njit
 from typing import TYPE_CHECKING
 
 from ..geometry import ChordGeometry
-from ..parallel import threads_for
+from ..parallel import run_batch
 from ..statics import pose_scratch, require_square, solve_square_pose
 from ..tolerances import tol
 from .base import CableModel, CableState, StaticsResult
@@ -45,7 +44,7 @@ _ASINHC_SERIES = (-0.009761609529194078, 0.011551800896139705, -0.01396484375, 0
                   -0.16666666666666666, 1.0)
 
 
-@njit
+@njit(inline="always")
 def asinhc_series(x2: float) -> float:
     """asinh(x) / x from x^2 by its Taylor series, for |x| < ASINHC_SERIES_MAX (within 1 ulp there)."""
     acc = _ASINHC_SERIES[0]
@@ -106,7 +105,7 @@ def length_ratio_from(c, s, eps, m1, m2, n1, n2):
     return (m1 * n1 - m2 * n2 + logs) / (4.0 * eps)
 
 
-@njit
+@njit(inline="always")
 def same_sign_terms(c, s, eps, m1, m2, n1, n2):
     """(first, factor, x) with l / L = first + factor asinhc(x), when m1 m2 > 0.
 
@@ -156,33 +155,24 @@ def _store_state(out, p, i, t, c, s, L, w, validity_weight) -> None:
     out[8, p, i] = t
 
 
-@njit(parallel=True)
-def _state_kernel(t, c, s, L, w, validity_weight):
-    P, m = t.shape
-    out = np.empty((9, P, m))
-    for p in nb.prange(P):
-        for i in range(m):
+@njit(nogil=True)
+def _state_kernel(first, last, t, c, s, L, w, validity_weight, out) -> None:
+    for p in range(first, last):
+        for i in range(t.shape[1]):
             _store_state(out, p, i, t[p, i], c[p, i], s[p, i], L[p, i], w[i], validity_weight[i])
-    return out
 
 
-@njit(parallel=True)
-def _square_state_kernel(position, rpy, anchors, attachments, w, validity_weight, fe, rows, singular_tol, block):
+@njit(nogil=True)
+def _square_state_kernel(first, last, position, rpy, anchors, attachments, w, validity_weight, fe, rows, singular_tol,
+                         out, status, residual) -> None:
     """Eq 26 and the cable states in one pass over the poses (no (P, m) temporaries)."""
-    P, m = position.shape[0], anchors.shape[0]
-    n = rows.shape[0]
-    out = np.empty((9, P, m))
-    status = np.zeros(P, dtype=np.int8)
-    residual = np.empty(P)
-    nblocks = (P + block - 1) // block
-    for blk in nb.prange(nblocks):
-        R, arm, chord, W, A, rhs, t, L, c, s, lane = pose_scratch(m, n)
-        for p in range(blk * block, min(P, (blk + 1) * block)):
-            status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
-                                                       singular_tol, R, arm, chord, W, A, rhs, t, L, c, s, lane)
-            for i in range(m):
-                _store_state(out, p, i, t[i], c[i], s[i], L[i], w[i], validity_weight[i])
-    return out, status, residual
+    m, n = anchors.shape[0], rows.shape[0]
+    R, arm, chord, W, A, rhs, t, L, c, s, lane = pose_scratch(m, n)
+    for p in range(first, last):
+        status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
+                                                   singular_tol, R, arm, chord, W, A, rhs, t, L, c, s, lane)
+        for i in range(m):
+            _store_state(out, p, i, t[i], c[i], s[i], L[i], w[i], validity_weight[i])
 
 
 def _state_from(out: np.ndarray) -> CableState:
@@ -210,9 +200,9 @@ def parabolic_state(t: np.ndarray, length: np.ndarray, cos_beta: np.ndarray, sin
     w = np.ascontiguousarray(weight_per_length, dtype=float)
     vw = w if validity_weight is None else np.ascontiguousarray(validity_weight, dtype=float)
     t = np.ascontiguousarray(t, dtype=float)
-    with threads_for(len(t)):
-        out = _state_kernel(t, np.ascontiguousarray(cos_beta), np.ascontiguousarray(sin_beta),
-                            np.ascontiguousarray(length), w, vw)
+    out = np.empty((9,) + t.shape)
+    run_batch(_state_kernel, len(t), t, np.ascontiguousarray(cos_beta), np.ascontiguousarray(sin_beta),
+              np.ascontiguousarray(length), w, vw, out)
     return _state_from(out)
 
 
@@ -247,11 +237,11 @@ class ParabolicCable(CableModel):
     def square_statics(self, robot: "Robot", poses: "Poses", external_wrench: np.ndarray) -> StaticsResult:
         """Eq 26, then Eq 17, Eq 11, Section V.D and Eq 27 per cable."""
         require_square(robot)
-        with threads_for(len(poses)):
-            out, status, residual = _square_state_kernel(
-                np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors,
-                robot.attachments, np.ascontiguousarray(self.weight_per_length(robot), dtype=float),
-                robot.weight_per_length, np.ascontiguousarray(external_wrench, dtype=float),
-                np.array(robot.wrench_rows, dtype=np.int64), tol.singular, 256)
+        P = len(poses)
+        out, status, residual = np.empty((9, P, robot.m)), np.zeros(P, dtype=np.int8), np.empty(P)
+        run_batch(_square_state_kernel, P, np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
+                  robot.anchors, robot.attachments, np.ascontiguousarray(self.weight_per_length(robot), dtype=float),
+                  robot.weight_per_length, np.ascontiguousarray(external_wrench, dtype=float),
+                  np.array(robot.wrench_rows, dtype=np.int64), tol.singular, out, status, residual)
         return StaticsResult(self.name, poses, external_wrench, status, _state_from(out), residual,
                              np.zeros(len(poses), dtype=int))

@@ -49,7 +49,7 @@ SOLVER_ERROR = 4
 _TINY = 1e-13
 
 
-@njit
+@njit(inline="always")
 def null_space(U, b, perm, X, ratio, big, factor, pivot, mask, lanes) -> None:
     """Solutions of ``W t = r`` and bases of ker W at a group of poses, one per lane.
 

@@ -18,9 +18,9 @@ within the bounds ``t_lo <= t <= t_hi`` that the tension limits give
 * ``min-sum``: sum_i tau_x,i = sum_i c_i t_i (an LP).
 
 W_u, f_cab and the bounds are computed inside the compiled kernel from the
-robot arrays (:func:`wrenchset.geometry.pose_chords`,
-:func:`wrenchset.statics._columns`, :func:`wrenchset.bounds.cable_bounds_into`,
-:func:`wrenchset.statics.balance_residual`),
+robot arrays (:func:`wrenchset.pose_core.pose_chords`,
+:func:`wrenchset.pose_core.columns_into`, :func:`wrenchset.bounds.cable_bounds_into`,
+:func:`wrenchset.pose_core.balance_residual`),
 so that nothing of size (P, n, m) is ever stored.  The optimisation itself is
 in :mod:`wrenchset.distribution._kernels`: a null-space reduction to m - n
 unknowns (for a group of poses at once), then the dual active-set method of Goldfarb and Idnani (QP) or a
@@ -53,11 +53,11 @@ from ..bounds import BoundCode, cable_bounds_into
 from ..cables.base import CableState
 from ..cables.parabolic import _state_from, _store_state
 from ..exceptions import DistributionError
-from ..geometry import pose_chords
 from ..parallel import chunk_size, run_chunks
 from ..poses import Poses, as_poses
 from ..robot import Robot
-from ..statics import _columns, balance_residual, external_wrench
+from ..pose_core import balance_residual, columns_into, pose_chords
+from ..statics import external_wrench
 from ..tolerances import tol
 from . import _kernels as K
 from .solution import unstrained_one
@@ -120,7 +120,7 @@ def _work_arrays(m, n, lanes):
     U (n, m, L), b (n, L), perm (m, L) int64,
     X (n, d + 1, L), ratio, big, factor (L,), pivot (L,) int64, mask (m, L)
     for the elimination; W_l (n, m, L), rhs_l, fe_l (n, L), t_l (m, L) and
-    lane (2, L) for the residuals (:func:`wrenchset.statics.balance_residual`);
+    lane (2, L) for the residuals (:func:`wrenchset.pose_core.balance_residual`);
     bounds_l (5, m, L): lo, hi, cos, sin and length, with cable_l (3, m, L)
     (rho g, tension_min and tension_max repeated over the lanes) and
     bcode_l (m, L) int8 for the bounds of the group
@@ -151,7 +151,7 @@ def _take(buf, start, size):
     return buf[start:start + size], start + size
 
 
-_pose_chords, _columns_into, _residual = pose_chords, _columns, balance_residual
+_pose_chords, _columns_into, _residual = pose_chords, columns_into, balance_residual
 
 
 @njit
@@ -309,7 +309,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
                 continue
             for i in range(m):
                 if bcode_l[i, lane] != 0:
-                    _fail(p, K.INFEASIBLE_BOUNDS, bcode_l[i, lane], i, 0, status, code, cable, iterations, residual,
+                    _fail(p, K.INFEASIBLE_BOUNDS, int(bcode_l[i, lane]), i, 0, status, code, cable, iterations, residual,
                           t_out, tau_out, active_out, state, slack)
                     break
         for k in range(n):

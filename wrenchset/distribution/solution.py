@@ -5,12 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-import numba as nb
 import numpy as np
 
 from .._jit import njit
 
 from ..cables.parabolic import parabolic_state
+from ..parallel import run_batch
 from ..statics import equilibrium_residual
 from ..status import PoseStatus
 from ..tolerances import tol
@@ -68,14 +68,11 @@ def unstrained_one(length, tau_x, tau_z, w, ea):
     return l0
 
 
-@njit(parallel=True)
-def _unstrained_kernel(length, tau_x, tau_z, w, ea):
-    P, m = length.shape
-    out = np.empty((P, m))
-    for p in nb.prange(P):
-        for i in range(m):
+@njit(nogil=True)
+def _unstrained_kernel(first, last, length, tau_x, tau_z, w, ea, out) -> None:
+    for p in range(first, last):
+        for i in range(length.shape[1]):
             out[p, i] = unstrained_one(length[p, i], tau_x[p, i], tau_z[p, i], w[i], ea[i])
-    return out
 
 
 def unstrained_length(length, tau_x, tau_z, w, axial_stiffness) -> np.ndarray:
@@ -87,7 +84,10 @@ def unstrained_length(length, tau_x, tau_z, w, axial_stiffness) -> np.ndarray:
     NaN where EA is not given.
     """
     f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
-    return _unstrained_kernel(f(length), f(tau_x), f(tau_z), f(w), f(axial_stiffness))
+    length = f(length)
+    out = np.empty(length.shape)
+    run_batch(_unstrained_kernel, length.shape[0], length, f(tau_x), f(tau_z), f(w), f(axial_stiffness), out)
+    return out
 
 
 @dataclass(frozen=True, eq=False)
