@@ -188,12 +188,16 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     for r in range(n):
         rhs[r] = fe[r]
     columns_into(arm, chord, w, rows, W, rhs, L, c, s)
-    A[:, :] = W
-    t[:] = rhs
+    # element loops: a slice assignment compiles numba's shape-mismatch error path, seconds of it
+    for r in range(n):
+        t[r] = rhs[r]
+        for i in range(m):
+            A[r, i] = W[r, i]
     ratio = lu_solve_inplace(A, t)
     # ``not >=`` also catches NaN: a cable of zero length has no direction.
     if not ratio >= singular_tol:
-        t[:] = np.nan
+        for i in range(m):
+            t[i] = np.nan
         return 2, np.nan
     status = 0
     for i in range(m):

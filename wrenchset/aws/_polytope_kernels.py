@@ -651,7 +651,9 @@ def slice_candidates(merged, centre, moment, on, side, flat_tol, slack):
                     if count == cap:
                         cap *= 2
                         grown = np.empty((cap, 3))
-                        grown[:count] = points[:count]
+                        for q in range(count):
+                            for r in range(3):
+                                grown[q, r] = points[q, r]
                         points = grown
                     for r in range(3):
                         v = centre[r] + sgn * pf[r]

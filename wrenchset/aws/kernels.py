@@ -188,7 +188,9 @@ def hyperplane_normals(directions, rank_tol, Jall, Joff, rowsets, drop, counts):
     normals = np.zeros((S, d))
     ok = np.zeros(S, dtype=np.bool_)
     X = np.zeros((d, g + d))
-    X[:, :g] = directions
+    for r in range(d):
+        for c in range(g):
+            X[r, c] = directions[r, c]
     for r in range(d):
         X[r, g + r] = 1.0
     active = np.ones(g, dtype=np.bool_)

@@ -56,7 +56,7 @@ def _asinhc(x):
     x = np.ascontiguousarray(x, dtype=float)
     out = np.empty(x.size)
     _asinhc_into(x.reshape(-1), out)
-    return out.reshape(x.shape)
+    return out.reshape(x.shape) if x.ndim else out[0]
 
 
 def _divided(vb, va, tau):

@@ -41,6 +41,7 @@ Entry points
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -747,7 +748,7 @@ def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple
     1.83 million poses/s side by side on the shipped 8-cable robot, measured
     before the poses were grouped).
     """
-    return ((0,) * robot.m if specialize else (), (0,) * robot.n, ())
+    return ((0,) * robot.m if specialize else (), (0,) * robot.n if os.environ.get("WS_NTOK", "1") == "1" else (), ())
 
 
 def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None, *, objective: str = "min-norm",
