@@ -18,6 +18,8 @@ __all__ = [
     "SweepError",
     "WrenchSetError",
     "DistributionError",
+    "MissingDependencyError",
+    "MissingSolverError",
 ]
 
 
@@ -80,3 +82,17 @@ class DistributionError(WrenchsetError, ValueError):
     """A tension distribution asked for with an unknown or unavailable solver,
     an unknown objective, or data of the wrong shape (the message says what
     is accepted)."""
+
+
+class MissingDependencyError(WrenchsetError, ImportError):
+    """A package of one of wrenchset's optional extras is not installed; the
+    message names the ``pip install`` that adds it.
+
+    An :class:`ImportError` too, so that code which already falls back on a
+    failed import keeps doing so.
+    """
+
+
+class MissingSolverError(MissingDependencyError, DistributionError):
+    """A tension-distribution solver whose package is not installed (a
+    :class:`DistributionError` too, as every unavailable solver is)."""

@@ -28,7 +28,6 @@ from __future__ import annotations
 from ctypes import c_int
 from typing import Any, Sequence
 
-import daqp
 import numpy as np
 import trimesh
 from scipy.optimize import linprog
@@ -85,8 +84,9 @@ def chebyshev_center(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarr
     Notes
     -----
     The linear program ``max r  s.t.  a_k . x + r |a_k| <= d_k`` is solved
-    with DAQP (tens of microseconds for the sizes met here), and with HiGHS
-    if DAQP reports a failure.
+    with DAQP (tens of microseconds for the sizes met here) when it is
+    installed (the ``[solvers]`` extra), and with HiGHS if it is not or if
+    DAQP reports a failure.
     """
     A = np.asarray(normals, dtype=float)
     d = np.asarray(offsets, dtype=float)
@@ -96,13 +96,25 @@ def chebyshev_center(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarr
     lp = np.hstack([A, np.ones((K, 1))])
     cost = np.zeros(dim + 1)
     cost[-1] = -1.0
-    inf = 1e30  # DAQP's "no bound"
-    x, _, flag, _ = daqp.solve(np.zeros((dim + 1, dim + 1)), cost, lp, np.r_[np.full(dim + 1, inf), d],
-                               np.r_[np.full(dim + 1, -inf), np.full(K, -inf)], np.zeros(dim + 1 + K, dtype=c_int))
-    if flag > 0:
-        return np.asarray(x[:dim]), float(x[dim])
+    daqp = _daqp()
+    if daqp is not None:
+        inf = 1e30  # DAQP's "no bound"
+        x, _, flag, _ = daqp.solve(np.zeros((dim + 1, dim + 1)), cost, lp, np.r_[np.full(dim + 1, inf), d],
+                                   np.r_[np.full(dim + 1, -inf), np.full(K, -inf)],
+                                   np.zeros(dim + 1 + K, dtype=c_int))
+        if flag > 0:
+            return np.asarray(x[:dim]), float(x[dim])
     res = linprog(cost, A_ub=lp, b_ub=d, bounds=[(None, None)] * (dim + 1), method="highs")
     return res.x[:dim], float(res.x[dim])
+
+
+def _daqp():
+    """The daqp module, or None when it is not installed (HiGHS then solves the same LPs, slower)."""
+    try:
+        import daqp
+    except ImportError:
+        return None
+    return daqp
 
 
 def convex_hull_mesh(points: np.ndarray, metadata: dict[str, Any] | None = None) -> trimesh.Trimesh:

@@ -7,8 +7,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..report.compare import compare_models, write_comparison
-from ..robot import load_robot
+from .._optional import check_extra
 from .statics import payload_kg, require_square
 
 __all__ = ["add_parser", "run", "default_out"]
@@ -49,6 +48,10 @@ def default_out(config: str, height: float, payload: float) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_extra("report", "wrenchset compare", ["matplotlib"])
+    from ..report.compare import compare_models, write_comparison
+    from ..robot import load_robot
+
     robot = load_robot(args.config)
     require_square(robot, args.config)
     comparison = compare_models(robot, args.height, args.payload, args.resolution)

@@ -11,6 +11,8 @@ import sys
 import time
 from typing import TextIO
 
+from .._optional import require
+
 __all__ = ["ProgressReporter"]
 
 
@@ -53,8 +55,7 @@ class ProgressReporter:
 
     def _draw_bar(self, done: int, total: int) -> None:
         if self._tqdm is None:
-            from tqdm import tqdm
-
+            tqdm = require("tqdm", "report", "the progress bar").tqdm
             self._tqdm = tqdm(total=total, initial=done, unit=f" {self.what}", unit_scale=True,
                               file=self.stream, dynamic_ncols=True, smoothing=0.1)
         else:

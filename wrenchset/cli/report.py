@@ -14,6 +14,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
+from .._optional import check_extra
 from ..exceptions import SweepError
 from .progress import ProgressReporter
 
@@ -60,6 +61,10 @@ def _settings(args: argparse.Namespace, out: Path):
 
 
 def run(args: argparse.Namespace) -> int:
+    # before the sweep, which can take hours: its end needs them
+    check_extra("report", "wrenchset report")
+    if args.dask is not None:
+        check_extra("dask", "wrenchset report --dask")
     from ..report.workspace_report import write_workspace_report
     from ..robot import load_robot
     from ..sweep import plan_sweep, run_sweep

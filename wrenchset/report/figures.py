@@ -12,11 +12,15 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
+from .._optional import require
 from ..robot import BoxRegion, CylinderRegion, Workspace
 from ..workspace import SectionGrid
+
+# matplotlib comes with the [report] extra: without it, say what to install rather than fail deep inside
+require("matplotlib", "report", "wrenchset.report.figures")
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 __all__ = ["region_outline", "section_map", "save_figure", "DEFAULT_DPI"]
 

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from string import Template
 
+from .._optional import require
+
 __all__ = ["Section", "write_html", "markdown_to_html", "packed_plotlyjs"]
 
 _PAGE = Template("""<!DOCTYPE html>
@@ -129,7 +131,7 @@ _LOADER = """<script>
 
 def packed_plotlyjs() -> str:
     """plotly.js, gzip-compressed (reproducibly: no time stamp) and base64-encoded."""
-    from plotly.offline import get_plotlyjs
+    get_plotlyjs = require("plotly.offline", "report", "the report's interactive views").get_plotlyjs
 
     return base64.b64encode(gzip.compress(get_plotlyjs().encode("utf-8"), compresslevel=9, mtime=0)).decode("ascii")
 

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from .._optional import require
 from ..poses import as_poses
 from ..sweep import SweepResult
 from ..workspace import RegionLattice, SectionGrid
@@ -82,7 +83,7 @@ def _layers(lattice: RegionLattice, heights) -> list[int]:
 def feasible_boundary_mesh(lattice: RegionLattice, feasible: np.ndarray) -> trimesh.Trimesh | None:
     """Closed mesh [m] of the boundary of the feasible lattice points, by
     marching cubes on the feasibility lattice; None when it has no volume."""
-    from skimage.measure import marching_cubes
+    marching_cubes = require("skimage.measure", "report", "the feasible workspace's boundary mesh").marching_cubes
 
     if np.any(lattice.spacing == 0) or not np.any(feasible):
         return None
@@ -191,6 +192,7 @@ def write_workspace_report(result: SweepResult, out: str | Path, *, heights=None
 
     table = result.table()
     tables = [out / "poses.parquet", out / "poses.csv"]
+    require("pyarrow", "report", "the report's Parquet table")  # pandas' error would name no extra
     table.to_parquet(tables[0], index=False)
     table.to_csv(tables[1], index=False, float_format="%.6g")
 
@@ -245,7 +247,7 @@ def workspace_figure(result: SweepResult, per_point: dict[str, np.ndarray], boun
                      max_points: int = _MAX_POINTS_3D):
     """Plotly 3-D view: the feasible workspace's boundary and the lattice points
     coloured by capacity margin (or by largest tension when it is unknown)."""
-    import plotly.graph_objects as go
+    go = require("plotly.graph_objects", "report", "the report's interactive views")
 
     lattice = result.plan.lattice
     pts = lattice.points
@@ -279,7 +281,7 @@ def workspace_figure(result: SweepResult, per_point: dict[str, np.ndarray], boun
 
 def aws_figure(label: str, where: dict, mesh: trimesh.Trimesh):
     """Plotly 3-D view of one AWS slice mesh (axes named by its metadata)."""
-    import plotly.graph_objects as go
+    go = require("plotly.graph_objects", "report", "the report's interactive views")
 
     axes = mesh.metadata.get("axes", ("Fx", "Fy", "Fz"))
     units = mesh.metadata.get("axis_units", ("N", "N", "N"))

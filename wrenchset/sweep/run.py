@@ -31,6 +31,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from .. import __version__
+from .._optional import check_extra, require
 from ..exceptions import SweepError
 from ..robot import Robot, load_robot
 from ..workspace import RegionLattice, lattice_poses, parse_orientations, region_lattice
@@ -125,8 +126,7 @@ class SweepResult:
 
     def table(self):
         """The per-pose table as a :class:`pandas.DataFrame`."""
-        import pandas as pd
-
+        pd = require("pandas", "report", "SweepResult.table()")
         return pd.DataFrame(self.columns)
 
 
@@ -301,7 +301,11 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, workers: int | None = None, d
     ------
     SweepError
         ``out`` holds another sweep, or a chunk keeps crashing its worker.
+    MissingDependencyError
+        ``dask`` is given and the [dask] extra is not installed.
     """
+    if dask is not None:
+        check_extra("dask", "a sweep on Dask (run_sweep(dask=...))")
     t0 = time.perf_counter()
     store = ChunkStore(Path(out) / "sweep")
     _claim(store, plan)

@@ -15,7 +15,8 @@ from functools import lru_cache
 import cvxpy as cp
 import numpy as np
 
-from ...exceptions import DistributionError
+from ..._optional import require
+from ...exceptions import DistributionError, MissingSolverError
 from ...tolerances import tol
 from ..objectives import PoseProgram
 from ..solution import DistributionStatus
@@ -25,6 +26,8 @@ from .per_pose import solve_each_pose
 __all__ = ["CvxpyBackend", "DEFAULT_SOLVER"]
 
 DEFAULT_SOLVER = "CLARABEL"
+#: cvxpy solvers of the [solvers] extra -> the module that provides them.
+EXTRA_SOLVERS = {"DAQP": "daqp", "HIGHS": "highspy"}
 
 
 def _accuracy_options(solver: str) -> dict:
@@ -122,6 +125,8 @@ class CvxpyBackend:
 def solver_name(option: str | None) -> str:
     """The cvxpy solver of ``option``, or a DistributionError if it is not installed."""
     name = DEFAULT_SOLVER if option is None else option.upper()
+    if name in EXTRA_SOLVERS:
+        require(EXTRA_SOLVERS[name], "solvers", f"solver 'cvxpy:{option}'", MissingSolverError)
     installed = cp.installed_solvers()
     if name not in installed:
         raise DistributionError(f"solver 'cvxpy:{option}': cvxpy solver {name} is not installed; installed: "

@@ -15,7 +15,8 @@ import qpsolvers
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
-from ...exceptions import DistributionError
+from ..._optional import require
+from ...exceptions import DistributionError, MissingSolverError
 from ...tolerances import tol
 from ..objectives import PoseProgram
 from ..solution import DistributionStatus
@@ -30,6 +31,8 @@ _SPARSE = {"clarabel", "highs", "osqp", "qpalm", "qtqp", "scs", "gurobi", "mosek
 _WARM = {"osqp", "proxqp", "qpalm"}
 #: solvers that need a positive-definite Hessian (no LP, no vertical cable in min-norm).
 _STRICTLY_CONVEX = {"quadprog", "ecos"}
+#: solvers of the [solvers] extra -> the module that provides them.
+EXTRA_SOLVERS = {"daqp": "daqp", "quadprog": "quadprog", "highs": "highspy"}
 
 
 def _accuracy_options(solver: str) -> dict:
@@ -48,6 +51,8 @@ class QpsolversBackend:
     """Distributions of one objective through the qpsolvers solver ``solver``."""
 
     def __init__(self, objective: str, solver: str):
+        if solver in EXTRA_SOLVERS:
+            require(EXTRA_SOLVERS[solver], "solvers", f"solver 'qpsolvers:{solver}'", MissingSolverError)
         if solver not in qpsolvers.available_solvers:
             raise DistributionError(f"solver 'qpsolvers:{solver}': not installed; installed qpsolvers backends: "
                                     f"{', '.join(qpsolvers.available_solvers)} (pip install the solver's package)")
