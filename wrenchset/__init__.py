@@ -11,15 +11,20 @@ model -> result.
 
 from __future__ import annotations
 
-from .bounds import Bounds, tension_bounds
-from .cables import CableState, StaticsResult, StaticsStatus, get_model
-from .distribution import DistributionResult, DistributionStatus, TensionSolver, distribute
+from typing import TYPE_CHECKING
+
+from ._lazy import attach
 from .exceptions import ConfigError, ModelError, PoseError, WrenchsetError
-from .geometry import ChordGeometry, chord_geometry
-from .poses import Poses, as_poses, read_poses_csv, rotation_matrices
-from .robot import Robot, load_robot, robot_from_mapping
-from .statics import cable_weight_wrench, external_wrench, solve_statics, wrench_matrix
 from .tolerances import Tolerances, tol
+
+if TYPE_CHECKING:
+    from .bounds import Bounds, tension_bounds
+    from .cables import CableState, StaticsResult, StaticsStatus, get_model
+    from .distribution import DistributionResult, DistributionStatus, TensionSolver, distribute
+    from .geometry import ChordGeometry, chord_geometry
+    from .poses import Poses, as_poses, read_poses_csv, rotation_matrices
+    from .robot import Robot, load_robot, robot_from_mapping
+    from .statics import cable_weight_wrench, external_wrench, solve_statics, wrench_matrix
 
 __version__ = "0.1.0"
 
@@ -54,3 +59,31 @@ __all__ = [
     "tol",
     "wrench_matrix",
 ]
+
+# The computations need numba and large libraries; they are imported when a name that needs them is
+# first used, so that `import wrenchset` and the command line's start stay light.
+__getattr__, __dir__ = attach(__name__, {
+    "Bounds": ".bounds",
+    "tension_bounds": ".bounds",
+    "CableState": ".cables",
+    "StaticsResult": ".cables",
+    "StaticsStatus": ".cables",
+    "get_model": ".cables",
+    "DistributionResult": ".distribution",
+    "DistributionStatus": ".distribution",
+    "TensionSolver": ".distribution",
+    "distribute": ".distribution",
+    "ChordGeometry": ".geometry",
+    "chord_geometry": ".geometry",
+    "Poses": ".poses",
+    "as_poses": ".poses",
+    "read_poses_csv": ".poses",
+    "rotation_matrices": ".poses",
+    "Robot": ".robot",
+    "load_robot": ".robot",
+    "robot_from_mapping": ".robot",
+    "cable_weight_wrench": ".statics",
+    "external_wrench": ".statics",
+    "solve_statics": ".statics",
+    "wrench_matrix": ".statics",
+})

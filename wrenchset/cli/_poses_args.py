@@ -4,9 +4,12 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 from ..exceptions import PoseError
-from ..poses import Poses, as_poses, read_poses_csv
+
+if TYPE_CHECKING:
+    from ..poses import Poses
 
 __all__ = ["add_pose_arguments", "poses_from_args"]
 
@@ -29,6 +32,8 @@ def poses_from_args(args: argparse.Namespace) -> Poses:
     PoseError
         ``--rpy`` given with ``--poses``, a bad CSV file or non-finite numbers.
     """
+    from ..poses import as_poses, read_poses_csv
+
     if args.poses is not None:
         if args.rpy is not None:
             raise PoseError("--rpy goes with --position; with --poses give the orientation in the CSV's "

@@ -13,17 +13,17 @@ import argparse
 import json
 import math
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import trimesh
 
-from ..aws import as_required, available_wrench_set, required_wrench_set, worst_required_wrench, wrench_set_view
-from ..aws.available import AvailableWrenchSet
 from ..exceptions import EmptySetError, FlatSetError, ModelError
-from ..exchange.export import export_mesh, export_scene, file_format
-from ..robot import load_robot
 from .statics import payload_kg
+
+if TYPE_CHECKING:
+    import trimesh
+
+    from ..aws.available import AvailableWrenchSet
 
 __all__ = ["add_parser", "run", "slice_moment", "aws_json", "aws_text"]
 
@@ -70,6 +70,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..aws import available_wrench_set, required_wrench_set
+    from ..exchange.export import file_format
+    from ..robot import load_robot
+
     robot = load_robot(args.config)
     if robot.n != 6 and (args.moment is not None or args.project is not None):
         flag = "--slice" if args.moment is not None else "--project"
@@ -92,6 +96,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _view(aws: AvailableWrenchSet, args: argparse.Namespace) -> tuple[trimesh.Trimesh | None, str]:
     """The mesh (None when there is none) and, when there is none, why."""
+    from ..aws import wrench_set_view
+
     if aws.empty:
         return None, f"the available wrench set is empty ({aws.reason})"
     try:
@@ -101,6 +107,9 @@ def _view(aws: AvailableWrenchSet, args: argparse.Namespace) -> tuple[trimesh.Tr
 
 
 def _export(path: str, aws: AvailableWrenchSet, required, mesh: trimesh.Trimesh | None, note: str) -> None:
+    from ..aws import as_required, worst_required_wrench
+    from ..exchange.export import export_mesh, export_scene, file_format
+
     if mesh is None:
         err = EmptySetError if aws.empty else FlatSetError
         raise err(f"{path}: nothing to export: {note}")
@@ -129,6 +138,8 @@ def aws_json(aws: AvailableWrenchSet, required, mesh: trimesh.Trimesh | None, no
     ``capacity_margin`` [N] is null when the AWS is empty; ``volume`` is the
     mesh's (N^3, or N^2 N m for a planar robot), 0 without a mesh.
     """
+    from ..aws import as_required, worst_required_wrench
+
     robot = aws.robot
     axes = [("Fx", "Fy", "Fz", "Mx", "My", "Mz")[r] for r in robot.wrench_rows]
     doc: dict[str, Any] = {

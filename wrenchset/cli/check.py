@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..robot import load_robot
-
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("check", help="validate a robot file and summarise the robot",
@@ -15,6 +13,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..robot import load_robot
+
     robot = load_robot(args.config)
     print(robot.summary())
     print(f"{args.config}: ok")

@@ -8,13 +8,17 @@ import contextlib
 import json
 import os
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..distribution import OBJECTIVES, DistributionResult, DistributionStatus, distribute
-from ..robot import Robot, load_robot
+from ..distribution.objectives import OBJECTIVES
 from ._poses_args import add_pose_arguments, poses_from_args
 from .statics import payload_kg
+
+if TYPE_CHECKING:
+    from ..distribution import DistributionResult
+    from ..robot import Robot
 
 __all__ = ["add_parser", "run", "distribution_json", "distribution_table"]
 
@@ -45,6 +49,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..distribution import distribute
+    from ..robot import load_robot
+
     robot = load_robot(args.config)
     poses = poses_from_args(args)
     # A pose that fails gets its status; the floating-point warnings it raises on the way say no more.
@@ -96,6 +103,8 @@ _COLUMNS = (("tau_x", "tau_x [N]"), ("tau_z", "tau_z [N]"), ("tension_max", "T_m
 
 def distribution_table(result: DistributionResult, robot: Robot, payload: float, poses) -> str:
     """A readable table per pose: one line per cable."""
+    from ..distribution import DistributionStatus
+
     names = list(robot.cable_names)
     width = max(5, *(len(n) for n in names))
     cols = list(_COLUMNS) + ([("check_t", "T_max cat [N]")] if result.check is not None else []) + [("active", "bound")]

@@ -7,16 +7,22 @@ import argparse
 import json
 import math
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..cables import MODELS, StaticsResult
 from ..exceptions import ModelError
-from ..robot import Robot, load_robot
-from ..statics import solve_statics
 from ._poses_args import add_pose_arguments, poses_from_args
 
-__all__ = ["add_parser", "run", "payload_kg", "require_square", "statics_json", "statics_table"]
+if TYPE_CHECKING:
+    from ..cables import StaticsResult
+    from ..robot import Robot
+
+__all__ = ["add_parser", "run", "payload_kg", "require_square", "statics_json", "statics_table", "MODEL_NAMES"]
+
+#: the names of ``wrenchset.cables.MODELS``, in its order: the parser lists them without importing the
+#: cable models and their kernels (the tests check that the two agree).
+MODEL_NAMES = ("massless", "parabolic", "catenary", "elastic-catenary")
 
 
 def payload_kg(text: str) -> float:
@@ -37,7 +43,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                     "of a CSV file: tau_x, tau_z, the tension at both ends, the maximal tension, the cable "
                     "length and the validity ratio of every cable (SI units).")
     p.add_argument("config", help="robot file (YAML)")
-    p.add_argument("--model", required=True, choices=list(MODELS), help="cable model")
+    p.add_argument("--model", required=True, choices=MODEL_NAMES, help="cable model")
     p.add_argument("--payload", type=payload_kg, metavar="KG",
                    help="payload at the centre of mass [kg] (default: the robot's minimal payload)")
     add_pose_arguments(p)
@@ -46,6 +52,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..robot import load_robot
+    from ..statics import solve_statics
+
     robot = load_robot(args.config)
     require_square(robot, args.config)
     poses = poses_from_args(args)

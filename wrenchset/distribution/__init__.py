@@ -17,17 +17,21 @@ pose at a time, :class:`TensionSolver`.
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..bounds import Bounds, tension_bounds
-from ..statics import linear_square_solve
+from .._lazy import attach
 from ..tolerances import tol
 from .backends import BACKENDS, get_backend, load_backends, register_backend
-from .check import CHECK_MODELS, ModelCheck, check_distribution
 from .objectives import OBJECTIVES
-from .problem import DistributionProblem, distribution_problem
-from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
+
+if TYPE_CHECKING:
+    from ..bounds import Bounds, tension_bounds
+    from .check import CHECK_MODELS, ModelCheck, check_distribution
+    from .planner import TensionSolver
+    from .problem import DistributionProblem, distribution_problem
+    from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
 
 __all__ = [
     "BACKENDS",
@@ -77,6 +81,8 @@ def solve_problem(problem: DistributionProblem, solver: str = "native", check: s
     else:
         result = solve(problem, option)
     if check is not None:
+        from .check import check_distribution
+
         result = result.with_check(check_distribution(problem, result, check))
     return result
 
@@ -94,6 +100,8 @@ def distribute(robot, position, rpy=None, *, payload=None, wrench=None, external
     >>> result = distribute(robot, [[0, 0, 10]], payload=200, objective="min-sum")   # doctest: +SKIP
     >>> result.status, result.tau_x                                                   # doctest: +SKIP
     """
+    from .problem import distribution_problem
+
     problem = distribution_problem(robot, position, rpy, payload=payload, wrench=wrench, external=external,
                                    objective=objective, weights=weights, reference=reference, validity=validity,
                                    A_eq=A_eq, b_eq=b_eq, G=G, h=h)
@@ -102,6 +110,9 @@ def distribute(robot, position, rpy=None, *, payload=None, wrench=None, external
 
 def _square(problem: DistributionProblem, solver: str) -> DistributionResult:
     """m = n: the unique solution of Eq 26, then the bound check."""
+    from ..statics import linear_square_solve
+    from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
+
     start = time.perf_counter()
     robot = problem.robot
     t, L, c, s, code, _ = linear_square_solve(robot, problem.poses, problem.wrench, robot.weight_per_length)
@@ -124,4 +135,18 @@ def _square(problem: DistributionProblem, solver: str) -> DistributionResult:
                                                 chords=(L, c, s))
 
 
-from .planner import TensionSolver  # noqa: E402  (the planner uses the functions above)
+# The problem, its bounds and the results need compiled kernels: they are imported on first use, so
+# that reading the objectives and backends (the command line's parser does) stays light.
+__getattr__, __dir__ = attach(__name__, {
+    "Bounds": "..bounds",
+    "tension_bounds": "..bounds",
+    "CHECK_MODELS": ".check",
+    "ModelCheck": ".check",
+    "check_distribution": ".check",
+    "TensionSolver": ".planner",
+    "DistributionProblem": ".problem",
+    "distribution_problem": ".problem",
+    "OUTSIDE_AWS": ".solution",
+    "DistributionResult": ".solution",
+    "DistributionStatus": ".solution",
+})

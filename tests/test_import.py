@@ -1,0 +1,162 @@
+"""A light import: ``import wrenchset``, ``wrenchset --help`` and ``wrenchset check`` load no
+compiled kernel, not numba, and none of the large libraries; the public names still resolve."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+import wrenchset as ws
+from conftest import CONFIGS, ROOT
+from wrenchset._jit import kernel_sources
+
+#: what the light paths must not load (import names)
+HEAVY = ("numba", "llvmlite", "cvxpy", "dask", "distributed", "plotly", "matplotlib", "pandas", "pyarrow",
+         "skimage", "trimesh", "scipy", "qpsolvers", "tqdm")
+
+
+def kernel_modules() -> set[str]:
+    """Dotted names of the package's modules that declare or call compiled kernels."""
+    package = ROOT / "wrenchset"
+    names = set()
+    for path in kernel_sources():
+        parts = path.relative_to(package).with_suffix("").parts
+        parts = parts[:-1] if parts[-1] == "__init__" else parts
+        names.add(".".join(("wrenchset",) + parts))
+    return names
+
+
+def loaded_by(code: str) -> tuple[set[str], str]:
+    """The modules that ``code`` adds to those a bare interpreter of this environment loads (its site,
+    its .pth files, any sitecustomize), and what it wrote on stdout, run in a fresh process."""
+    script = ("import sys, json\n"
+              "_before_ = set(sys.modules)\n"
+              f"{code}\n"
+              "sys.stderr.write('\\nMODULES=' + json.dumps(sorted(set(sys.modules) - _before_)))\n")
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    modules = json.loads(proc.stderr.rpartition("MODULES=")[2])
+    return set(modules), proc.stdout
+
+
+def assert_light(modules: set[str]) -> None:
+    heavy = sorted(m for m in modules if m.partition(".")[0] in HEAVY)
+    assert heavy == [], f"loaded {heavy}"
+    kernels = sorted(modules & kernel_modules())
+    assert kernels == [], f"loaded the kernel modules {kernels}"
+
+
+def test_the_kernel_modules_are_found():
+    # the checks below are only as good as this list
+    found = kernel_modules()
+    assert {"wrenchset.statics", "wrenchset.bounds", "wrenchset.poses", "wrenchset.cables.parabolic",
+            "wrenchset.distribution.native", "wrenchset.aws.kernels", "wrenchset._jit"} <= found
+    assert "wrenchset.robot" not in found and "wrenchset.cli" not in found
+
+
+def test_import_is_light():
+    modules, _ = loaded_by("import wrenchset\nprint(wrenchset.__version__, wrenchset.tol.newton_rtol)")
+    assert "wrenchset" in modules and "wrenchset.tolerances" in modules
+    assert_light(modules)
+
+
+def test_help_is_light():
+    modules, out = loaded_by("from wrenchset.cli import main\n"
+                             "try:\n    main(['--help'])\nexcept SystemExit as exc:\n    assert exc.code == 0\n")
+    assert_light(modules)
+    assert "wrenchset.robot" not in modules and "pydantic" not in modules
+    from wrenchset.cli import COMMANDS
+
+    assert out.startswith("usage: wrenchset")
+    for command in COMMANDS:
+        assert f"    {command} " in out, command
+
+
+@pytest.mark.parametrize("command", ["statics", "distribute", "aws", "report", "compare", "check"])
+def test_command_help_is_light(command):
+    modules, out = loaded_by("from wrenchset.cli import main\n"
+                             f"try:\n    main([{command!r}, '--help'])\nexcept SystemExit as exc:\n"
+                             "    assert exc.code == 0\n")
+    assert_light(modules)
+    assert out.startswith(f"usage: wrenchset {command} ")
+
+
+def test_check_is_light():
+    config = CONFIGS / "suspended_8x6.yaml"
+    modules, out = loaded_by(f"from wrenchset.cli import main\nassert main(['check', {str(config)!r}]) == 0")
+    assert_light(modules)
+    assert out.splitlines()[0] == "robot suspended-8x6: 8 cables, 6 DOF (spatial)"
+    assert out.splitlines()[-1] == f"{config}: ok"
+
+
+def test_public_names_resolve_lazily():
+    code = ("import sys, wrenchset\n"
+            "listed = set(dir(wrenchset))\n"
+            "out = {}\n"
+            "for name in wrenchset.__all__:\n"
+            "    value = getattr(wrenchset, name)\n"
+            "    out[name] = [getattr(value, '__module__', None), getattr(value, '__name__', None),\n"
+            "                 name in listed, name in vars(wrenchset)]\n"
+            "print(json.dumps(out))\n")
+    modules, stdout = loaded_by(code)
+    found = json.loads(stdout)
+    assert sorted(found) == sorted(ws.__all__)
+    for name, (module, own_name, listed, cached) in found.items():
+        assert listed, f"dir(wrenchset) misses {name}"
+        assert cached, f"{name} was not kept in the namespace after its first look-up"
+        if name == "tol":
+            continue  # an instance, not a class or function
+        assert module.startswith("wrenchset.") and own_name == name, (name, module, own_name)
+        assert module in modules  # its module was imported by the look-up, not before
+    # the values are those of the modules that define them
+    for name in ws.__all__:
+        value = getattr(ws, name)
+        if name != "tol":
+            assert getattr(sys.modules[value.__module__], name) is value
+
+
+def test_names_are_loaded_on_first_use_only():
+    code = ("import sys, wrenchset\n"
+            "before = 'wrenchset.robot' in sys.modules\n"
+            "robot = wrenchset.load_robot\n"
+            "print(json.dumps([before, 'wrenchset.robot' in sys.modules, 'wrenchset.statics' in sys.modules]))\n")
+    _, out = loaded_by(code)
+    assert json.loads(out) == [False, True, False]
+
+
+def test_submodules_and_unknown_names():
+    assert ws.statics.solve_statics is ws.solve_statics
+    assert ws.robot.Robot is ws.Robot
+    with pytest.raises(AttributeError, match="module 'wrenchset' has no attribute 'no_such_name'"):
+        ws.no_such_name  # noqa: B018
+    assert not hasattr(ws, "__no_such_dunder__")
+    assert set(ws.__all__) <= set(dir(ws))
+
+
+@pytest.mark.parametrize("package", ["wrenchset.distribution", "wrenchset.report"])
+def test_subpackage_names_resolve(package):
+    import importlib
+
+    module = importlib.import_module(package)
+    for name in module.__all__:
+        value = getattr(module, name)
+        assert value is not None and name in dir(module)
+        if hasattr(value, "__module__") and hasattr(value, "__name__"):
+            assert getattr(sys.modules[value.__module__], name) is value
+
+
+def test_distribution_objectives_are_light():
+    # the distribute command's parser reads them
+    modules, out = loaded_by("from wrenchset.distribution import OBJECTIVES\nprint(json.dumps(list(OBJECTIVES)))")
+    assert_light(modules)
+    assert json.loads(out) == ["min-norm", "min-sum", "min-max"]
+
+
+def test_cli_model_names_are_the_models():
+    from wrenchset.cables import MODELS
+    from wrenchset.cli.statics import MODEL_NAMES
+
+    assert MODEL_NAMES == tuple(MODELS)
