@@ -12,6 +12,7 @@ import pytest
 import wrenchset as ws
 from conftest import CONFIGS, ROOT
 from wrenchset._jit import kernel_sources
+from wrenchset.cli import COMMANDS
 
 #: what the light paths must not load (import names)
 HEAVY = ("numba", "llvmlite", "cvxpy", "dask", "distributed", "plotly", "matplotlib", "pandas", "pyarrow",
@@ -68,14 +69,12 @@ def test_help_is_light():
                              "try:\n    main(['--help'])\nexcept SystemExit as exc:\n    assert exc.code == 0\n")
     assert_light(modules)
     assert "wrenchset.robot" not in modules and "pydantic" not in modules
-    from wrenchset.cli import COMMANDS
-
     assert out.startswith("usage: wrenchset")
     for command in COMMANDS:
         assert f"    {command} " in out, command
 
 
-@pytest.mark.parametrize("command", ["statics", "distribute", "aws", "report", "compare", "check"])
+@pytest.mark.parametrize("command", COMMANDS)
 def test_command_help_is_light(command):
     modules, out = loaded_by("from wrenchset.cli import main\n"
                              f"try:\n    main([{command!r}, '--help'])\nexcept SystemExit as exc:\n"

@@ -61,7 +61,7 @@ def _settings(args: argparse.Namespace, out: Path):
 
 
 def run(args: argparse.Namespace) -> int:
-    # before the sweep, which can take hours: its end needs them
+    # now rather than after the sweep, which can take hours: writing the report needs them
     check_extra("report", "wrenchset report")
     if args.dask is not None:
         check_extra("dask", "wrenchset report --dask")
