@@ -140,6 +140,7 @@ class _CompileTimer:
 
     def __init__(self) -> None:
         self.seconds = 0.0
+        self.told = False
         self._local = threading.local()
 
     def on_start(self, event: Any) -> None:
@@ -150,8 +151,11 @@ class _CompileTimer:
             local.start = time.perf_counter()
             local.ours = _is_ours(event)
             if local.ours:
-                log.info("compiling %s, once (a command's kernels take %s; `wrenchset warmup` compiles them "
-                         "all ahead)", _describe(event), _EXPECTED)
+                # one line per process at INFO: a command compiles several kernels in a row
+                level = logging.DEBUG if self.told else logging.INFO
+                self.told = True
+                log.log(level, "compiling %s, once (a command's kernels take %s of CPU; `wrenchset warmup` "
+                        "compiles them all ahead)", _describe(event), _EXPECTED)
 
     def on_end(self, event: Any) -> None:
         local = self._local
@@ -159,7 +163,8 @@ class _CompileTimer:
         if local.depth == 0 and local.ours:
             elapsed = time.perf_counter() - local.start
             self.seconds += elapsed
-            log.debug("compiled %s in %.1f s", _describe(event), elapsed)
+            function = event.data["dispatcher"].py_func
+            log.debug("compiled %s.%s in %.1f s", function.__module__, function.__name__, elapsed)
 
 
 #: what a command's kernels cost to compile, from ``benchmarks/bench_startup.py`` on 2 cores
@@ -195,7 +200,7 @@ def _describe(event: Any) -> str:
     function = event.data["dispatcher"].py_func
     module = function.__module__.removeprefix("wrenchset.")
     label = _LABELS.get(module.split(".")[0], "wrenchset's kernels")
-    return f"{label} ({module}.{function.__name__})"
+    return label
 
 
 _LABELS = {

@@ -19,7 +19,7 @@ from ..exceptions import WrenchsetError
 __all__ = ["main", "build_parser"]
 
 #: sub-command modules, in the order ``--help`` lists them.
-COMMANDS = ("check", "statics", "compare", "distribute", "aws", "report")
+COMMANDS = ("check", "statics", "compare", "distribute", "aws", "report", "warmup")
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -49,12 +49,29 @@ def _command_of(argv: list[str]) -> str | None:
     return None
 
 
+def _show_compilations() -> None:
+    """Print the library's notice of a compilation at run time (logger ``wrenchset.jit``, level INFO)
+    on stderr as one plain line, at the default verbosity too (``-v`` shows it with the other logs)."""
+    jit = logging.getLogger("wrenchset.jit")
+    if any(getattr(h, "_wrenchset_notice", False) for h in jit.handlers):
+        return
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("wrenchset: %(message)s"))
+    handler.setLevel(logging.INFO)
+    handler._wrenchset_notice = True  # type: ignore[attr-defined]
+    jit.setLevel(logging.INFO)
+    jit.addHandler(handler)
+    jit.propagate = False
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``wrenchset`` command; returns the exit status."""
     parser = build_parser(_command_of(sys.argv[1:] if argv is None else argv))
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING - 10 * min(args.verbose, 2),
                         format="%(asctime)s %(name)s: %(message)s", stream=sys.stderr)
+    if args.verbose == 0:
+        _show_compilations()
     try:
         return int(args.func(args) or 0)
     except WrenchsetError as exc:

@@ -1,0 +1,44 @@
+"""``wrenchset warmup [CONFIG ...]``: compile every kernel the commands use, once."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "warmup", help="compile the compiled kernels ahead of use (once per install or update)",
+        description="Compile, and cache on disk, every kernel the wrenchset commands use, so that no command "
+                    "compiles at its first run. Robot files given also get the batch tension-distribution "
+                    "kernel for their number of cables.")
+    p.add_argument("configs", nargs="*", metavar="CONFIG", help="robot files (YAML) of your own")
+    p.add_argument("--if-needed", action="store_true",
+                   help="do nothing when this version's kernels were already warmed up")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .._jit import cache_dir
+    from ..robot import load_robot
+
+    robots = [load_robot(path) for path in args.configs]
+    marker = cache_dir() / "warm"
+    if args.if_needed and not robots and marker.is_file():
+        return 0
+    from ..warmup import warm_up
+
+    print(f"wrenchset: compiling the kernels of every command once, into {cache_dir()} ...", file=sys.stderr,
+          flush=True)
+    notice = logging.getLogger("wrenchset.jit")
+    level, notice.level = notice.level, logging.WARNING  # this line says it already
+    try:
+        report = warm_up(robots)
+    finally:
+        notice.setLevel(level)
+    marker.parent.mkdir(parents=True, exist_ok=True)
+    marker.write_text(f"{report.steps} steps, {report.compile_seconds:.1f} s of compilation\n")
+    print(f"wrenchset: warm-up done in {report.seconds:.1f} s ({report.compile_seconds:.1f} s of it compiling, "
+          f"{report.steps} steps); later runs load the kernels from the cache", file=sys.stderr)
+    return 0
