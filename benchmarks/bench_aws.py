@@ -43,8 +43,8 @@ from wrenchset.aws.available import characteristic_length_for, wrench_scale
 from wrenchset.aws.margin import kernel_required
 from wrenchset.aws.zonotope import index_sets
 from wrenchset.bounds import cable_bounds_into
-from wrenchset.geometry import pose_chords
-from wrenchset.statics import _columns
+from wrenchset._jit import njit
+from wrenchset.pose_core import columns_into, pose_chords
 
 from timing import side_by_side
 
@@ -95,7 +95,7 @@ STAGES = ("geometry + W_u, f_cab", "chord-force bounds", "scaled AWS + required 
           "facet enumeration + supports")
 
 
-@nb.njit(cache=True)
+@njit
 def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, rows, dscale, Jall, Joff, rowsets, drop,
                    counts, req_centre, req_gens, req_verts, req_box, force_centre, force_gens, force_point, rank_tol):
     """The margin kernel's per-pose work on one thread, stopped after stage
@@ -119,7 +119,7 @@ def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, row
             ang[k] = rpy[p, k]
         pose_chords(pos, ang, anchors, attachments, R, arm, chord)
         fcab[:] = 0.0
-        _columns(arm, chord, w, rows, W, fcab, L, c, s)
+        columns_into(arm, chord, w, rows, W, fcab, L, c, s)
         for r in range(n):
             fcab[r] = -fcab[r]
         if upto == 0:

@@ -48,8 +48,8 @@ from wrenchset.bounds import cable_bounds_into
 from wrenchset.distribution import _kernels as K
 from wrenchset.distribution.native import (LANES, SPECIALIZE_BATCH, _robot_arrays, _unconstrained_minimum,
                                            _work_arrays, solve_native)
-from wrenchset.geometry import pose_chords
-from wrenchset.statics import _columns, balance_residual
+from wrenchset._jit import njit
+from wrenchset.pose_core import balance_residual, columns_into, pose_chords
 
 from timing import side_by_side
 
@@ -159,8 +159,8 @@ import numpy as np, wrenchset as ws
 from wrenchset.bounds import cable_bounds_into
 from wrenchset.distribution import _kernels as K
 from wrenchset.distribution.native import _robot_arrays, _unconstrained_minimum, _work_arrays, solve_native
-from wrenchset.geometry import pose_chords
-from wrenchset.statics import _columns, balance_residual
+from wrenchset.pose_core import balance_residual, columns_into, pose_chords
+
 
 def peak_rss_mb():  # VmHWM: this process's peak resident set (ru_maxrss would include the parent's)
     with open("/proc/self/status") as f:
@@ -195,7 +195,7 @@ print({{"seconds": elapsed, "cache_misses": misses}})
 """
 
 
-@numba.njit(cache=True, parallel=True, error_model="numpy")
+@njit(parallel=True)
 def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, upto, block):
     """The stages of the native pose solve, cumulatively up to ``upto`` (0: geometry and W_u;
     1: + bounds, a group at a time; 2: + elimination, a group of LANES poses at a time; 3: + reduced QP and its
@@ -218,7 +218,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
                 pose_chords(position[p], rpy[p], anchors, attachments, R3, arm, chord)
                 for k in range(n):
                     rhs[k] = fe[p, k]
-                _columns(arm, chord, w, rows, W, rhs, L, c, s)
+                columns_into(arm, chord, w, rows, W, rhs, L, c, s)
                 for k in range(n):
                     rhs_l[k, lane] = b[k, lane] = rhs[k]
                     fe_l[k, lane] = fe[p, k]
@@ -259,7 +259,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
     return sink
 
 
-STAGES = ("geometry and W_u (pose_chords, _columns)", "bounds (cable_bounds_into, a group at once)",
+STAGES = ("geometry and W_u (pose_chords, columns_into)", "bounds (cable_bounds_into, a group at once)",
           f"elimination (null_space, {LANES} poses at once)", "t0 and Z of the pose, reduced QP and Cholesky",
           "dual active set",
           "equilibrium residual (a group at once)")
