@@ -78,12 +78,13 @@ def columns_into(arm, chord, w, rows, W, rhs, L, c, s) -> None:
     """
     m, n = W.shape[1], W.shape[0]
     for i in range(m):
-        length, ci, si = chord_frame(chord[i, 0], chord[i, 1], chord[i, 2])
-        L[i], c[i], s[i] = length, ci, si
-        inv = 1.0 / length
-        ex, ey, ez = chord[i, 0] * inv, chord[i, 1] * inv, chord[i, 2] * inv
+        dx, dy, dz = chord[i, 0], chord[i, 1], chord[i, 2]
         ax, ay, az = arm[i, 0], arm[i, 1], arm[i, 2]
+        length, ci, si = chord_frame(dx, dy, dz)
+        inv = 1.0 / length
+        ex, ey, ez = dx * inv, dy * inv, dz * inv
         h = 0.5 * w[i] * length
+        L[i], c[i], s[i] = length, ci, si
         if n == 6:  # rows 0 ... 5 (the one 6-DOF motion, 'spatial'), without the look-up
             W[0, i], W[1, i], W[2, i] = ex, ey, ez
             W[3, i], W[4, i], W[5, i] = ay * ez - az * ey, az * ex - ax * ez, ax * ey - ay * ex
@@ -99,7 +100,7 @@ def columns_into(arm, chord, w, rows, W, rhs, L, c, s) -> None:
             rhs[r] -= fcab[rows[r]]
 
 
-@njit
+@njit(inline="always")
 def balance_residual(W, t, rhs, fe, out, lanes) -> None:
     """|W t - rhs|_inf over the largest term of the balance, at a group of poses, one per lane.
 

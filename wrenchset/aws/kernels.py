@@ -91,7 +91,7 @@ def tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) -> int:
     return n
 
 
-@njit
+@njit(inline="always")
 def column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors) -> None:
     """Every s x s minor of the non-basis columns ``J = Jall[jq]``, s = 1..k.
 
@@ -114,7 +114,7 @@ def column_minors(k, Jall, jq, TN, rowsets, drop, counts, minors) -> None:
             minors[sz, i] = acc
 
 
-@njit
+@njit(inline="always")
 def null_vector(k, fi, minors, drop, y, bound) -> bool:
     """The normal of one facet hyperplane in basis coordinates.
 
@@ -410,7 +410,7 @@ def facet_minimum(k_count, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, r
     return np.sign(best) * np.sqrt(abs(best))
 
 
-@njit
+@njit(inline="always")
 def rows_times_y(nf, rf, y, TN, acc) -> None:
     """``acc = sum_f y[f] TN[rf[f], :]``, written out for up to three rows
     (every facet of a robot with m <= n + 2 cables) so that the column loop

@@ -139,7 +139,7 @@ def parabolic_cable(t, c, s, L, w):
     return tau_x, tau_z, length, np.sqrt(tau_x * tau_x + v_a * v_a), np.sqrt(tau_x * tau_x + tau_z * tau_z)
 
 
-@njit
+@njit(inline="always")
 def _store_state(out, p, i, t, c, s, L, w, validity_weight) -> None:
     """Write the nine state fields of cable i at pose p into out (9, P, m)."""
     tx, tz, ln, ta, tb = parabolic_cable(t, c, s, L, w)

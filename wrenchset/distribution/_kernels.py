@@ -147,7 +147,7 @@ def null_space(U, b, perm, X, ratio, big, factor, pivot, mask, lanes) -> None:
                 X[k, j, l] *= factor[l]
 
 
-@njit
+@njit(inline="always")
 def scatter_null_space(perm, X, l, Z, t0) -> None:
     """t0 (m,) and Z (m, d) of lane ``l`` of :func:`null_space`: a solution of
     W t = r and a basis of ker W, every solution being t0 + Z y."""
@@ -163,7 +163,7 @@ def scatter_null_space(perm, X, l, Z, t0) -> None:
             Z[perm[n + k, l], j] = 1.0 if j == k else 0.0
 
 
-@njit
+@njit(inline="always")
 def reduced_objective(Z, t0, h, g, G, a) -> None:
     """G = Z^T diag(h) Z and a = Z^T (h t0 + g): the objective in y."""
     m, d = Z.shape
@@ -180,7 +180,7 @@ def reduced_objective(Z, t0, h, g, G, a) -> None:
             G[l, k] = acc
 
 
-@njit
+@njit(inline="always")
 def inverse_cholesky(G, J, pivot_rtol) -> bool:
     """J = L^-T for G = L L^T (d x d), L written into the lower triangle of G.
 
@@ -214,7 +214,7 @@ def inverse_cholesky(G, J, pivot_rtol) -> bool:
     return True
 
 
-@njit
+@njit(inline="always")
 def _forces(Z, t0, y, t) -> None:
     """t = t0 + Z y."""
     m, d = Z.shape
@@ -225,7 +225,7 @@ def _forces(Z, t0, y, t) -> None:
         t[i] = acc
 
 
-@njit
+@njit(inline="always")
 def _normal_in_j(Z, J, j, dv) -> None:
     """dv = J^T n_j for constraint j (n_j = +-Z_i)."""
     d = J.shape[0]
@@ -238,7 +238,7 @@ def _normal_in_j(Z, J, j, dv) -> None:
         dv[k] = sign * acc
 
 
-@njit
+@njit(inline="always")
 def _rotate_columns(J, k, cs, sn) -> None:
     for l in range(J.shape[0]):
         x, y = J[l, k], J[l, k + 1]
@@ -246,7 +246,7 @@ def _rotate_columns(J, k, cs, sn) -> None:
         J[l, k + 1] = cs * y - sn * x
 
 
-@njit
+@njit(inline="always")
 def _add_active(J, R, dv, q) -> None:
     """Append the constraint whose J^T n is ``dv`` as active column q."""
     d = J.shape[0]
@@ -264,7 +264,7 @@ def _add_active(J, R, dv, q) -> None:
         R[k, q] = dv[k]
 
 
-@njit
+@njit(inline="always")
 def _drop_active(J, R, active, u, in_set, k, q) -> None:
     """Remove active column k of q, restoring R to triangular form."""
     in_set[active[k]] = 0
@@ -287,7 +287,7 @@ def _drop_active(J, R, active, u, in_set, k, q) -> None:
         _rotate_columns(J, j, cs, sn)
 
 
-@njit
+@njit(inline="always")
 def dual_active_set(Z, t0, lo, hi, J, R, y, t, dv, z, r, u, active, in_set, feas_tol, max_iter):
     """Goldfarb-Idnani from the unconstrained minimum y (with its J = L^-T).
 

@@ -41,7 +41,6 @@ Entry points
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -109,7 +108,7 @@ _UNBOUNDED = 2
 
 
 # --------------------------------------------------------------------------- kernel
-@njit
+@njit(inline="always")
 def _work_arrays(m, n, lanes):
     """The work arrays of the pose solve for m cables and n DOF (d = m - n), whose eliminations run
     ``lanes`` poses at a time (:func:`~wrenchset.distribution._kernels.null_space`).
@@ -147,12 +146,15 @@ def _work_arrays(m, n, lanes):
     return pose, group
 
 
-@njit
+@njit(inline="always")
 def _take(buf, start, size):
     return buf[start:start + size], start + size
 
 
-_pose_chords, _columns_into, _residual = pose_chords, columns_into, balance_residual
+# The per-pose front end inlined here, where the kernel compiled for the robot's m and n sees the sizes
+# of its loops (as a call it would not): 12 % of the batch's CPU time on the shipped 8-cable robot.
+_pose_chords, _columns_into = njit(pose_chords, inline="always"), njit(columns_into, inline="always")
+_residual = balance_residual
 
 
 @njit
@@ -340,33 +342,33 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
                     scale = max(scale, hi[i])
             feas_tol = feas_rtol * scale
             q_ref = p % ref.shape[0]
-            if objective == _MIN_NORM:
-                for i in range(m):
+            # one call site per solver routine: each is inlined once (see _kernels' notes)
+            min_norm = objective == _MIN_NORM
+            for i in range(m):
+                if min_norm:
                     target = ref[q_ref, i]
                     if target != target:  # NaN: the middle of the bounds of tau_x
                         target = c[i] * (0.5 * (lo[i] + hi[i]) if hi[i] < np.inf else lo[i])
                     h[i] = weights[i] * c[i] * c[i]
                     g[i] = -weights[i] * c[i] * target
-                K.reduced_objective(Z, t0, h, g, G, a)
+                else:
+                    h[i] = 0.0
+                    g[i] = c[i]
+            K.reduced_objective(Z, t0, h, g, G, a)
+            if min_norm:
                 if not K.inverse_cholesky(G, J, pivot_rtol):
                     _fail(p, K.SINGULAR, _UNDETERMINED_VERTICAL, -1, 0, status, code, cable, iterations, residual,
                           t_out, tau_out, active_out, state, slack)
                     continue
                 _unconstrained_minimum(J, a, y)
-                st, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, feas_tol,
-                                                 max_iter)
             else:
-                for i in range(m):
-                    h[i] = 0.0
-                    g[i] = c[i]
-                K.reduced_objective(Z, t0, h, g, G, a)
                 _far_point(a, 4.0 * np.sqrt(m) * scale, J, y)
-                st, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, feas_tol,
-                                                 max_iter)
-                if st == K.OPTIMAL:
-                    st, q, more = K.primal_lp_pass(Z, t0, lo, hi, a, J, Rg, y, t, dv, z, r, u, active, in_set, q,
-                                                   max_iter)
-                    iters += more
+            st, q, iters = K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, feas_tol,
+                                             max_iter)
+            if not min_norm and st == K.OPTIMAL:
+                st, q, more = K.primal_lp_pass(Z, t0, lo, hi, a, J, Rg, y, t, dv, z, r, u, active, in_set, q,
+                                               max_iter)
+                iters += more
             if st != K.OPTIMAL:
                 cd = 0 if st == K.INFEASIBLE else (_ITERATION_CAP if iters > max_iter else _UNBOUNDED)
                 _fail(p, st, cd, -1, iters, status, code, cable, iterations, residual, t_out, tau_out, active_out,
@@ -397,7 +399,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
 _solve_one_block = _solve_block
 
 
-@njit
+@njit(inline="always")
 def _unconstrained_minimum(J, a, y) -> None:
     """y = -G^-1 a = -J J^T a."""
     d = J.shape[0]
@@ -411,7 +413,7 @@ def _unconstrained_minimum(J, a, y) -> None:
         y[l] = -acc
 
 
-@njit
+@njit(inline="always")
 def _far_point(a, radius, J, y) -> None:
     """J = I and y = -radius a / |a|: a point beyond the feasible set along the
     LP's descent direction, whose projection lies on or near the optimal face."""
@@ -459,7 +461,7 @@ def pose_work(m: int, n: int) -> tuple[np.ndarray, ...]:
             np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1))
 
 
-@njit
+@njit(inline="always")
 def _carve_work(f, i, b, m, n):
     """The arrays of ``_work_arrays(m, n, 1)``, the same shapes in the same nested tuples, as views
     of the buffers f (float64), i (int64) and b (int8).  Returns (arrays, (floats, ints, bytes)
@@ -748,7 +750,7 @@ def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple
     1.83 million poses/s side by side on the shipped 8-cable robot, measured
     before the poses were grouped).
     """
-    return ((0,) * robot.m if specialize else (), (0,) * robot.n if os.environ.get("WS_NTOK", "1") == "1" else (), ())
+    return ((0,) * robot.m if specialize else (), (0,) * robot.n, ())
 
 
 def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None, *, objective: str = "min-norm",
