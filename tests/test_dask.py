@@ -33,6 +33,7 @@ def test_cluster_at_an_address_with_two_workers_matches_a_local_run(tmp_path):
         on_cluster = run_sweep(plan, tmp_path / "dask", dask=cluster.scheduler_address)
     assert plan.chunks >= 4 and on_cluster.computed == list(range(plan.chunks))
     assert_same(local, on_cluster)
+    assert 0 <= on_cluster.compile_seconds <= on_cluster.compute_seconds
 
 
 def test_dask_local_starts_its_own_cluster_and_matches_a_local_run(tmp_path):

@@ -161,8 +161,32 @@ def test_store_is_atomic_and_drops_unreadable_chunks(tmp_path):
     back, seconds = store.read_chunk(0)
     assert_same_columns(cols, back)
     assert seconds == 1.25
+    assert store.read_chunk_times(0) == (1.25, 0.0)
+    store.write_chunk(0, cols, 1.25, 0.5)
+    assert store.read_chunk_times(0) == (1.25, 0.5)
+    assert_same_columns(cols, store.read_chunk(0)[0])
     store.chunk_path(1).write_bytes(store.chunk_path(0).read_bytes()[:100])  # a torn file
     assert store.finished(3) == [0]
+
+
+def test_a_chunk_stored_without_its_compile_time_counts_none(tmp_path):
+    store = ChunkStore(tmp_path / "sweep")
+    store.folder.mkdir()
+    np.savez(store.chunk_path(0), __seconds__=np.float64(2.0), pose=np.arange(3))
+    assert store.read_chunk_times(0) == (2.0, 0.0)
+    assert list(store.read_chunk(0)[0]) == ["pose"]
+
+
+def test_a_chunk_task_returns_its_compile_time(small_run):
+    """What a worker sends back: the columns, the chunk's time and the compilation within it."""
+    from wrenchset.sweep.run import _chunk_args, _evaluate_chunk
+
+    result, _ = small_run
+    chunk, cols, seconds, compiled = _evaluate_chunk(*_chunk_args(result.plan, 1))
+    assert chunk == 1 and len(cols["pose"]) == 97
+    assert np.isfinite(seconds) and 0 <= compiled <= seconds
+    assert 0 <= result.compile_seconds <= result.compute_seconds
+    assert result.evaluation_seconds == pytest.approx(result.compute_seconds - result.compile_seconds)
 
 
 def test_resume_recomputes_only_missing_chunks(small_run, tmp_path):
@@ -213,6 +237,8 @@ def test_a_crashed_worker_is_replaced_and_its_chunk_run_again(small_run, tmp_pat
     assert any("a worker process died" in r.getMessage() for r in caplog.records)
     assert again.computed == list(range(plan.chunks))
     assert_same_columns(first.columns, again.columns)
+    # the workers' compilation comes back with their chunks
+    assert 0 <= again.compile_seconds <= again.compute_seconds
 
 
 def test_another_sweep_in_the_same_folder_is_refused(small_run, tmp_path):

@@ -31,6 +31,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from .. import __version__
+from .._jit import compile_seconds
 from ..exceptions import SweepError
 from ..robot import Robot, load_robot
 from ..workspace import RegionLattice, lattice_poses, parse_orientations, region_lattice
@@ -113,7 +114,11 @@ class SweepResult:
     wall_seconds : float
         [s] duration of this run.
     compute_seconds : float
-        [s] evaluation time summed over every chunk, however many runs it took.
+        [s] time of the chunks' evaluation, summed over every chunk however
+        many runs and processes it took; compilation included.
+    compile_seconds : float
+        [s] the part of ``compute_seconds`` spent compiling wrenchset's
+        kernels (in whichever process ran the chunk).
     """
 
     plan: SweepPlan
@@ -122,6 +127,12 @@ class SweepResult:
     reused: list[int] = field(default_factory=list)
     wall_seconds: float = 0.0
     compute_seconds: float = 0.0
+    compile_seconds: float = 0.0
+
+    @property
+    def evaluation_seconds(self) -> float:
+        """[s] ``compute_seconds`` less the compilation within it."""
+        return max(0.0, self.compute_seconds - self.compile_seconds)
 
     def table(self):
         """The per-pose table as a :class:`pandas.DataFrame`."""
@@ -180,12 +191,17 @@ def _claim(store: ChunkStore, plan: SweepPlan) -> None:
 # --------------------------------------------------------------------------- chunk work
 def _evaluate_chunk(robot: Robot, chunk: int, position: np.ndarray, rpy: np.ndarray, start: int, total: int,
                     samples: int):
-    """The task a worker runs: evaluate one chunk, return its columns and time."""
+    """The task a worker runs: evaluate one chunk; return its columns, its time [s]
+    and the part of it spent compiling kernels [s]."""
     from ..poses import Poses
 
-    t0 = time.perf_counter()
+    c0, t0 = compile_seconds(), time.perf_counter()
     cols = evaluate_poses(robot, Poses(position, rpy), np.arange(start, start + len(position)), total, samples)
-    return chunk, cols, time.perf_counter() - t0
+    seconds = time.perf_counter() - t0
+    # The compile clock counts the whole process: on a worker that runs chunks
+    # on several threads it may take in another chunk's compilation, so it is
+    # held to this chunk's own time.
+    return chunk, cols, seconds, min(seconds, max(0.0, compile_seconds() - c0))
 
 
 def _chunk_args(plan: SweepPlan, chunk: int) -> tuple:
@@ -318,24 +334,26 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, workers: int | None = None, d
     else:
         stream = _run_serial(plan, todo)
     computed = []
-    for chunk, cols, seconds in stream:
-        store.write_chunk(chunk, cols, seconds)
+    for chunk, cols, seconds, compiled in stream:
+        store.write_chunk(chunk, cols, seconds, compiled)
         computed.append(chunk)
         done += len(cols["pose"])
         if progress is not None:
             progress(int(done), plan.total)
-    columns, compute_seconds = _gather(store, plan.chunks, gather)
-    return SweepResult(plan, columns, sorted(computed), reused, time.perf_counter() - t0, compute_seconds)
+    columns, seconds, compiled = _gather(store, plan.chunks, gather)
+    return SweepResult(plan, columns, sorted(computed), reused, time.perf_counter() - t0, seconds, compiled)
 
 
-def _gather(store: ChunkStore, chunks: int, load: bool) -> tuple[dict[str, np.ndarray], float]:
-    parts, seconds = [], 0.0
+def _gather(store: ChunkStore, chunks: int, load: bool) -> tuple[dict[str, np.ndarray], float, float]:
+    """The stored columns (when ``load``), and the chunks' compute and compile seconds summed."""
+    parts, seconds, compiled = [], 0.0, 0.0
     for c in range(chunks):
-        cols, s = store.read_chunk(c)
-        if load:
-            parts.append(cols)
+        s, k = store.read_chunk_times(c)
         seconds += s
+        compiled += k
+        if load:
+            parts.append(store.read_chunk(c)[0])
     if not parts:
-        return {}, seconds
+        return {}, seconds, compiled
     keys = list(parts[0])
-    return {k: np.concatenate([p[k] for p in parts]) for k in keys}, seconds
+    return {k: np.concatenate([p[k] for p in parts]) for k in keys}, seconds, compiled

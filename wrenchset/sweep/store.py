@@ -3,7 +3,8 @@
 Layout, under the report folder::
 
     sweep/manifest.json        fingerprint, robot file, settings, chunk plan
-    sweep/chunk-000000.npz     the columns of chunk 0, written when it finished
+    sweep/chunk-000000.npz     the columns of chunk 0, written when it finished, with
+                               its compute time and the compilation within it
 
 Every file is written to a temporary name in the same folder and moved into
 place with :func:`os.replace`, which is atomic: after a crash or a kill a
@@ -23,6 +24,10 @@ import numpy as np
 from ..exceptions import SweepError
 
 __all__ = ["ChunkStore", "atomic_write_bytes"]
+
+#: keys of a chunk file that hold its times, not columns
+_SECONDS, _COMPILE_SECONDS = "__seconds__", "__compile_seconds__"
+_TIMES = (_SECONDS, _COMPILE_SECONDS)
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -92,12 +97,26 @@ class ChunkStore:
         except (OSError, zipfile.BadZipFile):
             return False
 
-    def write_chunk(self, chunk: int, columns: dict[str, np.ndarray], seconds: float) -> Path:
-        """Store a finished chunk's columns and its compute time [s], atomically."""
+    def write_chunk(self, chunk: int, columns: dict[str, np.ndarray], seconds: float,
+                    compile_seconds: float = 0.0) -> Path:
+        """Store a finished chunk atomically.
+
+        Parameters
+        ----------
+        chunk
+            Chunk id.
+        columns
+            Its per-pose columns.
+        seconds
+            [s] time the chunk's evaluation took, compilation included.
+        compile_seconds
+            [s] of which compiling wrenchset's kernels.
+        """
         import io
 
         buffer = io.BytesIO()
-        np.savez(buffer, __seconds__=np.float64(seconds), **columns)
+        np.savez(buffer, **{_SECONDS: np.float64(seconds), _COMPILE_SECONDS: np.float64(compile_seconds)},
+                 **columns)
         path = self.chunk_path(chunk)
         atomic_write_bytes(path, buffer.getvalue())
         return path
@@ -105,6 +124,17 @@ class ChunkStore:
     def read_chunk(self, chunk: int) -> tuple[dict[str, np.ndarray], float]:
         """The columns of a stored chunk and its compute time [s]."""
         with np.load(self.chunk_path(chunk), allow_pickle=False) as data:
-            columns = {k: data[k] for k in data.files if k != "__seconds__"}
-            seconds = float(data["__seconds__"])
+            columns = {k: data[k] for k in data.files if k not in _TIMES}
+            seconds = float(data[_SECONDS])
         return columns, seconds
+
+    def read_chunk_times(self, chunk: int) -> tuple[float, float]:
+        """[s] a stored chunk's compute time and the compilation within it.
+
+        Only the two numbers are read, not the columns.  A chunk stored
+        before compilation was recorded counts none.
+        """
+        with np.load(self.chunk_path(chunk), allow_pickle=False) as data:
+            seconds = float(data[_SECONDS])
+            compiled = float(data[_COMPILE_SECONDS]) if _COMPILE_SECONDS in data.files else 0.0
+        return seconds, compiled
