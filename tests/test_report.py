@@ -15,6 +15,7 @@ import pytest
 import trimesh
 
 from wrenchset.cli import main
+from wrenchset.exceptions import SweepError
 from wrenchset.cli.progress import ProgressReporter
 from wrenchset.report.html import markdown_to_html
 from wrenchset.report.summary import position_aggregates
@@ -61,15 +62,120 @@ def test_summary_agrees_with_the_table(report):
 
 
 def test_tables_round_trip(report):
+    """Parquet and CSV hold the sweep's columns; the CSV's floats read back bit for bit."""
     result, files, _ = report
     parquet = pd.read_parquet(files.tables[0])
     csv = pd.read_csv(files.tables[1])
     assert list(parquet.columns) == list(result.columns) == list(csv.columns)
     for k, v in result.columns.items():
         np.testing.assert_array_equal(parquet[k].to_numpy(), v, err_msg=k)
-        if v.dtype.kind == "f":
-            np.testing.assert_allclose(csv[k].to_numpy(), v, rtol=1e-5, equal_nan=True, err_msg=k)
+        np.testing.assert_array_equal(csv[k].to_numpy(dtype=v.dtype if v.dtype.kind != "U" else str), v,
+                                      err_msg=k)
     assert len(parquet) == result.plan.total
+    # the same file read without pandas: every float exact, NaN where it is NaN
+    import pyarrow.csv as pcsv
+
+    arrow = pcsv.read_csv(files.tables[1])
+    for k, v in result.columns.items():
+        if v.dtype.kind == "f":
+            back = arrow.column(k).to_numpy(zero_copy_only=False).astype(float)
+            assert np.array_equal(back, v, equal_nan=True), k
+
+
+def test_csv_text(report):
+    """Unquoted header and labels, True/False, empty fields for NaN, shortest float text."""
+    result, files, _ = report
+    lines = files.tables[1].read_text().splitlines()
+    assert lines[0] == ",".join(result.columns) and '"' not in "".join(lines)
+    assert len(lines) == result.plan.total + 1
+    names = lines[0].split(",")
+    cells = {name: [line.split(",")[i] for line in lines[1:]] for i, name in enumerate(names)}
+    assert set(cells["feasible"]) <= {"True", "False"}
+    assert set(cells["status_heavy"]) <= {"optimal", "infeasible", "singular", "solver-error", "error"}
+    nan = np.isnan(result.columns["elastic_tension_error"])
+    assert all(c == "" for c in np.array(cells["elastic_tension_error"])[nan])
+    for text, value in zip(cells["tension_peak_heavy"][:50], result.columns["tension_peak_heavy"][:50]):
+        assert text == "" if np.isnan(value) else float(text) == value and len(text) <= len(repr(value))
+
+
+def test_run_times(report):
+    """The run-time row: present, finite, non-negative, and adding up as documented."""
+    result, files, _ = report
+    run = json.loads(files.summary_json.read_text())["run"]
+    keys = ("wall_seconds", "compute_seconds", "compile_seconds", "evaluation_seconds", "writing_seconds",
+            "poses_per_second")
+    for key in keys:
+        assert isinstance(run[key], float) and np.isfinite(run[key]) and run[key] >= 0, key
+    assert run == files.run
+    # compute = compilation in the sweep + evaluation; the writing may add compilation of its own
+    assert run["evaluation_seconds"] == pytest.approx(run["compute_seconds"] - round(result.compile_seconds, 3),
+                                                      abs=1e-9)
+    assert run["compile_seconds"] >= round(result.compile_seconds, 3) - 1e-9
+    assert run["poses_per_second"] == pytest.approx(result.plan.total / run["evaluation_seconds"], rel=1e-3)
+    assert run["writing_seconds"] > 0
+    row = next(line for line in files.summary_md.read_text().splitlines() if line.startswith("| run time"))
+    assert "compilation" in row and "evaluation" in row and "writing" in row and "poses/s" in row
+
+
+def test_compilation_is_counted_apart(tmp_path, monkeypatch):
+    """Compilation in the chunks and in the writing is not evaluation, nor writing."""
+    import time
+
+    from wrenchset.report import workspace_report as report_module
+    from wrenchset.sweep import run as run_module
+
+    clock = {"sweep": 0.0, "report": 0.0}
+    real = run_module.evaluate_poses
+
+    def compiling(*args, **kwargs):
+        clock["sweep"] += 0.01  # as if the chunk compiled for 10 ms
+        time.sleep(0.01)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(run_module, "evaluate_poses", compiling)
+    monkeypatch.setattr(run_module, "compile_seconds", lambda: clock["sweep"])
+    plan = plan_sweep(CONFIG, SweepSettings(resolution=5, chunk_size=40, elastic_samples=0))
+    result = run_sweep(plan, tmp_path, workers=1)
+    assert plan.chunks >= 2
+    assert result.compile_seconds == pytest.approx(0.01 * plan.chunks)
+    assert result.evaluation_seconds == pytest.approx(result.compute_seconds - result.compile_seconds)
+    again = run_sweep(plan, tmp_path, workers=1)  # the stored chunks keep their compile time
+    assert again.computed == [] and again.compile_seconds == pytest.approx(result.compile_seconds)
+
+    calls = iter((0.0, 0.02))  # 20 ms of compilation while writing
+    monkeypatch.setattr(report_module, "compile_seconds", lambda: next(calls))
+    t0 = time.perf_counter()
+    files = write_workspace_report(again, tmp_path, dpi=30, interactive=False)
+    elapsed = time.perf_counter() - t0
+    run = files.run
+    assert run["compile_seconds"] == pytest.approx(round(result.compile_seconds, 3) + 0.02, abs=1.5e-3)
+    assert run["evaluation_seconds"] == pytest.approx(result.compute_seconds - result.compile_seconds, abs=1.5e-3)
+    assert 0 <= run["writing_seconds"] <= elapsed - 0.02 + 1e-3
+    assert run["poses_per_second"] == pytest.approx(plan.total / run["evaluation_seconds"], rel=1e-3)
+
+
+def test_outputs_are_replaced_whole_and_stay_in_the_folder(report, tmp_path):
+    """Files are moved into place: a symbolic link at a file's name is replaced,
+    not written through; a linked sub-folder is refused; no temporary file is left."""
+    result, _, _ = report
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "keep.csv").write_text("mine\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "poses.csv").symlink_to(outside / "keep.csv")
+    files = write_workspace_report(result, out, dpi=30, interactive=False)
+    assert (outside / "keep.csv").read_text() == "mine\n"
+    assert not (out / "poses.csv").is_symlink() and (out / "poses.csv").stat().st_size > 1000
+    assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")]
+    assert all(p.is_file() and out in p.parents for p in files.all())
+
+    linked = tmp_path / "linked"
+    linked.mkdir()
+    (linked / "maps").symlink_to(outside, target_is_directory=True)
+    with pytest.raises(SweepError, match="symbolic link"):
+        write_workspace_report(result, linked, dpi=30, interactive=False)
+    assert sorted(p.name for p in outside.iterdir()) == ["keep.csv"]
 
 
 def test_maps_and_meshes(report):

@@ -18,7 +18,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from string import Template
 
-__all__ = ["Section", "write_html", "markdown_to_html", "packed_plotlyjs"]
+from ._files import write_text
+
+__all__ = ["Section", "write_html", "page_html", "sections_html", "markdown_to_html", "packed_plotlyjs"]
 
 _PAGE = Template("""<!DOCTYPE html>
 <html lang="en">
@@ -143,14 +145,8 @@ def _figure(fig, div_id: str) -> str:
             f'<script type="application/json" class="wrenchset-figure" data-view="{div_id}">{spec}</script></div>')
 
 
-def write_html(path: str | Path, *, title: str, summary_md: str, sections: list[Section], files: list[str],
-               notes: list[str] = ()) -> Path:
-    """Write the page to ``path``; plotly.js is embedded (compressed) when a section has figures."""
-    has_figures = any(s.figures for s in sections)
-    scripts = loader = ""
-    if has_figures:
-        scripts = f'<script id="plotly-gzip" type="application/octet-stream">{packed_plotlyjs()}</script>'
-        loader = _LOADER
+def sections_html(sections: list[Section]) -> str:
+    """The sections of the page as HTML: images embedded, each figure as its JSON view."""
     parts = []
     count = 0
     for s in sections:
@@ -160,11 +156,31 @@ def write_html(path: str | Path, *, title: str, summary_md: str, sections: list[
         for fig in s.figures:
             count += 1
             parts.append(_figure(fig, f"view-{count}"))
+    return "\n".join(parts)
+
+
+def page_html(*, title: str, summary_md: str, body: str, files: list[str], notes: list[str] = (),
+              plotlyjs: str | None = None) -> str:
+    """The whole page around sections already made (:func:`sections_html`).
+
+    ``plotlyjs`` is :func:`packed_plotlyjs`, given when the sections hold
+    figures, None when they do not.
+    """
+    scripts = loader = ""
+    if plotlyjs is not None:
+        scripts = f'<script id="plotly-gzip" type="application/octet-stream">{plotlyjs}</script>'
+        loader = _LOADER
     note_html = ("<ul class=\"notes\">" + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>"
                  if notes else "")
-    page = _PAGE.substitute(title=html.escape(title), scripts=scripts, summary=markdown_to_html(summary_md),
-                            notes=note_html, sections="\n".join(parts), loader=loader,
+    return _PAGE.substitute(title=html.escape(title), scripts=scripts, summary=markdown_to_html(summary_md),
+                            notes=note_html, sections=body, loader=loader,
                             files="".join(f"<li><code>{html.escape(f)}</code></li>" for f in files))
-    path = Path(path)
-    path.write_text(page, encoding="utf-8")
-    return path
+
+
+def write_html(path: str | Path, *, title: str, summary_md: str, sections: list[Section], files: list[str],
+               notes: list[str] = ()) -> Path:
+    """Write the page to ``path`` atomically; plotly.js is embedded (compressed) when a section has figures."""
+    plotlyjs = packed_plotlyjs() if any(s.figures for s in sections) else None
+    page = page_html(title=title, summary_md=summary_md, body=sections_html(sections), files=files, notes=notes,
+                     plotlyjs=plotlyjs)
+    return write_text(path, page)

@@ -15,7 +15,7 @@ import numpy as np
 from ..sweep import SweepResult
 from ..workspace import RegionLattice
 
-__all__ = ["summarize", "summary_markdown", "position_aggregates", "region_measure"]
+__all__ = ["summarize", "summary_markdown", "position_aggregates", "region_measure", "run_times"]
 
 
 def position_aggregates(result: SweepResult) -> dict[str, np.ndarray]:
@@ -122,7 +122,8 @@ def summarize(result: SweepResult) -> dict[str, Any]:
     ``parabolic_validity`` (fraction of poses where the minimal validity
     ratio of Eq 13 is >= 1, smallest ratio and where), ``massless``
     (massless verdict beside the heavy-cable one), ``elastic_catenary``
-    (a-posteriori relative errors on the sample), ``status`` and ``run``.
+    (a-posteriori relative errors on the sample), ``status`` and ``run``
+    (:func:`run_times`).
     """
     plan, cols = result.plan, result.columns
     robot, lattice = plan.robot, plan.lattice
@@ -180,10 +181,32 @@ def summarize(result: SweepResult) -> dict[str, Any]:
         },
         "status": {"lightest_payload": _counts(cols["status_light"]),
                    "heaviest_payload": _counts(cols["status_heavy"])},
-        "run": {"wall_seconds": round(result.wall_seconds, 3), "compute_seconds": round(result.compute_seconds, 3),
-                "poses_per_second": round(n / result.compute_seconds, 1) if result.compute_seconds > 0 else None,
-                "chunks_computed": len(result.computed), "chunks_reused": len(result.reused)},
+        "run": run_times(result),
     }
+
+
+def run_times(result: SweepResult) -> dict[str, Any]:
+    """The ``run`` entry of the summary: where the sweep's time went [s].
+
+    ``compute_seconds`` (the chunks' time, summed over chunks, however many
+    runs and worker processes they took) is ``compile_seconds`` (compiling
+    wrenchset's kernels within them) plus ``evaluation_seconds``;
+    ``poses_per_second`` is the poses over ``evaluation_seconds``, so that
+    compilation never counts as evaluation.  ``writing_seconds`` is None here:
+    :func:`~wrenchset.report.workspace_report.write_workspace_report` sets it,
+    and adds the compilation during the writing to ``compile_seconds``.
+    ``wall_seconds`` is the duration of this run of the sweep.  Times are
+    rounded to the millisecond, ``evaluation_seconds`` as the difference of the
+    rounded times.
+    """
+    compute = round(result.compute_seconds, 3)
+    compiled = round(min(result.compile_seconds, result.compute_seconds), 3)
+    evaluation = round(compute - compiled, 3)
+    poses = result.plan.total
+    return {"wall_seconds": round(result.wall_seconds, 3), "compute_seconds": compute,
+            "compile_seconds": compiled, "evaluation_seconds": evaluation, "writing_seconds": None,
+            "poses_per_second": round(poses / evaluation, 1) if evaluation > 0 else None,
+            "chunks_computed": len(result.computed), "chunks_reused": len(result.reused)}
 
 
 def _plural(n: int, noun: str) -> str:
@@ -202,6 +225,16 @@ def _pose_text(where: dict[str, Any] | None) -> str:
 
 def _pct(x: float | None) -> str:
     return "n/a" if x is None or not np.isfinite(x) else f"{100 * x:.3g} %"
+
+
+def _run_text(run: dict[str, Any]) -> str:
+    rate = run.get("poses_per_second")
+    writing = run.get("writing_seconds")
+    return (f"compilation {run['compile_seconds']:.3g} s, evaluation {run['evaluation_seconds']:.3g} s ("
+            + (f"{rate:,.0f} poses/s" if rate else "n/a") + "), writing "
+            + (f"{writing:.3g} s" if writing is not None else "not timed")
+            + f"; sweep {run['wall_seconds']:.3g} s wall ({_plural(run['chunks_computed'], 'chunk')} computed, "
+            f"{run['chunks_reused']} reused)")
 
 
 def summary_markdown(summary: dict[str, Any]) -> str:
@@ -241,8 +274,7 @@ def summary_markdown(summary: dict[str, Any]) -> str:
         f"{_pct(e['tension_relative_error']['median'])} on {e['tension_relative_error']['samples']} poses |",
         f"| elastic catenary, length error | max {_pct(e['length_relative_error']['max'])}, median "
         f"{_pct(e['length_relative_error']['median'])} |",
-        f"| run time | {run['wall_seconds']:.3g} s wall; {run['compute_seconds']:.3g} s of evaluation "
-        f"({_plural(run['chunks_computed'], 'chunk')} computed, {run['chunks_reused']} reused) |",
+        "| run time | " + _run_text(run) + " |",
         "",
         "Status of the min-norm distribution: lightest payload "
         + ", ".join(f"{k} {n:,}" for k, n in summary["status"]["lightest_payload"].items())

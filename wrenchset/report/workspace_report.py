@@ -10,7 +10,7 @@
 ``summary.md``,            headline figures (:mod:`wrenchset.report.summary`)
 ``summary.json``
 ``poses.parquet``,         the per-pose table, one row per pose
-``poses.csv``
+``poses.csv``              (:mod:`wrenchset.report.tables`)
 ``maps/*.png``             section maps at chosen heights: validity ratio
                            (Eq 13, like Figs 4-6), feasibility with the
                            massless disagreements marked, margin, tension
@@ -18,24 +18,32 @@
 ``meshes/workspace.stl``   (marching cubes on the feasibility lattice)
 ``meshes/aws-*.glb|stl``   the AWS slices shown, at the worst and best poses
 =========================  ====================================================
+
+Every file is written whole or not at all, inside the folder
+(:mod:`wrenchset.report._files`).
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
+from .._jit import compile_seconds
 from ..poses import as_poses
 from ..sweep import SweepResult
 from ..workspace import RegionLattice, SectionGrid
-from .figures import DEFAULT_DPI, save_figure, section_map
-from .html import Section, write_html
+from ._files import atomic_path, subfolder, write_bytes, write_text
+from .figures import DEFAULT_DPI, SectionMaps
+from .html import Section, packed_plotlyjs, page_html, sections_html
 from .summary import position_aggregates, summarize, summary_markdown
+from .tables import arrow_table, write_csv, write_parquet
 
 __all__ = ["write_workspace_report", "lattice_section", "feasible_boundary_mesh", "ReportFiles"]
 
@@ -47,7 +55,8 @@ _MAX_POINTS_3D = 20_000
 
 @dataclass(frozen=True)
 class ReportFiles:
-    """Paths of the files a report wrote (``notes``: what was left out and why)."""
+    """Paths of the files a report wrote (``notes``: what was left out and why;
+    ``run``: the summary's run times [s], see :func:`~wrenchset.report.summary.run_times`)."""
 
     html: Path
     summary_json: Path
@@ -56,6 +65,7 @@ class ReportFiles:
     maps: list[Path]
     meshes: list[Path]
     notes: list[str]
+    run: dict | None = None
 
     def all(self) -> list[Path]:
         return [self.html, self.summary_json, self.summary_md, *self.tables, *self.maps, *self.meshes]
@@ -101,41 +111,47 @@ def _export(mesh: trimesh.Trimesh, folder: Path, stem: str) -> list[Path]:
     out = []
     for suffix in ("glb", "stl"):
         path = folder / f"{stem}.{suffix}"
-        mesh.export(path)
+        with atomic_path(path) as tmp:
+            mesh.export(str(tmp), file_type=suffix)
         out.append(path)
     return out
 
 
 def _maps(result: SweepResult, per_point: dict[str, np.ndarray], folder: Path, heights, dpi: int) -> list[Path]:
     robot, lattice = result.plan.robot, result.plan.lattice
-    folder.mkdir(parents=True, exist_ok=True)
     orient = "" if len(result.plan.orientations) == 1 else " (worst orientation)"
+    canvas = None
     paths = []
     for layer in _layers(lattice, heights):
         grid, ids = lattice_section(lattice, layer)
         if not len(ids):
             continue
+        if canvas is None:  # every section of the lattice has the same axes
+            canvas = SectionMaps(grid.x, grid.y, region=robot.workspace, dpi=dpi)
+
+        def image(name: str) -> np.ndarray:
+            return grid.to_image(np.asarray(per_point[name][ids], dtype=float))
+
         z = grid.z
         tag = f"z{z:+.2f}".replace(".", "p")
-        figures = {
-            "validity": section_map(grid, per_point["validity_min"][ids], region=robot.workspace, contours=(1.0,),
-                                    title=f"minimal validity ratio tau_x/(rho g L), z = {z:g} m{orient}",
-                                    label="ratio (Eq 13) [-]", cmap="viridis"),
-            "feasibility": section_map(grid, per_point["feasible"][ids].astype(float), region=robot.workspace,
-                                       marked=per_point["models_disagree"][ids],
-                                       marked_label="massless verdict differs", cmap="RdYlGn", vmin=0, vmax=1,
-                                       title=f"wrench feasibility, payload range, z = {z:g} m{orient}",
-                                       label="feasible (1) / not (0)"),
-            "tension": section_map(grid, per_point["tension_peak_heavy"][ids], region=robot.workspace,
-                                   title=f"largest tension at {robot.payload_max:g} kg, z = {z:g} m{orient}",
-                                   label="max tension [N]", cmap="magma"),
+        disagree = np.asarray(per_point["models_disagree"][ids], dtype=bool)
+        maps = {
+            "validity": dict(image=image("validity_min"), contours=(1.0,), cmap="viridis",
+                             title=f"minimal validity ratio tau_x/(rho g L), z = {z:g} m{orient}",
+                             label="ratio (Eq 13) [-]"),
+            "feasibility": dict(image=image("feasible"), marked=grid.poses.position[disagree, :2],
+                                marked_label="massless verdict differs", cmap="RdYlGn", vmin=0, vmax=1,
+                                title=f"wrench feasibility, payload range, z = {z:g} m{orient}",
+                                label="feasible (1) / not (0)"),
+            "tension": dict(image=image("tension_peak_heavy"), cmap="magma",
+                            title=f"largest tension at {robot.payload_max:g} kg, z = {z:g} m{orient}",
+                            label="max tension [N]"),
         }
         if np.any(np.isfinite(per_point["margin"][ids])):
-            figures["margin"] = section_map(grid, per_point["margin"][ids], region=robot.workspace, contours=(0.0,),
-                                            title=f"capacity margin, z = {z:g} m{orient}", label="margin [N]",
-                                            cmap="coolwarm_r")
-        for name, fig in figures.items():
-            paths.append(save_figure(fig, folder / f"{name}-{tag}.png", dpi=dpi))
+            maps["margin"] = dict(image=image("margin"), contours=(0.0,), cmap="coolwarm_r",
+                                  title=f"capacity margin, z = {z:g} m{orient}", label="margin [N]")
+        for name, spec in maps.items():
+            paths.append(write_bytes(folder / f"{name}-{tag}.png", canvas.png(**spec)))
     return paths
 
 
@@ -182,49 +198,74 @@ def write_workspace_report(result: SweepResult, out: str | Path, *, heights=None
     Returns
     -------
     ReportFiles
+
+    Notes
+    -----
+    The summary's run times (``summary["run"]``) get ``writing_seconds``:
+    the wall time [s] of this call up to the three summary files themselves
+    (``summary.md``, ``summary.json``, ``report.html``: their text holds the
+    figure, and writing it is a matter of milliseconds), less the compilation
+    of kernels during it (the AWS views compile theirs on a first run), which
+    is added to ``compile_seconds``.
+
+    Raises
+    ------
+    SweepError
+        ``out/maps`` or ``out/meshes`` is a symbolic link or not a folder.
     """
+    t0, c0 = time.perf_counter(), compile_seconds()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    map_dir, mesh_dir = subfolder(out, "maps"), subfolder(out, "meshes")
     notes: list[str] = []
-    summary = summarize(result)
-    per_point = position_aggregates(result)
-
-    table = result.table()
     tables = [out / "poses.parquet", out / "poses.csv"]
-    table.to_parquet(tables[0], index=False)
-    table.to_csv(tables[1], index=False, float_format="%.6g")
+    # Arrow's writers and zlib run without the GIL: the tables and the packed
+    # plotly.js are made on other threads while this one draws.
+    with ThreadPoolExecutor(max_workers=2, thread_name_prefix="wrenchset-report") as pool:
+        table = arrow_table(result.columns)
+        written = [pool.submit(write_parquet, table, tables[0]), pool.submit(write_csv, table, tables[1])]
+        plotlyjs = pool.submit(packed_plotlyjs) if interactive else None
+        summary = summarize(result)
+        per_point = position_aggregates(result)
 
-    maps = _maps(result, per_point, out / "maps", heights, dpi)
-    mesh_dir = out / "meshes"
-    mesh_dir.mkdir(exist_ok=True)
-    meshes: list[Path] = []
-    boundary = feasible_boundary_mesh(result.plan.lattice, per_point["feasible"])
-    if boundary is None:
-        notes.append("workspace mesh: no feasible volume (a flat region, or no feasible point)")
-    else:
-        meshes += _export(boundary, mesh_dir, "workspace")
-    slices = _aws_meshes(result, summary, notes)
-    for label, mesh in slices:
-        meshes += _export(mesh, mesh_dir, f"aws-{label}")
-    summary["notes"] = notes
+        maps = _maps(result, per_point, map_dir, heights, dpi)
+        meshes: list[Path] = []
+        boundary = feasible_boundary_mesh(result.plan.lattice, per_point["feasible"])
+        if boundary is None:
+            notes.append("workspace mesh: no feasible volume (a flat region, or no feasible point)")
+        else:
+            meshes += _export(boundary, mesh_dir, "workspace")
+        slices = _aws_meshes(result, summary, notes)
+        for label, mesh in slices:
+            meshes += _export(mesh, mesh_dir, f"aws-{label}")
+        summary["notes"] = notes
 
-    sections = [Section("Sections of the workspace", images=maps)]
-    if interactive:
-        sections.append(Section("Wrench-feasible workspace (3-D)", figures=[
-            workspace_figure(result, per_point, boundary, max_points=_MAX_POINTS_3D)]))
-        if slices:
-            sections.append(Section("Available wrench set at the worst and best poses (3-D)",
-                                    figures=[aws_figure(label, summary["margin"][label], mesh)
-                                             for label, mesh in slices]))
+        sections = [Section("Sections of the workspace", images=maps)]
+        if interactive:
+            sections.append(Section("Wrench-feasible workspace (3-D)", figures=[
+                workspace_figure(result, per_point, boundary, max_points=_MAX_POINTS_3D)]))
+            if slices:
+                sections.append(Section("Available wrench set at the worst and best poses (3-D)",
+                                        figures=[aws_figure(label, summary["margin"][label], mesh)
+                                                 for label, mesh in slices]))
+        body = sections_html(sections)
+        for job in written:
+            job.result()
+        js = plotlyjs.result() if plotlyjs is not None and any(s.figures for s in sections) else None
+
+    compiled = max(0.0, compile_seconds() - c0)
+    run = summary["run"]
+    run["compile_seconds"] = round(run["compile_seconds"] + compiled, 3)
+    run["writing_seconds"] = round(max(0.0, time.perf_counter() - t0 - compiled), 3)
     md = summary_markdown(summary)
     paths = {"summary_md": out / "summary.md", "summary_json": out / "summary.json", "html": out / "report.html"}
-    paths["summary_md"].write_text(md, encoding="utf-8")
-    paths["summary_json"].write_text(json.dumps(_finite_or_none(summary), indent=1, allow_nan=False),
-                                     encoding="utf-8")
+    write_text(paths["summary_md"], md)
+    write_text(paths["summary_json"], json.dumps(_finite_or_none(summary), indent=1, allow_nan=False))
     listing = [p.relative_to(out).as_posix() for p in tables + maps + meshes]
-    write_html(paths["html"], title=f"wrenchset workspace report: {result.plan.robot.name}", summary_md=md,
-               sections=sections, files=listing, notes=notes)
-    return ReportFiles(paths["html"], paths["summary_json"], paths["summary_md"], tables, maps, meshes, notes)
+    write_text(paths["html"], page_html(title=f"wrenchset workspace report: {result.plan.robot.name}",
+                                        summary_md=md, body=body, files=listing, notes=notes, plotlyjs=js))
+    return ReportFiles(paths["html"], paths["summary_json"], paths["summary_md"], tables, maps, meshes, notes,
+                       dict(run))
 
 
 def _finite_or_none(value):
