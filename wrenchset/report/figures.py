@@ -207,9 +207,11 @@ class SectionMaps:
             finite = data.compressed()
             lo = (float(finite.min()) if finite.size else 0.0) if lo is None else lo
             hi = (float(finite.max()) if finite.size else 1.0) if hi is None else hi
-        self._mesh.set_array(data)
-        self._mesh.set_cmap(cmap)
-        self._mesh.set_norm(Normalize(lo, hi))  # the colour bar follows: it listens to the mesh
+        # the colour bar listens to the mesh and redraws itself at each change: once is enough
+        with self._mesh.callbacks.blocked(signal="changed"):
+            self._mesh.set_array(data)
+            self._mesh.set_cmap(cmap)
+        self._mesh.set_norm(Normalize(lo, hi))
         self._colorbar.set_label(label)
         if self._contours is not None:
             self._contours.remove()
