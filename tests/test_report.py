@@ -95,7 +95,10 @@ def test_csv_text(report):
     nan = np.isnan(result.columns["elastic_tension_error"])
     assert all(c == "" for c in np.array(cells["elastic_tension_error"])[nan])
     for text, value in zip(cells["tension_peak_heavy"][:50], result.columns["tension_peak_heavy"][:50]):
-        assert text == "" if np.isnan(value) else float(text) == value and len(text) <= len(repr(value))
+        if np.isnan(value):
+            assert text == ""
+        else:
+            assert float(text) == value and len(text) <= len(repr(value))
 
 
 def test_run_times(report):
