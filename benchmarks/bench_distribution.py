@@ -12,7 +12,8 @@ side by side in one run, medians over ``--repeat`` runs:
 * a cvxpy (DPP) and a qpsolvers/daqp per-pose loop on the first ``--subset``
   poses (their problem data prepared in batch beforehand and not timed), with
   their ratio to native and their largest difference from it, then the same
-  solvers behind ``TensionSolver.solve``;
+  solvers behind ``TensionSolver.solve`` (each call against the solver alone
+  on the same data: ``benchmarks/bench_planning.py``);
 * one planning ``TensionSolver.solve()`` call from Python;
 * the peak memory of the 10^6-pose batch, in a fresh subprocess;
 * the import and first call of two fresh processes (numba's cache: the

@@ -4,14 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..bounds import BoundCode
 from ..exceptions import DistributionError
 from ..robot import Robot
 from .backends import POSE_BACKENDS, get_backend
+from .backends.per_pose import RESIDUAL_ACCEPT, UNBALANCED
 from .objectives import check_objective
-from .problem import distribution_problem
-from .solution import DistributionResult, DistributionStatus
+from .problem import distribution_problem, objective_terms
+from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
 
 __all__ = ["TensionSolver"]
+
+_OPTIMAL, _INFEASIBLE, _SOLVER_ERROR = (int(s) for s in (DistributionStatus.OPTIMAL, DistributionStatus.INFEASIBLE,
+                                                         DistributionStatus.SOLVER_ERROR))
 
 
 class TensionSolver:
@@ -19,8 +24,15 @@ class TensionSolver:
 
     Everything that does not change from pose to pose is prepared here: the
     compiled native kernel with its buffers (W_x, f_cab and the bounds are
-    then built inside the compiled call), or the DPP cvxpy problem, or the
-    qpsolvers backend.
+    then built inside the compiled call); or, for ``cvxpy`` and
+    ``qpsolvers``, the robot's arrays, the objective's constants, the buffers
+    of one pose's program (:class:`~wrenchset.distribution.pose_data.PoseData`)
+    and the solver's matrices or the DPP cvxpy problem.  A :meth:`solve` then
+    builds the pose's W_u, f_e - f_cab, bounds and program in one compiled
+    call, writes them into the solver's matrices in place and calls the
+    solver: it costs about what the solver costs (``benchmarks/bench_planning.py``).
+    It gives the program of :func:`~wrenchset.distribution.distribute` with
+    the same solver, so the same solutions to the solver's tolerance.
 
     Parameters
     ----------
@@ -46,6 +58,17 @@ class TensionSolver:
         -1 / 0 / +1: at the lower bound, free, at the upper bound.
     status : DistributionStatus
         Of the last :meth:`solve`.
+    reason : str
+        Why the last pose has no distribution ("" when it has one).
+    residual : float
+        Relative equilibrium residual of the last solution (NaN unless
+        optimal).
+
+    Raises
+    ------
+    DistributionError
+        Unknown objective or solver, a solver that does not handle the
+        objective, options of the wrong shape or value, a negative payload.
 
     Examples
     --------
@@ -60,9 +83,10 @@ class TensionSolver:
         self.objective = objective
         self.solver = solver
         self._options = {"objective": objective, "weights": weights, "reference": reference, "validity": validity}
-        self._payload = robot.payload_min if payload is None else float(payload)
+        self._payload = _checked_payload(robot.payload_min if payload is None else payload)
         name, _, option = solver.partition(":")
         self._native = None
+        self._message = ""
         if name == "native":
             from .backends.native_backend import STATUS_OF_NATIVE, check_native
             from .native import PoseSolver
@@ -75,13 +99,21 @@ class TensionSolver:
             self.chord_force = self._native.chord_force
             self.active = self._native.active
         else:
+            from .backends.per_pose import prepared_solve
+            from .pose_data import PoseData
+
             if name not in POSE_BACKENDS:
                 raise DistributionError(f"solver {solver!r} has no one-pose solver for planning")
+            wt, ref, k = objective_terms(robot, objective, weights, reference, validity)
             self._backend = POSE_BACKENDS[name](robot, objective, 0, 0, option or None)
             self._backend.last = None
-            self.tau_x = np.full(robot.m, np.nan)
-            self.chord_force = np.full(robot.m, np.nan)
+            self._data = PoseData(robot, objective, wt, ref[0], k, self._payload)
+            self._solve_program = prepared_solve(self._backend, self._data)
+            self._out = np.full((2, robot.m), np.nan)
+            self.chord_force = self._out[0]
+            self.tau_x = self._out[1]
             self.active = np.zeros(robot.m, dtype=np.int8)
+            self._residual = np.nan
         self._status = DistributionStatus.OPTIMAL
 
     @property
@@ -89,32 +121,75 @@ class TensionSolver:
         """Status of the last :meth:`solve`."""
         return DistributionStatus(self._status)
 
+    @property
+    def residual(self) -> float:
+        """Relative equilibrium residual of the last :meth:`solve` (NaN unless optimal)."""
+        if self._native is not None:
+            return float(self._native.info[4])
+        return float(self._residual)
+
+    @property
+    def reason(self) -> str:
+        """Why the last :meth:`solve` found no distribution ("" when it found one)."""
+        if self._native is not None:
+            from .native import NativeStatus, _reason_of
+
+            info = self._native.info
+            if int(info[0]) == NativeStatus.INFEASIBLE:
+                return OUTSIDE_AWS
+            return _reason_of(int(info[0]), int(info[1]), int(info[2]))
+        return self._message
+
     def solve(self, pose, wrench=None, payload: float | None = None) -> int:
         """Distribution at one pose; returns its :class:`DistributionStatus` code.
 
         Parameters
         ----------
         pose : array_like (3,) or (6,)
-            [m, rad] x, y, z and optionally roll, pitch, yaw.  A float64
-            ndarray of 6 is the fastest.
+            [m, rad] x, y, z and optionally roll, pitch, yaw.  A writable
+            float64 ndarray of 6 is the fastest.
         wrench : array_like (6,) or (n,), optional
             [N, N m] wrench applied at O_B besides gravity.
         payload : float, optional
             [kg] change the payload from this call on.
+
+        Raises
+        ------
+        PoseError, DistributionError
+            A pose or a wrench of the wrong size or with a non-finite value,
+            a negative payload.  A pose without a distribution does not
+            raise: it gets its status and :attr:`reason`.
         """
         if payload is not None and payload != self._payload:
             self._set_payload(payload)
         if self._native is not None:
             self._status = self._status_of[self._native.solve(pose, wrench)]
             return self._status
-        p = np.asarray(pose, dtype=float).ravel()
-        if p.shape not in ((3,), (6,)):
-            raise DistributionError(f"pose: expected 3 or 6 numbers (x, y, z [, roll, pitch, yaw]), got {pose!r}")
-        result = self._solve_each(p[None, :3], p[None, 3:] if p.shape == (6,) else None, wrench)
-        self.tau_x[:] = result.tau_x[0]
-        self.chord_force[:] = result.chord_force[0]
-        self.active[:] = result.active[0]
-        self._status = int(result.status[0])
+        data = self._data
+        status = data.build(pose, wrench)
+        message = ""
+        if status == _OPTIMAL:
+            status, u, _, message = self._solve_program(self._backend.last)
+            if status == _OPTIMAL:
+                residual = self._residual = data.finish(u, self._out, self.active)
+                if residual <= RESIDUAL_ACCEPT:
+                    self._backend.last = u
+                    self._status = _OPTIMAL
+                    self._message = ""
+                    return _OPTIMAL
+                status, message = _SOLVER_ERROR, UNBALANCED.format(residual)
+            elif status == _INFEASIBLE:
+                message = OUTSIDE_AWS
+        elif status == _INFEASIBLE:
+            i = int(np.flatnonzero(data.code)[0])
+            message = f"cable {i}: {BoundCode(int(data.code[i])).message}"
+        else:
+            message = "the wrench matrix is rank-deficient at this pose"
+        self._out[:] = np.nan
+        self.active[:] = 0
+        self._residual = np.nan
+        self._status = int(status)
+        self._message = message
         return self._status
 
     def solve_trajectory(self, poses, wrenches=None, rpy=None, payload=None) -> DistributionResult:
@@ -150,9 +225,20 @@ class TensionSolver:
         return solve_each_pose(problem, self._backend, self._backend.name, initvals=self._backend.last)
 
     def _set_payload(self, payload: float) -> None:
-        mp = float(payload)
-        if not (np.isfinite(mp) and mp >= 0):
-            raise DistributionError(f"payload: expected a mass >= 0 [kg], got {payload!r}")
+        mp = _checked_payload(payload)
         self._payload = mp
         if self._native is not None:
             self._native.set_payload(mp)
+        else:
+            self._data.set_payload(mp)
+
+
+def _checked_payload(payload) -> float:
+    """[kg] ``payload`` as a float, or a DistributionError unless it is a finite mass >= 0."""
+    try:
+        mp = float(payload)
+    except (TypeError, ValueError):
+        mp = np.nan
+    if not (np.isfinite(mp) and mp >= 0):
+        raise DistributionError(f"payload: expected a mass >= 0 [kg], got {payload!r}")
+    return mp

@@ -39,7 +39,7 @@ from ..robot import Robot
 from ..statics import cable_weight_wrench, external_wrench, wrench_matrix
 from .objectives import PoseProgram, check_objective
 
-__all__ = ["DistributionProblem", "distribution_problem"]
+__all__ = ["DistributionProblem", "distribution_problem", "objective_terms"]
 
 
 @dataclass(eq=False)
@@ -168,15 +168,42 @@ def distribution_problem(robot: Robot, position, rpy=None, *, payload=None, wren
         shape (the message gives the expected one).
     """
     check_objective(objective)
-    if robot.m < robot.n:
-        raise DistributionError(f"{robot.name} has {robot.m} cables for {robot.n} DOF: a tension distribution "
-                                "needs at least as many cables as degrees of freedom")
+    _check_robot(robot)
     poses = as_poses(position, rpy)
     P, m, n = len(poses), robot.m, robot.n
     if external is not None:
         fe = _matrix(external, "external", (P, n), broadcast=True)
     else:
         fe = external_wrench(robot, poses, payload, wrench)
+    wt, ref, k = objective_terms(robot, objective, weights, reference, validity, P)
+    A, beq = _constraints(A_eq, b_eq, "A_eq", "b_eq", P, m)
+    Gm, hv = _constraints(G, h, "G", "h", P, m)
+    return DistributionProblem(robot, poses, fe, objective, wt, ref, k, A, beq, Gm, hv)
+
+
+def objective_terms(robot: Robot, objective: str, weights=None, reference=None, validity: bool | float = False,
+                    P: int = 1) -> tuple[np.ndarray, np.ndarray, float]:
+    """The validated objective options of :func:`distribution_problem` for P poses.
+
+    Returns
+    -------
+    weights : ndarray (m,)
+        min-norm weights w_i > 0 (default 1).
+    reference : ndarray (P, m)
+        [N] min-norm reference on tau_x, NaN (the middle of the bounds) when
+        not given.
+    k : float
+        The factor of Eq 13, 0 when the validity criterion is off.
+
+    Raises
+    ------
+    DistributionError
+        Unknown objective, fewer cables than DOF, or an option of the wrong
+        shape or value.
+    """
+    check_objective(objective)
+    _check_robot(robot)
+    m = robot.m
     wt = _vector(1.0 if weights is None else weights, "weights", m)
     if not np.all(wt > 0):
         raise DistributionError("weights: every weight must be > 0")
@@ -184,9 +211,13 @@ def distribution_problem(robot: Robot, position, rpy=None, *, payload=None, wren
     k = 1.0 if validity is True else float(validity or 0.0)
     if not (np.isfinite(k) and k >= 0):
         raise DistributionError(f"validity: expected True, False or a factor k >= 0 of Eq 13, got {validity!r}")
-    A, beq = _constraints(A_eq, b_eq, "A_eq", "b_eq", P, m)
-    Gm, hv = _constraints(G, h, "G", "h", P, m)
-    return DistributionProblem(robot, poses, fe, objective, wt, ref, k, A, beq, Gm, hv)
+    return wt, ref, k
+
+
+def _check_robot(robot: Robot) -> None:
+    if robot.m < robot.n:
+        raise DistributionError(f"{robot.name} has {robot.m} cables for {robot.n} DOF: a tension distribution "
+                                "needs at least as many cables as degrees of freedom")
 
 
 def _vector(value, name: str, m: int) -> np.ndarray:

@@ -4,7 +4,9 @@ The problem of a pose is built once per structure (cables, DOF, number of
 user constraints, objective) with :class:`cvxpy.Parameter` for every
 pose-dependent number, so that it is DPP (disciplined parametrised
 programming): a new pose only sets parameter values and cvxpy does not
-re-canonicalise.  Clarabel is the default solver; any installed cvxpy solver
+re-canonicalise (:meth:`CvxpyBackend.prepare` gives the one-pose solve of
+:class:`~wrenchset.distribution.planner.TensionSolver` on its pose buffers).
+Clarabel is the default solver; any installed cvxpy solver
 that handles the problem class (QP for min-norm, LP otherwise) can be named.
 """
 
@@ -113,10 +115,24 @@ class CvxpyBackend:
         its = self.problem.solver_stats.num_iters if self.problem.solver_stats else None
         its = -1 if its is None else int(its)
         if st == cp.OPTIMAL:
-            return DistributionStatus.OPTIMAL, np.array(self.u.value), its, ""
+            u = None if self.u.value is None else np.array(self.u.value, dtype=float)
+            if u is not None and np.isfinite(u).all():
+                return DistributionStatus.OPTIMAL, u, its, ""
+            return DistributionStatus.SOLVER_ERROR, None, its, f"{self.name}: optimal without a finite solution"
         if st in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
             return DistributionStatus.INFEASIBLE, None, its, ""
         return DistributionStatus.SOLVER_ERROR, None, its, f"{self.name}: {st}"
+
+    def prepare(self, data):
+        """The one-pose solve on the program of ``data`` (a :class:`~wrenchset.distribution.pose_data.PoseData`).
+
+        Returns ``solve(initvals) -> (status, u, iterations, message)``: the
+        parameters take the values of the program that
+        :meth:`~wrenchset.distribution.pose_data.PoseData.build` wrote last,
+        and the problem, canonicalised once, is solved again.
+        """
+        program = data.program
+        return lambda initvals=None: self.solve(program, initvals)
 
 
 def solver_name(option: str | None) -> str:

@@ -4,21 +4,31 @@ Poses whose bounds are empty or whose wrench matrix is rank-deficient get
 their status without calling the solver; the others are solved one by one,
 each warm-started from the previous pose's solution where the solver can use
 it.  A pose the solver fails on gets ``solver-error`` with the solver's
-message; it never stops the batch.
+message; it never stops the batch.  So does a pose whose solution, although
+the solver calls it optimal, leaves a relative equilibrium residual above
+:data:`RESIDUAL_ACCEPT` (the solvers are asked for 1e-10).
 """
 
 from __future__ import annotations
 
 import time
-from typing import Protocol
+from typing import Callable, Protocol
 
 import numpy as np
 
+from ...statics import equilibrium_residual
 from ...tolerances import tol
 from ..objectives import PoseProgram
 from ..solution import OUTSIDE_AWS, OUTSIDE_CONSTRAINED, DistributionResult, DistributionStatus
 
-__all__ = ["PoseBackend", "solve_each_pose", "rank_ratio"]
+__all__ = ["PoseBackend", "RESIDUAL_ACCEPT", "prepared_solve", "solve_each_pose", "rank_ratio"]
+
+#: the largest relative equilibrium residual (:func:`~wrenchset.statics.equilibrium_residual`) of a
+#: solution reported optimal; far above the solvers' accuracy (``tol.solver_accuracy`` on forces of order
+#: one), so that only a solution that does not balance the platform is refused.
+RESIDUAL_ACCEPT = 1e-6
+#: the reason of an optimal-looking solution refused for its residual.
+UNBALANCED = "the solver's solution does not balance the platform (relative residual {:.1e})"
 
 
 class PoseBackend(Protocol):
@@ -28,6 +38,20 @@ class PoseBackend(Protocol):
 
     def solve(self, program: PoseProgram, initvals: np.ndarray | None) -> tuple[int, np.ndarray | None, int, str]:
         """Returns (status, u or None, iterations, message) for one pose."""
+
+    # optional: prepare(data) -> solve(initvals), the one-pose solve on the buffers of a
+    # wrenchset.distribution.pose_data.PoseData, with the solver's matrices allocated once
+
+
+def prepared_solve(backend: PoseBackend, data) -> Callable[[np.ndarray | None], tuple]:
+    """``solve(initvals) -> (status, u, iterations, message)`` on the program of ``data``
+    (a :class:`~wrenchset.distribution.pose_data.PoseData`): the backend's ``prepare`` when it has one,
+    else its :meth:`PoseBackend.solve` on the program's buffers."""
+    prepare = getattr(backend, "prepare", None)
+    if prepare is not None:
+        return prepare(data)
+    program = data.program
+    return lambda initvals=None: backend.solve(program, initvals)
 
 
 def rank_ratio(W: np.ndarray) -> np.ndarray:
@@ -71,6 +95,12 @@ def solve_each_pose(problem, backend: PoseBackend, solver: str, warm_start: bool
         iterations[p] = its
         if st == DistributionStatus.OPTIMAL:
             t[p] = u[:m] * program.scale
+            res = equilibrium_residual(problem.chord_matrix[p:p + 1], t[p:p + 1], problem.cable_wrench[p:p + 1],
+                                       problem.wrench[p:p + 1])[0]
+            if not res <= RESIDUAL_ACCEPT:
+                status[p] = DistributionStatus.SOLVER_ERROR
+                reason[p] = UNBALANCED.format(res)
+                continue
             previous = u
             backend.last = u
         else:

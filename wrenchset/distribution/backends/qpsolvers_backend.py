@@ -6,9 +6,20 @@ pose's solution for the solvers that use an initial guess.  When a solver
 finds no solution, a linear feasibility check (HiGHS through
 :func:`scipy.optimize.linprog`) tells an infeasible pose from a solver
 failure.
+
+For one pose at a time (:class:`~wrenchset.distribution.planner.TensionSolver`),
+:meth:`QpsolversBackend.prepare` allocates the solver's matrices once and
+refreshes them in place from :class:`~wrenchset.distribution.pose_data.PoseData`
+at every pose.  DAQP is then called directly, ``daqp.solve`` with the very
+arrays qpsolvers would build for it (the same problem, the same call), since
+qpsolvers' own per-call set-up costs about twice DAQP's solve of these small
+problems.
 """
 
 from __future__ import annotations
+
+import math
+from typing import Callable
 
 import numpy as np
 import qpsolvers
@@ -23,6 +34,8 @@ from . import register_backend
 from .per_pose import solve_each_pose
 
 __all__ = ["QpsolversBackend"]
+
+_OPTIMAL = int(DistributionStatus.OPTIMAL)
 
 #: solvers that take sparse matrices (dense input would be converted, with a warning, on every call).
 _SPARSE = {"clarabel", "highs", "osqp", "qpalm", "qtqp", "scs", "gurobi", "mosek", "kvxopt"}
@@ -94,11 +107,134 @@ class QpsolversBackend:
                                                initvals=initvals if self.warm else None, **self.options)
         except Exception as exc:  # a solver's own error must not stop the batch
             return DistributionStatus.SOLVER_ERROR, None, -1, f"{self.name}: {type(exc).__name__}: {exc}"
-        if solution.found and solution.x is not None and np.all(np.isfinite(solution.x)):
-            return DistributionStatus.OPTIMAL, np.asarray(solution.x, dtype=float), -1, ""
-        if not _feasible(program):
-            return DistributionStatus.INFEASIBLE, None, -1, ""
-        return DistributionStatus.SOLVER_ERROR, None, -1, f"{self.name}: no solution found"
+        found = solution.found and solution.x is not None
+        return _verdict(self, program, np.asarray(solution.x, dtype=float) if found else None)
+
+    def prepare(self, data) -> Callable[[np.ndarray | None], tuple]:
+        """The one-pose solve on the program of ``data`` (a :class:`~wrenchset.distribution.pose_data.PoseData`).
+
+        Returns ``solve(initvals) -> (status, u, iterations, message)``,
+        which reads the program :meth:`~wrenchset.distribution.pose_data.PoseData.build`
+        wrote last, in matrices allocated here.
+        """
+        if self.solver == "daqp":
+            return _DaqpPose(self, data).solve
+        return _QpsolversPose(self, data).solve
+
+
+class _QpsolversPose:
+    """``qpsolvers.solve_problem`` on matrices allocated once, refreshed from the pose's program."""
+
+    def __init__(self, backend: QpsolversBackend, data):
+        self.backend = backend
+        self.program = program = data.program
+        m, n = program.m, program.W.shape[0]
+        self.min_max = backend.objective == "min-max"
+        if self.min_max:
+            # variables (u, r): u_i <= r hi_i as G (u, r) <= 0, as QpsolversBackend._matrices builds it
+            self.P = np.zeros((m + 1, m + 1))
+            self.q = np.zeros(m + 1)
+            self.q[m] = 1.0
+            self.A = np.zeros((n, m + 1))
+            self.G = np.hstack([np.eye(m), np.zeros((m, 1))])
+            self.h = np.zeros(m)
+            self.lb = np.zeros(m + 1)
+            self.ub = np.ones(m + 1)
+        else:
+            self.P, self.q, self.A, self.G, self.h = data.hessian, program.q, program.W, None, None
+            self.lb, self.ub = program.lo, program.hi
+
+    def _refresh(self) -> None:
+        pr = self.program
+        m = pr.m
+        if self.min_max:
+            self.A[:, :m] = pr.W
+            self.G[:, m] = -pr.hi
+            self.lb[:m] = pr.lo
+            self.ub[:m] = pr.hi
+
+    def solve(self, initvals=None):
+        self._refresh()
+        backend = self.backend
+        # copies: the pose's buffers must come back intact from any solver, whatever it does with its inputs
+        convert = sp.csc_matrix if backend.sparse else np.array  # as QpsolversBackend._matrices passes them
+        G = None if self.G is None else convert(self.G)
+        h = None if self.h is None else self.h.copy()
+        problem = qpsolvers.Problem(convert(self.P), self.q.copy(), G, h, convert(self.A), self.program.b.copy(),
+                                    self.lb.copy(), self.ub.copy())
+        try:
+            solution = qpsolvers.solve_problem(problem, solver=backend.solver,
+                                               initvals=initvals if backend.warm else None, **backend.options)
+        except Exception as exc:  # a solver's own error is the pose's status, as in the batch
+            return DistributionStatus.SOLVER_ERROR, None, -1, f"{backend.name}: {type(exc).__name__}: {exc}"
+        found = solution.found and solution.x is not None
+        return _verdict(backend, self.program, np.asarray(solution.x, dtype=float) if found else None)
+
+
+class _DaqpPose:
+    """``daqp.solve`` on the arrays qpsolvers' DAQP interface would pass, allocated once.
+
+    qpsolvers gives DAQP the box bounds first, then the inequalities G, then
+    the equalities (sense 5): bounds [lb, h, b] above and [lb, -1e30, -1e30]
+    below, rows [G; A].  For min-norm and min-sum these are views of the
+    pose's buffers and nothing is copied.
+    """
+
+    def __init__(self, backend: QpsolversBackend, data):
+        import daqp
+
+        self._solve = daqp.solve
+        self.backend = backend
+        self.program = program = data.program
+        m, n = program.m, program.W.shape[0]
+        self.min_max = backend.objective == "min-max"
+        if self.min_max:
+            k = m + 1
+            self.H = np.zeros((k, k))
+            self.f = np.zeros(k)
+            self.f[m] = 1.0
+            self.A = np.zeros((m + n, k))
+            self.A[:m, :m] = np.eye(m)
+            self.upper = np.zeros(k + m + n)
+            self.upper[m] = 1.0  # r <= 1 is implied by u <= hi
+            self.lower = np.full(k + m + n, -1e30)
+            self.lower[m] = 0.0
+            count = k + m + n
+        else:
+            self.H, self.f, self.A, self.upper, self.lower = data.hessian, program.q, program.W, data.upper, data.lower
+            count = m + n
+        self.sense = np.zeros(count, dtype=np.intc)
+        self.sense[count - n:] = 5
+
+    def solve(self, initvals=None):
+        pr = self.program
+        if self.min_max:
+            m = pr.m
+            self.A[:m, m] = -pr.hi
+            self.A[m:, :m] = pr.W
+            self.upper[:m] = pr.hi
+            self.upper[2 * m + 1:] = pr.b
+            self.lower[:m] = pr.lo
+        try:
+            x, _, exitflag, _ = self._solve(self.H, self.f, self.A, self.upper, self.lower, self.sense)
+        except Exception as exc:  # a solver's own error is the pose's status, as in the batch
+            return DistributionStatus.SOLVER_ERROR, None, -1, f"{self.backend.name}: {type(exc).__name__}: {exc}"
+        return _verdict(self.backend, pr, x if exitflag > 0 else None)
+
+
+def _verdict(backend: QpsolversBackend, program: PoseProgram, x: np.ndarray | None):
+    """(status, u, iterations, message) from the solver's answer ``x`` (None: no solution).
+
+    A finite answer is optimal; otherwise an LP feasibility check tells an
+    infeasible pose from a solver failure.
+    """
+    # the sum is NaN or infinite with any entry (short of an overflow, far beyond a solution's forces of
+    # order one), and a third of the cost of isfinite(x).all(): this is on the one-pose path
+    if x is not None and math.isfinite(x.sum()):
+        return _OPTIMAL, x, -1, ""
+    if not _feasible(program):
+        return DistributionStatus.INFEASIBLE, None, -1, ""
+    return DistributionStatus.SOLVER_ERROR, None, -1, f"{backend.name}: no solution found"
 
 
 def _feasible(program: PoseProgram) -> bool:
