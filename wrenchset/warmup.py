@@ -6,7 +6,7 @@ robots of each kind (spatial with 6 DOF, point-mass and planar with 3), with
 as many cables as DOF and with more, through the same library functions the
 commands call: the statics with the four cable models and the model
 comparison, the tension distribution (both native objectives, the batch and
-the one-pose planning path, the elastic-catenary check), the available
+the one-pose planning path with the native, qpsolvers and cvxpy backends, the elastic-catenary check), the available
 wrench set with its meshes and the capacity margin, and the report's per-pose
 evaluation.  Robots given to it also get the batch distribution kernel
 compiled for their number of cables (``solver="native:specialize"``, which
@@ -139,7 +139,9 @@ def _steps(extra: list[Robot]):
             yield (f"{name}: distribution, {objective}",
                    lambda r=robot, p=poses, o=objective: distribute(r, p, objective=o, check="elastic-catenary"))
         pose6 = np.concatenate([centre, np.zeros(3)])
-        yield f"{name}: planning solve", lambda r=robot, q=pose6: TensionSolver(r).solve(q)
+        for solver in ("native", "qpsolvers:clarabel", "cvxpy"):
+            yield (f"{name}: planning solve, {solver}",
+                   lambda r=robot, q=pose6, s=solver: TensionSolver(r, solver=s).solve(q))
         yield f"{name}: capacity margin", lambda r=robot, p=poses: capacity_margin(r, p)
         yield f"{name}: available wrench set", lambda r=robot, c=centre: _aws(r, c, available_wrench_set, force_slice,
                                                                             force_projection, wrench_set_view)

@@ -7,7 +7,7 @@ one pose's data costs hundreds of microseconds of array set-up, far more
 than a small dense solver such as DAQP takes to solve it.  :class:`PoseData`
 builds the same program with :func:`pose_program_into`, one compiled call
 that runs the per-pose kernels shared by the batched paths
-(:func:`~wrenchset.geometry.pose_chords`, :func:`~wrenchset.statics._columns`,
+(:func:`~wrenchset.pose_core.pose_chords`, :func:`~wrenchset.pose_core.columns_into`,
 :func:`~wrenchset.bounds.cable_bounds_into`) and writes W_u, f_e - f_cab,
 the chord-force bounds, cos(beta_0) and the scaled program into buffers
 allocated once; :func:`pose_solution_into` turns the solver's answer into
@@ -27,9 +27,8 @@ import numpy as np
 from .._jit import njit
 from ..bounds import cable_bounds_into
 from ..exceptions import DistributionError, PoseError
-from ..geometry import pose_chords
+from ..pose_core import columns_into, pose_chords
 from ..robot import Robot
-from ..statics import _columns
 from ..tolerances import tol
 from .objectives import OBJECTIVES, PoseProgram
 
@@ -193,7 +192,7 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
         g = fz if row == 2 else (ay * fz if row == 3 else (-ax * fz if row == 4 else 0.0))
         fe[k] = g + wrench[k]
         rhs[k] = fe[k]
-    _columns(arm2, chord2, w, rows, W, rhs, L, c, s)
+    columns_into(arm2, chord2, w, rows, W, rhs, L, c, s)
     cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, t_lo, t_hi, code)
     for i in range(m):
         if code[i] != 0:
