@@ -55,3 +55,61 @@ def test_chunk_size_gives_each_thread_several_chunks():
     threads = numba.get_num_threads()
     assert chunk_size(10**6) == min(16384, -(-10**6 // (8 * threads)))
     assert chunk_size(100) == 256 and chunk_size(10**9) == 16384
+
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def suspended():
+    import wrenchset as ws
+
+    return ws.load_robot(ROOT / "configs" / "suspended_8x6.yaml")
+
+
+class _NoThreads:
+    """Stands in for the thread pool: a batch that should run on the calling thread never makes one."""
+
+    def __init__(self, *args, **kwargs):
+        raise AssertionError("a small batch started threads")
+
+
+def _batch_calls(robot, poses):
+    import wrenchset as ws
+    from wrenchset.aws import capacity_margin
+
+    return {
+        "geometry": ws.chord_geometry(robot, poses).length,
+        "bounds": ws.tension_bounds(robot, poses).t_max,
+        "margin": capacity_margin(robot, poses).margin,
+        "distribution": ws.distribute(robot, poses).tau_x,
+    }
+
+
+def test_one_pose_runs_on_the_calling_thread(monkeypatch, suspended):
+    import wrenchset as ws
+    from wrenchset import parallel
+
+    monkeypatch.setattr(parallel, "ThreadPoolExecutor", _NoThreads)
+    values = _batch_calls(suspended, ws.as_poses([[5.0, 5.0, 10.0]]))
+    assert all(np.isfinite(v).all() for v in values.values())
+    crane = ws.load_robot(ROOT / "configs" / "robocrane_6x6.yaml")
+    assert list(ws.solve_statics(crane, [[0.5, 0.2, 1.0]], model="parabolic").status_labels()) == ["ok"]
+
+
+def test_a_batch_in_chunks_gives_the_serial_results(suspended):
+    """Shared between threads a chunk at a time, every batch kernel gives what one thread gives, to the bit."""
+    import wrenchset as ws
+
+    rng = np.random.default_rng(3)
+    lo, hi = suspended.workspace.bounds
+    poses = ws.as_poses(rng.uniform(lo, hi, (3 * SERIAL_BATCH, 3)), rng.uniform(-0.05, 0.05, (3 * SERIAL_BATCH, 3)))
+    threaded = _batch_calls(suspended, poses)
+    previous = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        serial = _batch_calls(suspended, poses)
+    finally:
+        numba.set_num_threads(previous)
+    for name in threaded:
+        np.testing.assert_array_equal(threaded[name], serial[name], err_msg=name)

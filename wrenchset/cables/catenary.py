@@ -53,9 +53,9 @@ def _asinhc_into(x, out) -> None:
 
 def _asinhc(x):
     """asinh(x) / x elementwise, continuous at 0 (the parabolic model's kernel)."""
-    x = np.ascontiguousarray(x, dtype=float)
+    x = np.asarray(x, dtype=float)
     out = np.empty(x.size)
-    _asinhc_into(x.reshape(-1), out)
+    _asinhc_into(np.ascontiguousarray(x).reshape(-1), out)
     return out.reshape(x.shape) if x.ndim else out[0]
 
 
