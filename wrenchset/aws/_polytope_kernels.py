@@ -8,6 +8,10 @@ normals themselves come from :func:`wrenchset.aws.kernels.hyperplane_normals`.
 
 Sign keys pack one bit per merged generator into an int64 (bit j set: the
 generator at +1), as in :mod:`wrenchset.aws.zonotope`.
+
+Every sort here is numba's stable merge sort of a contiguous array (of
+int64 keys or float64 angles and coordinates): each sort algorithm, dtype
+and layout is a compilation of its own, about a second each.
 """
 
 from __future__ import annotations
@@ -209,7 +213,14 @@ def hyperplane_table(hull, merged, flat_tol, Jall, Joff, rowsets, drop, counts):
             acc = np.sqrt(acc)
             for a in range(d):
                 raw[q, a] /= acc
-    dots = raw @ D
+    # loops, not ``raw @ D``: numba's matmul brings BLAS bindings and its shape-error messages to compile
+    dots = np.zeros((S, g))
+    for q in range(S):
+        for j in range(g):
+            v = 0.0
+            for a in range(d):
+                v += raw[q, a] * D[a, j]
+            dots[q, j] = v
     on_all = np.zeros(S, dtype=np.int64)
     side_all = np.zeros(S, dtype=np.int64)
     for q in range(S):
@@ -226,7 +237,7 @@ def hyperplane_table(hull, merged, flat_tol, Jall, Joff, rowsets, drop, counts):
             side_all[q] = side_q
     # the first subset spanning each hyperplane stands for it
     cand = np.flatnonzero(ok)
-    order = cand[np.argsort(on_all[cand])]
+    order = cand[np.argsort(on_all[cand], kind="mergesort")]
     firsts = np.empty(order.shape[0], dtype=np.int64)
     H = 0
     for p in range(order.shape[0]):
@@ -236,7 +247,7 @@ def hyperplane_table(hull, merged, flat_tol, Jall, Joff, rowsets, drop, counts):
             H += 1
         elif q < firsts[H - 1]:
             firsts[H - 1] = q
-    firsts = np.sort(firsts[:H])
+    firsts = firsts[:H][np.argsort(firsts[:H], kind="mergesort")]
     normals = np.empty((H, d))
     on = np.empty(H, dtype=np.int64)
     side = np.empty(H, dtype=np.int64)
@@ -386,7 +397,7 @@ def unique_keys(keys, g):
             index[i] = rank[keys[i]]
             distinct[index[i]] = keys[i]
         return distinct, index
-    order = np.argsort(keys)
+    order = np.argsort(keys, kind="mergesort")
     distinct = np.empty(keys.shape[0], dtype=np.int64)
     count = 0
     for p in range(order.shape[0]):
@@ -669,7 +680,7 @@ def distinct_points(points, atol):
     """The points (P, 3) without those within ``atol`` (max norm) of an
     earlier kept one, in their order."""
     P = points.shape[0]
-    order = np.argsort(points[:, 0])
+    order = np.argsort(np.ascontiguousarray(points[:, 0]), kind="mergesort")
     kept = np.empty(P, dtype=np.int64)
     nk = 0
     start = 0
@@ -688,7 +699,8 @@ def distinct_points(points, atol):
             kept[nk] = i
             nk += 1
     out = np.empty((nk, 3))
-    for q, i in enumerate(np.sort(kept[:nk])):
+    kept = kept[:nk][np.argsort(kept[:nk], kind="mergesort")]
+    for q, i in enumerate(kept):
         out[q] = points[i]
     return out
 
@@ -978,7 +990,7 @@ def polygon_fans(vertices, corners, counts, normals):
         for i in range(k):
             angle[i] = np.arctan2(rel[i, 0] * w0 + rel[i, 1] * w1 + rel[i, 2] * w2,
                                   rel[i, 0] * u0 + rel[i, 1] * u1 + rel[i, 2] * u2)
-        order = np.argsort(angle[:k])
+        order = np.argsort(angle[:k], kind="mergesort")
         for i in range(1, k - 1):
             faces[t, 0] = corners[start + order[0]]
             faces[t, 1] = corners[start + order[i]]
