@@ -396,7 +396,9 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
                 residual[group + lane] = lane_res[0, lane]
 
 
-_solve_one_block = _solve_block
+#: the same code inlined into the one-pose entry point, where a call with its work arrays costs about
+#: 1 us of the 5 us of a planning solve
+_solve_one_block = njit(_solve_block, inline="always")
 
 
 @njit(inline="always")

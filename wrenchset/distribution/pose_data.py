@@ -30,6 +30,7 @@ from ..exceptions import DistributionError, PoseError
 from ..pose_core import columns_into, pose_chords
 from ..robot import Robot
 from ..tolerances import tol
+from .native import _WEIGHT, _take, pack_model
 from .objectives import OBJECTIVES, PoseProgram
 
 __all__ = ["PoseData", "pose_program_into", "pose_solution_into"]
@@ -37,13 +38,6 @@ __all__ = ["PoseData", "pose_program_into", "pose_solution_into"]
 #: return codes of :func:`pose_program_into` (0, 1, 2 are DistributionStatus codes)
 READY, EMPTY_BOUNDS, SINGULAR, BAD_INPUT = 0, 1, 2, -1
 
-# the tail of the packed model: weight [N], validity k, objective code, singular tolerance
-_WEIGHT = -4
-
-
-@njit
-def _cut(buf, start, size):
-    return buf[start:start + size], start + size
 
 
 @njit
@@ -164,22 +158,23 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
             return BAD_INPUT
     m, n = code.shape[0], rows.shape[0]
     o = 0
-    anchors, o = _cut(model, o, 3 * m)
-    attachments, o = _cut(model, o, 3 * m)
-    w, o = _cut(model, o, m)
-    tmin, o = _cut(model, o, m)
-    tmax, o = _cut(model, o, m)
-    weights, o = _cut(model, o, m)
-    ref, o = _cut(model, o, m)
-    com, o = _cut(model, o, 3)
-    weight, validity_k, objective, singular_tol = model[o], model[o + 1], model[o + 2], model[o + 3]
+    anchors, o = _take(model, o, 3 * m)
+    attachments, o = _take(model, o, 3 * m)
+    w, o = _take(model, o, m)
+    tmin, o = _take(model, o, m)
+    tmax, o = _take(model, o, m)
+    weights, o = _take(model, o, m)
+    ref, o = _take(model, o, m)
+    com, o = _take(model, o, 3)
+    # the tail of pack_model: weight, validity k, objective code, feasibility, pivot and singular tolerances, cap
+    weight, validity_k, objective, singular_tol = model[o], model[o + 1], model[o + 2], model[o + 5]
     o = 0
-    R, o = _cut(work, o, 9)
-    arm, o = _cut(work, o, 3 * m)
-    chord, o = _cut(work, o, 3 * m)
-    L, o = _cut(work, o, m)
-    s, o = _cut(work, o, m)
-    gram, o = _cut(work, o, n * n)
+    R, o = _take(work, o, 9)
+    arm, o = _take(work, o, 3 * m)
+    chord, o = _take(work, o, 3 * m)
+    L, o = _take(work, o, m)
+    s, o = _take(work, o, m)
+    gram, o = _take(work, o, n * n)
     W, rhs, fe, c, t_lo, t_hi, H, hess, grad, lo, hi, b = _views(data, m, n)
     R2, arm2, chord2 = R.reshape((3, 3)), arm.reshape((m, 3)), chord.reshape((m, 3))
     pose_chords(pose[:3], pose[3:], anchors.reshape((m, 3)), attachments.reshape((m, 3)), R2, arm2, chord2)
@@ -300,13 +295,8 @@ class PoseData:
                  payload: float):
         m, n = robot.m, robot.n
         self.robot = robot
-        self.model = np.concatenate([
-            np.ascontiguousarray(robot.anchors, dtype=float).ravel(),
-            np.ascontiguousarray(robot.attachments, dtype=float).ravel(),
-            np.asarray(robot.weight_per_length, dtype=float), np.asarray(robot.tension_min, dtype=float),
-            np.asarray(robot.tension_max, dtype=float), np.asarray(weights, dtype=float),
-            np.asarray(reference, dtype=float), np.asarray(robot.center_of_mass, dtype=float),
-            [0.0, float(validity), float(OBJECTIVES.index(objective)), float(tol.singular)]])
+        self.model = pack_model(robot, OBJECTIVES.index(objective), np.asarray(weights, dtype=float),
+                                np.asarray(reference, dtype=float), float(validity), 0.0)
         self.rows = np.array(robot.wrench_rows, dtype=np.int64)
         self.work = np.zeros(9 + 8 * m + n * n)
         self.data = np.zeros(data_size(m, n))
