@@ -168,7 +168,7 @@ class _CompileTimer:
 
 
 #: what a command's kernels cost to compile, from ``benchmarks/bench_startup.py`` on 2 cores
-_EXPECTED = "10 to 30 s"
+_EXPECTED = "20 to 60 s"
 
 _listener: _CompileTimer | None = None
 _lock = threading.Lock()
