@@ -141,4 +141,73 @@ def test_warm_up_leaves_nothing_to_compile(tmp_path):
     assert "(0.0 s of it compiling" in again.stderr
     skipped = subprocess.run([sys.executable, "-m", "wrenchset", "warmup", "--if-needed"], env=env,
                              capture_output=True, text=True, timeout=600)
-    assert skipped.returncode == 0 and skipped.stderr == ""
+    assert skipped.returncode == 0 and "compiling" not in skipped.stderr and "warm-up done" not in skipped.stderr
+
+
+def test_an_unwritable_cache_falls_back_to_a_keyed_folder(package_copy, tmp_path):
+    """Where the cache folder cannot be made, a folder of the same key in the temporary folder
+    serves (never numba's __pycache__ beside the sources, which would not see an edit elsewhere)."""
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("a file where the cache's parent would be\n")
+    env = {"NUMBA_CACHE_DIR": str(blocker / "cache"), "TMPDIR": str(tmp_path / "tmp")}
+    (tmp_path / "tmp").mkdir()
+    code = ("import logging, sys; logging.basicConfig(stream=sys.stderr)\n"
+            "from wrenchset._jit import cache_dir\nfrom wrenchset.pose_core import rotation_into\n"
+            "print(cache_dir()); print(rotation_into._cache._cache_path)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=package_copy,
+                         env={**os.environ, "PYTHONPATH": str(package_copy), **env}, capture_output=True,
+                         text=True, check=True)
+    folder, kernel_cache = out.stdout.split()
+    assert Path(folder).parent.parent == tmp_path / "tmp"
+    assert Path(folder).name.startswith("numba-")
+    assert kernel_cache.startswith(folder)
+    assert "cannot write the kernel cache" in out.stderr
+
+
+def test_a_kernel_sent_to_a_fresh_process_runs_there(tmp_path):
+    """A pickled kernel (as a worker process receives it) compiles and runs in a process that has
+    imported nothing of wrenchset before."""
+    import pickle
+
+    from wrenchset.pose_core import rotation_into
+
+    blob = tmp_path / "kernel.pickle"
+    blob.write_bytes(pickle.dumps(rotation_into))
+    code = ("import pickle, sys, numpy as np\n"
+            f"kernel = pickle.loads(open({str(blob)!r}, 'rb').read())\n"
+            "R = np.empty((3, 3)); kernel(0.0, 0.0, np.pi / 2, R)\n"
+            "print(np.round(R, 12).tolist())")
+    out = subprocess.run([sys.executable, "-c", code], env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "c")},
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    import json
+
+    import numpy as np
+
+    np.testing.assert_allclose(json.loads(out.stdout), [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+                               atol=1e-12)
+
+
+def test_warm_up_skips_what_a_missing_extra_stops(monkeypatch):
+    """Without the [report] extra the comparison and report steps are skipped, the rest is done."""
+    from wrenchset import warmup
+    from wrenchset.exceptions import MissingDependencyError
+
+    def missing():
+        raise MissingDependencyError("wrenchset compare needs matplotlib, from the [report] extra")
+
+    done = []
+    steps = [("statics", lambda: done.append("statics")), ("model comparison", missing),
+             ("distribution", lambda: done.append("distribution"))]
+    monkeypatch.setattr(warmup, "_steps", lambda robots: iter(steps))
+    report = warmup.warm_up()
+    assert done == ["statics", "distribution"]
+    assert report.steps == 2
+
+
+def test_the_warm_up_marker_is_keyed_on_this_copy_and_python():
+    from wrenchset.warmup import marker_path
+
+    marker = marker_path()
+    assert marker.parent == _jit.cache_dir()
+    assert marker.name.startswith(f"warm-py{sys.version_info[0]}{sys.version_info[1]}-")

@@ -34,6 +34,7 @@ import functools
 import hashlib
 import logging
 import os
+import tempfile
 import threading
 import time
 from importlib import metadata
@@ -69,7 +70,25 @@ def cache_dir() -> Path:
         numba_version = "unknown"
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "wrenchset")
-    return Path(base) / f"numba-{numba_version}-{digest.hexdigest()[:12]}"
+    name = f"numba-{numba_version}-{digest.hexdigest()[:12]}"
+    folder = Path(base) / name
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        # numba would otherwise fall back, silently, to a __pycache__ beside the sources, whose
+        # check sees no change in another module: a folder of the same key elsewhere instead
+        fallback = Path(tempfile.gettempdir()) / f"wrenchset-{_user()}" / name
+        log.warning("cannot write the kernel cache %s (%s); using %s", folder, exc.strerror or exc, fallback)
+        fallback.mkdir(parents=True, exist_ok=True)
+        folder = fallback
+    return folder
+
+
+def _user() -> str:
+    try:
+        return str(os.getuid())
+    except AttributeError:  # pragma: no cover - not on POSIX
+        return os.environ.get("USERNAME", "user")
 
 
 def njit(function: Callable | None = None, **options: Any) -> Any:
@@ -87,15 +106,18 @@ def njit(function: Callable | None = None, **options: Any) -> Any:
     if numba.config.DISABLE_JIT:
         return function
     config = numba.config
-    previous = config.CACHE_DIR
-    # numba's cache locator reads the folder when the dispatcher is made, and keeps it
-    config.CACHE_DIR = str(cache_dir())
-    try:
-        dispatcher = _dispatcher_class()(py_func=function, locals={},
-                                         targetoptions={"nopython": True, "error_model": "numpy", **options})
-        dispatcher.enable_caching()
-    finally:
-        config.CACHE_DIR = previous
+    folder = str(cache_dir())
+    # numba's cache locator reads the folder when the dispatcher is made, and keeps it; the lock keeps
+    # two threads that import kernel modules at once from restoring each other's setting
+    with _lock:
+        previous = config.CACHE_DIR
+        config.CACHE_DIR = folder
+        try:
+            dispatcher = _dispatcher_class()(py_func=function, locals={},
+                                             targetoptions={"nopython": True, "error_model": "numpy", **options})
+            dispatcher.enable_caching()
+        finally:
+            config.CACHE_DIR = previous
     return dispatcher
 
 
@@ -112,6 +134,8 @@ def _dispatcher_class() -> type:
     """
     from numba.core import types
     from numba.core.registry import CPUDispatcher
+
+    _listen()  # a kernel unpickled in a worker process compiles before any njit call there
 
     class Dispatcher(CPUDispatcher):
         def get_call_template(self, args, kws):
@@ -159,7 +183,10 @@ class _CompileTimer:
 
     def on_end(self, event: Any) -> None:
         local = self._local
-        local.depth -= 1
+        depth = getattr(local, "depth", 0)
+        if depth == 0:  # a compilation that started before this listener was registered
+            return
+        local.depth = depth - 1
         if local.depth == 0 and local.ours:
             elapsed = time.perf_counter() - local.start
             self.seconds += elapsed
@@ -171,7 +198,7 @@ class _CompileTimer:
 _EXPECTED = "20 to 60 s"
 
 _listener: _CompileTimer | None = None
-_lock = threading.Lock()
+_lock = threading.RLock()
 
 
 def _listen() -> None:

@@ -17,9 +17,12 @@ large batches use by default).
 
 from __future__ import annotations
 
+import hashlib
 import logging
+import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Iterable
 
 import numpy as np
@@ -27,7 +30,7 @@ import numpy as np
 from ._jit import cache_dir, compile_seconds
 from .robot import Robot, robot_from_mapping
 
-__all__ = ["WarmupReport", "warm_up", "builtin_robots"]
+__all__ = ["WarmupReport", "warm_up", "builtin_robots", "marker_path"]
 
 log = logging.getLogger(__name__)
 
@@ -51,6 +54,14 @@ def _robot(name: str, motion: str, cables: list[dict], box, mass: float) -> dict
     return {"name": name, "motion": motion, "cable": _CABLE, "cables": cables,
             "platform": {"mass": mass, "payload": {"min": 0.0, "max": 0.5 * mass}},
             "workspace": {"box": {"min": box[0], "max": box[1]}}}
+
+
+def marker_path() -> Path:
+    """The file that says this warm-up ran for this version of the kernels, of this module, of Python
+    and of this copy of the package (numba's cache files are keyed on the source files' paths too)."""
+    here = Path(__file__).resolve()
+    key = hashlib.sha256(str(here.parent).encode() + b"\0" + here.read_bytes()).hexdigest()[:12]
+    return cache_dir() / f"warm-py{sys.version_info[0]}{sys.version_info[1]}-{key}"
 
 
 def builtin_robots() -> list[Robot]:
@@ -106,14 +117,20 @@ def warm_up(robots: Iterable[Robot] = (), *, on_step: Callable[[str], None] | No
     on_step
         Called with a short description before each step (for progress).
     """
+    from .exceptions import MissingDependencyError
+
     start, compiled = time.perf_counter(), compile_seconds()
     steps = 0
     for description, step in _steps(list(robots)):
         if on_step is not None:
             on_step(description)
         log.debug("warm-up: %s", description)
-        with np.errstate(all="ignore"):
-            step()
+        try:
+            with np.errstate(all="ignore"):
+                step()
+        except MissingDependencyError as exc:  # an extra not installed: its command cannot run either
+            log.info("warm-up: %s skipped: %s", description, exc)
+            continue
         steps += 1
     return WarmupReport(time.perf_counter() - start, compile_seconds() - compiled, steps, str(cache_dir()))
 

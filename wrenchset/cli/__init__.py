@@ -49,13 +49,25 @@ def _command_of(argv: list[str]) -> str | None:
     return None
 
 
+class _StderrHandler(logging.StreamHandler):
+    """A handler that writes to the ``sys.stderr`` of the moment (it may be replaced between calls)."""
+
+    @property
+    def stream(self):  # type: ignore[override]
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value) -> None:
+        pass
+
+
 def _show_compilations() -> None:
     """Print the library's notice of a compilation at run time (logger ``wrenchset.jit``, level INFO)
     on stderr as one plain line, at the default verbosity too (``-v`` shows it with the other logs)."""
     jit = logging.getLogger("wrenchset.jit")
     if any(getattr(h, "_wrenchset_notice", False) for h in jit.handlers):
         return
-    handler = logging.StreamHandler(sys.stderr)
+    handler = _StderrHandler()
     handler.setFormatter(logging.Formatter("wrenchset: %(message)s"))
     handler.setLevel(logging.INFO)
     handler._wrenchset_notice = True  # type: ignore[attr-defined]

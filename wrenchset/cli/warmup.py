@@ -22,12 +22,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from .._jit import cache_dir
     from ..robot import load_robot
+    from ..warmup import marker_path, warm_up
 
     robots = [load_robot(path) for path in args.configs]
-    marker = cache_dir() / "warm"
+    marker = marker_path()
     if args.if_needed and not robots and marker.is_file():
         return 0
-    from ..warmup import warm_up
 
     print(f"wrenchset: compiling the kernels of every command once, into {cache_dir()} ...", file=sys.stderr,
           flush=True)
@@ -37,8 +37,10 @@ def run(args: argparse.Namespace) -> int:
         report = warm_up(robots)
     finally:
         notice.setLevel(level)
-    marker.parent.mkdir(parents=True, exist_ok=True)
-    marker.write_text(f"{report.steps} steps, {report.compile_seconds:.1f} s of compilation\n")
+    try:
+        marker.write_text(f"{report.steps} steps, {report.compile_seconds:.1f} s of compilation\n")
+    except OSError as exc:  # the kernels are cached all the same; only --if-needed will not know it
+        print(f"wrenchset: cannot write {marker}: {exc.strerror or exc}", file=sys.stderr)
     print(f"wrenchset: warm-up done in {report.seconds:.1f} s ({report.compile_seconds:.1f} s of it compiling, "
           f"{report.steps} steps); later runs load the kernels from the cache", file=sys.stderr)
     return 0
