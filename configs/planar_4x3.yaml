@@ -6,7 +6,7 @@
 # right top corner) and so do the two bottom cables: crossed pairs keep the rotation about
 # y controllable over the whole workspace, where parallel pairs lose it at the sides.
 # The bottom cables rise from their winches to the platform, so their largest tension is
-# at the platform end B_i, not at the winch (math.md, tension along a cable).
+# at the platform end B_i, not at the winch (docs/conventions.md, tension along a cable).
 #
 # Checked when the file was written (linear programme on the chord forces of the parabolic
 # model, a 9 x 9 grid of the workspace, payload 0 and 20 kg, the disturbance box below):

@@ -1,6 +1,6 @@
 """Independent reference formulas for the physics tests.
 
-Everything here is written from the paper (Eqs 1-2, 5-7) and ``math.md`` in
+Everything here is written from the paper (Eqs 1-2, 5-7) and ``docs/conventions.md`` in
 plain numpy, without wrenchset's kernels, so that the tests compare the library
 against a second, naive implementation.
 """
@@ -60,7 +60,7 @@ def equilibrium_error(robot: ws.Robot, position, rpy, tau_x, tau_z, external) ->
 
 
 def catenary_end(tau_x, tau_z, l0, w, ea=np.inf):
-    """B_x, B_z of the elastic catenary written as in math.md (Eqs 1-2 for EA = inf)."""
+    """B_x, B_z of the elastic catenary written as in docs/conventions.md (Eqs 1-2 for EA = inf)."""
     va = tau_z - w * l0
     bx = tau_x * l0 / ea + tau_x / w * (np.arcsinh(tau_z / tau_x) - np.arcsinh(va / tau_x))
     bz = (tau_z * l0 - w * l0**2 / 2) / ea + (np.hypot(tau_x, tau_z) - np.hypot(tau_x, va)) / w

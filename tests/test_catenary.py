@@ -1,4 +1,4 @@
-"""The catenary models: endpoint equations (Eqs 1-4, math.md), their Newton solves, limits."""
+"""The catenary models: endpoint equations (Eqs 1-4, docs/conventions.md), their Newton solves, limits."""
 
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ name                   model
 ``massless``           straight weightless cable
 ``parabolic``          Irvine's parabolic heavy cable (the paper's)
 ``catenary``           inextensible catenary (Eqs 1-4)
-``elastic-catenary``   elastic catenary (Irvine; math.md)
+``elastic-catenary``   elastic catenary (Irvine; docs/conventions.md)
 =====================  ===============================================
 """
 

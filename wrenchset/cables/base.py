@@ -89,7 +89,7 @@ class StaticsResult:
         Relative residual of the solution.  Linear models: the equilibrium
         residual |W_x tau_x + f_cab - f_e|_inf (Eq 22) over the largest term
         of the balance.  Catenary models: the largest of the endpoint errors
-        |B_x - span| / L, |B_z - rise| / L (Eqs 1-2 or math.md) and the
+        |B_x - span| / L, |B_z - rise| / L (Eqs 1-2 or docs/conventions.md) and the
         equilibrium error |W_1 tau_x + W_3 tau_z - f_e|_inf (Eq 7) over the
         pose's force scale.  NaN for a singular pose.
     iterations : ndarray (P,) of int

@@ -1,10 +1,10 @@
-"""The catenary cable, inextensible (Eqs 1-4) and elastic (``math.md``).
+"""The catenary cable, inextensible (Eqs 1-4) and elastic (``docs/conventions.md``).
 
 With w = rho g, unstrained length l0, compliance kappa = 1 / EA (zero for an
 inextensible cable) and end force (tau_x, tau_z) at B_i, write
 V_B = tau_z and V_A = tau_z - w l0 for the vertical force at either end and
 T_B, T_A for the end tensions.  The position of B_i in the cable plane
-(math.md; Eqs 1-2 when kappa = 0) is
+(docs/conventions.md; Eqs 1-2 when kappa = 0) is
 
     B_x = tau_x l0 kappa + (tau_x / w) [asinh(V_B / tau_x) - asinh(V_A / tau_x)]
     B_z = l0 (V_A + V_B) kappa / 2 + (T_B - T_A) / w
@@ -81,7 +81,7 @@ def _divided(vb, va, tau):
 
 
 def catenary_endpoint(tau_x, tau_z, l0, w, compliance):
-    """Position (B_x, B_z) [m] of the cable end in the cable plane (math.md).
+    """Position (B_x, B_z) [m] of the cable end in the cable plane (docs/conventions.md).
 
     Parameters
     ----------
@@ -280,7 +280,7 @@ def catenary_given_tau_x(geometry: ChordGeometry, tau_x: np.ndarray, w: np.ndarr
     """The catenary through A_i and B_i that carries a given tau_x, per cable.
 
     Solves the two endpoint equations (Eqs 1-2, or their elastic form in
-    math.md) for (tau_z, l0) by a damped Newton method, batched over every
+    docs/conventions.md) for (tau_z, l0) by a damped Newton method, batched over every
     cable of every pose; used to check a tension distribution computed with
     the parabolic model a posteriori.
 

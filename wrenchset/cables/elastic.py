@@ -1,4 +1,4 @@
-"""The elastic catenary (Irvine 1981; Kozak et al. 2006; ``math.md``).
+"""The elastic catenary (Irvine 1981; Kozak et al. 2006; ``docs/conventions.md``).
 
 The catenary of :mod:`wrenchset.cables.catenary` with compliance 1 / EA: the
 cable stretches under its tension, and the length reported is the unstrained

@@ -13,7 +13,7 @@ Per pose it computes
 - the minimal validity ratio tau_x / (rho g L) of the parabolic model (Eq 13);
 - on the sampled poses, the a-posteriori elastic-catenary errors of the
   heavy-payload distribution (the parabolic tau_x held, the catenary through
-  A_i and B_i found, math.md).
+  A_i and B_i found, docs/conventions.md).
 
 A pose that fails gets its status; nothing is raised for it.
 """
