@@ -52,7 +52,7 @@ from wrenchset.distribution.native import (LANES, SPECIALIZE_BATCH, _robot_array
 from wrenchset._jit import njit
 from wrenchset.pose_core import balance_residual, columns_into, pose_chords
 
-from timing import side_by_side
+from timing import dpp_min_norm, side_by_side
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "suspended_8x6.yaml"
@@ -97,12 +97,7 @@ def cvxpy_loop(programs, count: int, scale: float):
     rhs, lo, hi, q = rhs / scale, lo / scale, hi / scale, q / scale
     eps = ws.tol.solver_accuracy
     n, m = W.shape[1:]
-    t = cp.Variable(m)
-    pW, pb, plo, phi = cp.Parameter((n, m)), cp.Parameter(n), cp.Parameter(m), cp.Parameter(m)
-    psq, pq = cp.Parameter(m, nonneg=True), cp.Parameter(m)
-    prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(cp.multiply(psq, t)) + pq @ t),
-                      [pW @ t == pb, t >= plo, t <= phi])
-    assert prob.is_dpp()
+    prob, t, (pW, pb, plo, phi, psq, pq) = dpp_min_norm(n, m)
     out = np.full((count, m), np.nan)
 
     def solve(p):

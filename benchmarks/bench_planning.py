@@ -34,6 +34,8 @@ import numpy as np
 import wrenchset as ws
 from wrenchset.distribution import TensionSolver, distribution_problem
 
+from timing import dpp_min_norm
+
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "suspended_8x6.yaml"
 TARGETS = {"daqp": 3.0, "cvxpy": 1.5}
@@ -89,17 +91,9 @@ def daqp_contenders(robot: ws.Robot, pose6: np.ndarray, programs: list) -> dict:
 
 
 def cvxpy_contenders(robot: ws.Robot, pose6: np.ndarray, programs: list) -> dict:
-    import cvxpy as cp
-
     from wrenchset.distribution.backends.cvxpy_backend import DEFAULT_SOLVER, _accuracy_options
 
-    m, n = robot.m, robot.n
-    u = cp.Variable(m)
-    W, b, lo, hi = cp.Parameter((n, m)), cp.Parameter(n), cp.Parameter(m), cp.Parameter(m)
-    sqrt_p, q = cp.Parameter(m, nonneg=True), cp.Parameter(m)
-    prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(cp.multiply(sqrt_p, u)) + q @ u),
-                      [W @ u == b, u >= lo, u <= hi])
-    assert prob.is_dpp()
+    prob, u, (W, b, lo, hi, sqrt_p, q) = dpp_min_norm(robot.n, robot.m)
     options = _accuracy_options(DEFAULT_SOLVER)
     roots = [np.sqrt(pr.P) for pr in programs]
     solver = TensionSolver(robot, "min-norm", "cvxpy")

@@ -76,6 +76,15 @@ def point_robot(anchors, *, density=0.5, stiffness=1e6, mass=20.0) -> ws.Robot:
     })
 
 
+def coincident_point_robot() -> ws.Robot:
+    """A point robot of four cables from two coincident anchor pairs: W_u has rank 2 < 3 at every pose."""
+    return ws.robot_from_mapping({
+        "name": "coincident", "gravity": 9.81, "motion": "point",
+        "platform": {"mass": 10.0, "payload": {"min": 0.0, "max": 1.0}},
+        "cable": {"linear_density": 0.1, "tension": {"min": 1.0, "max": 1e4}},
+        "cables": [{"anchor": [-5, 0, 10]}, {"anchor": [-5, 0, 10]}, {"anchor": [5, 0, 10]}, {"anchor": [5, 0, 10]}]})
+
+
 def spatial_robot(anchors, attachments, *, density=0.343, stiffness=7.85e6, mass=50.0,
                   center_of_mass=(0.0, 0.0, 0.0)) -> ws.Robot:
     """A 6-DOF robot with one cable per anchor/attachment pair."""

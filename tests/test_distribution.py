@@ -13,6 +13,7 @@ from scipy.optimize import lsq_linear
 
 import wrenchset as ws
 from conftest import CONFIGS
+from reference import coincident_point_robot
 from wrenchset.distribution import (DistributionStatus, distribute, distribution_problem, load_backends,
                                     solve_problem)
 from wrenchset.exceptions import DistributionError
@@ -296,12 +297,7 @@ def test_crossing_bounds(suspended, solver):
 @pytest.mark.parametrize("solver", ["native", "cvxpy", "qpsolvers:clarabel"])
 def test_singular_parallel_cables(solver):
     """Four point-robot cables from two coincident anchor pairs: W_u has rank 2 < 3."""
-    data = {"name": "coincident", "gravity": 9.81, "motion": "point",
-            "platform": {"mass": 10.0, "payload": {"min": 0.0, "max": 1.0}},
-            "cable": {"linear_density": 0.1, "tension": {"min": 1.0, "max": 1e4}},
-            "cables": [{"anchor": [-5, 0, 10]}, {"anchor": [-5, 0, 10]}, {"anchor": [5, 0, 10]},
-                       {"anchor": [5, 0, 10]}]}
-    robot = ws.robot_from_mapping(data)
+    robot = coincident_point_robot()
     r = distribute(robot, [[0, 0, 5], [0, 1, 5]], solver=solver)
     assert r.status[0] == SINGULAR  # the four cables lie in one vertical plane
     assert r.status[1] == SINGULAR  # two pairs of identical columns span a plane only

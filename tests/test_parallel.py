@@ -97,16 +97,24 @@ def test_one_pose_runs_on_the_calling_thread(monkeypatch, suspended):
     assert list(ws.solve_statics(crane, [[0.5, 0.2, 1.0]], model="parabolic").status_labels()) == ["ok"]
 
 
-def test_a_batch_in_chunks_gives_the_serial_results(suspended):
-    """Shared between threads a chunk at a time, every batch kernel gives what one thread gives, to the bit."""
+def test_a_batch_in_chunks_gives_the_serial_results(suspended, monkeypatch):
+    """Shared between threads a chunk at a time, every batch kernel gives what one call over the whole
+    batch on one thread gives, to the bit (a batch that ends in a part chunk and a part group of poses)."""
     import wrenchset as ws
+    from wrenchset import parallel
 
+    count = 3 * SERIAL_BATCH + 37
     rng = np.random.default_rng(3)
     lo, hi = suspended.workspace.bounds
-    poses = ws.as_poses(rng.uniform(lo, hi, (3 * SERIAL_BATCH, 3)), rng.uniform(-0.05, 0.05, (3 * SERIAL_BATCH, 3)))
+    poses = ws.as_poses(rng.uniform(lo, hi, (count, 3)), rng.uniform(-0.05, 0.05, (count, 3)))
     threaded = _batch_calls(suspended, poses)
     previous = numba.get_num_threads()
     numba.set_num_threads(1)
+    from wrenchset.distribution import native
+
+    one_chunk = lambda total, *args, **kwargs: max(total, 1)  # noqa: E731
+    monkeypatch.setattr(parallel, "chunk_size", one_chunk)
+    monkeypatch.setattr(native, "chunk_size", one_chunk)
     try:
         serial = _batch_calls(suspended, poses)
     finally:

@@ -10,6 +10,7 @@ import pytest
 
 import wrenchset as ws
 from conftest import CONFIGS, ROOT
+from reference import coincident_point_robot
 from wrenchset.distribution import DistributionStatus, TensionSolver, distribute, distribution_problem
 from wrenchset.exceptions import DistributionError, PoseError
 
@@ -242,12 +243,7 @@ def test_one_pose_statuses_without_the_solver(suspended):
     crossing = TensionSolver(suspended.with_changes(tension_min=np.full(suspended.m, 17995.0)), solver="cvxpy")
     crossing._solve_program = no_call
     assert crossing.solve([0.0, 0.0, 10.0]) == INFEASIBLE and "bounds cross" in crossing.reason
-    data = {"name": "coincident", "gravity": 9.81, "motion": "point",
-            "platform": {"mass": 10.0, "payload": {"min": 0.0, "max": 1.0}},
-            "cable": {"linear_density": 0.1, "tension": {"min": 1.0, "max": 1e4}},
-            "cables": [{"anchor": [-5, 0, 10]}, {"anchor": [-5, 0, 10]}, {"anchor": [5, 0, 10]},
-                       {"anchor": [5, 0, 10]}]}
-    robot = ws.robot_from_mapping(data)
+    robot = coincident_point_robot()
     for name in ("qpsolvers:daqp", "cvxpy"):
         point = TensionSolver(robot, solver=name)
         point._solve_program = no_call

@@ -41,7 +41,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any, Callable
 
-__all__ = ["cache_dir", "compile_seconds", "kernel_sources", "njit"]
+__all__ = ["bound_call", "cache_dir", "compile_seconds", "kernel_sources", "njit"]
 
 log = logging.getLogger("wrenchset.jit")
 
@@ -152,6 +152,19 @@ def __getattr__(name: str) -> Any:
     if name == "KernelDispatcher":
         return _dispatcher_class()
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def bound_call(kernel: Any, args: tuple) -> Callable:
+    """The compiled ``kernel`` for the types of ``args``, to be called without numba's type dispatch
+    (a few microseconds saved a call: the arguments of later calls must have the same types).
+    The kernel itself where there is no such overload (``NUMBA_DISABLE_JIT=1``)."""
+    import numba
+
+    kernel(*args)  # compiles it, or loads it from the cache
+    try:
+        return kernel.get_overload(tuple(numba.typeof(a) for a in args))
+    except (AttributeError, KeyError):
+        return kernel
 
 
 def compile_seconds() -> float:

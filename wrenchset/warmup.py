@@ -137,7 +137,7 @@ def warm_up(robots: Iterable[Robot] = (), *, on_step: Callable[[str], None] | No
 
 def _steps(extra: list[Robot]):
     from . import distribute, solve_statics
-    from .aws import available_wrench_set, capacity_margin, force_projection, force_slice, wrench_set_view
+    from .aws import capacity_margin
     from .distribution import TensionSolver
     from .poses import as_poses
 
@@ -160,8 +160,7 @@ def _steps(extra: list[Robot]):
             yield (f"{name}: planning solve, {solver}",
                    lambda r=robot, q=pose6, s=solver: TensionSolver(r, solver=s).solve(q))
         yield f"{name}: capacity margin", lambda r=robot, p=poses: capacity_margin(r, p)
-        yield f"{name}: available wrench set", lambda r=robot, c=centre: _aws(r, c, available_wrench_set, force_slice,
-                                                                            force_projection, wrench_set_view)
+        yield f"{name}: available wrench set", lambda r=robot, c=centre: _aws(r, c)
         yield f"{name}: report evaluation", lambda r=robot, p=poses: _evaluate(r, p)
     for robot in extra:
         if robot.m > robot.n:
@@ -171,7 +170,9 @@ def _steps(extra: list[Robot]):
                    lambda r=robot, p=poses: distribute(r, p, solver="native:specialize"))
 
 
-def _aws(robot, centre, available_wrench_set, force_slice, force_projection, wrench_set_view):
+def _aws(robot, centre):
+    from .aws import available_wrench_set, force_projection, force_slice, wrench_set_view
+
     aws = available_wrench_set(robot, centre)
     aws.normals, aws.vertices  # noqa: B018 - computed on first use
     if robot.n == 6:

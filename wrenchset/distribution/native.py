@@ -44,10 +44,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import IntEnum
 
-import numba as nb
 import numpy as np
 
-from .._jit import njit
+from .._jit import bound_call, njit
 
 from ..bounds import BoundCode, cable_bounds_into
 from ..cables.base import CableState
@@ -450,6 +449,23 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
                            [weight, validity_k, objective, feas, pivot, singular, max_iter]])
 
 
+@njit(inline="always")
+def model_arrays(model, m):
+    """The arrays of a model packed by :func:`pack_model` for m cables, as views: anchors and
+    attachments (m, 3), rho g, tension_min, tension_max, weights, reference (m,), centre of mass
+    (3,), and the offset of its tail (weight, validity k, objective code, tolerances)."""
+    o = 0
+    anchors, o = _take(model, o, 3 * m)
+    attachments, o = _take(model, o, 3 * m)
+    w, o = _take(model, o, m)
+    tmin, o = _take(model, o, m)
+    tmax, o = _take(model, o, m)
+    weights, o = _take(model, o, m)
+    ref, o = _take(model, o, m)
+    com, o = _take(model, o, 3)
+    return anchors.reshape((m, 3)), attachments.reshape((m, 3)), w, tmin, tmax, weights, ref, com, o
+
+
 def pose_work(m: int, n: int) -> tuple[np.ndarray, ...]:
     """Work arrays of :func:`solve_pose_into`: three buffers (float64, int64, int8) that
     :func:`_carve_work` cuts into the arrays of :func:`_work_arrays` for one lane, and the one-pose
@@ -566,15 +582,7 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
             return _BAD_INPUT
     m = out.shape[1]
     n = rows.shape[0]
-    o = 0
-    anchors, o = _take(model, o, 3 * m)
-    attachments, o = _take(model, o, 3 * m)
-    w, o = _take(model, o, m)
-    tmin, o = _take(model, o, m)
-    tmax, o = _take(model, o, m)
-    weights, o = _take(model, o, m)
-    ref, o = _take(model, o, m)
-    com, o = _take(model, o, 3)
+    anchors, attachments, w, tmin, tmax, weights, ref, com, o = model_arrays(model, m)
     weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
                                                                       model[o + 3], model[o + 4], model[o + 5],
                                                                       model[o + 6])
@@ -583,7 +591,7 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     status, code, cable, iterations = codes[0:1], codes[1:2], counts[0:1], counts[1:2]
     no_geometry, no_state = residual[:0].reshape((0, m)), residual[:0].reshape((9, 0, m))
     _solve_one_block(0, 1, pose[:3].reshape((1, 3)), pose[3:].reshape((1, 3)), wrench.reshape((1, n)), weight, com,
-                     (anchors.reshape((m, 3)), attachments.reshape((m, 3)), w, tmin, tmax, w), validity_k, rows,
+                     (anchors, attachments, w, tmin, tmax, w), validity_k, rows,
                      int(objective), weights, ref.reshape((1, m)), (feas, pivot, singular, int(max_iter)),
                      S,
                      (out[0].reshape((1, m)), out[1].reshape((1, m)), status, code, cable, active.reshape((1, m)),
@@ -906,12 +914,7 @@ class PoseSolver:
         """The compiled :func:`solve_pose_into` for this object's argument types, called
         without numba's type dispatch (a float64 C-contiguous pose and wrench: see
         :meth:`_as_pose` and :meth:`_as_wrench`)."""
-        args = (self._pose, self._zero_wrench, *self._args)
-        solve_pose_into(*args)  # compiles it or loads it from the cache
-        try:
-            return solve_pose_into.get_overload(tuple(nb.typeof(a) for a in args))
-        except KeyError:  # pragma: no cover - the overload has other types than typeof says
-            return solve_pose_into
+        return bound_call(solve_pose_into, (self._pose, self._zero_wrench, *self._args))
 
     def set_payload(self, payload: float) -> None:
         """[kg] the payload carried from the next :meth:`solve` on."""

@@ -21,16 +21,15 @@ bounds of the result), so the two give the same program up to rounding.
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
-from .._jit import njit
+from .._jit import bound_call, njit
 from ..bounds import cable_bounds_into
 from ..exceptions import DistributionError, PoseError
 from ..pose_core import columns_into, pose_chords
 from ..robot import Robot
 from ..tolerances import tol
-from .native import _WEIGHT, _take, pack_model
+from .native import _WEIGHT, _take, model_arrays, pack_model
 from .objectives import OBJECTIVES, PoseProgram
 
 __all__ = ["PoseData", "pose_program_into", "pose_solution_into"]
@@ -157,15 +156,7 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
         if not np.isfinite(wrench[k]):
             return BAD_INPUT
     m, n = code.shape[0], rows.shape[0]
-    o = 0
-    anchors, o = _take(model, o, 3 * m)
-    attachments, o = _take(model, o, 3 * m)
-    w, o = _take(model, o, m)
-    tmin, o = _take(model, o, m)
-    tmax, o = _take(model, o, m)
-    weights, o = _take(model, o, m)
-    ref, o = _take(model, o, m)
-    com, o = _take(model, o, 3)
+    anchors, attachments, w, tmin, tmax, weights, ref, com, o = model_arrays(model, m)
     # the tail of pack_model: weight, validity k, objective code, feasibility, pivot and singular tolerances, cap
     weight, validity_k, objective, singular_tol = model[o], model[o + 1], model[o + 2], model[o + 5]
     o = 0
@@ -177,7 +168,7 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
     gram, o = _take(work, o, n * n)
     W, rhs, fe, c, t_lo, t_hi, H, hess, grad, lo, hi, b = _views(data, m, n)
     R2, arm2, chord2 = R.reshape((3, 3)), arm.reshape((m, 3)), chord.reshape((m, 3))
-    pose_chords(pose[:3], pose[3:], anchors.reshape((m, 3)), attachments.reshape((m, 3)), R2, arm2, chord2)
+    pose_chords(pose[:3], pose[3:], anchors, attachments, R2, arm2, chord2)
     # f_e as external_wrench makes it: [0, 0, -weight] at Q com, then the applied wrench
     fz = -weight
     ax = R2[0, 0] * com[0] + R2[0, 1] * com[1] + R2[0, 2] * com[2]
@@ -313,9 +304,9 @@ class PoseData:
         self.program = PoseProgram(objective, 1.0, self.W, b, lo, hi, self.cos_beta, hess, grad, np.zeros((0, m)),
                                    np.zeros(0), np.zeros((0, m)), np.zeros(0))
         self.set_payload(payload)
-        self._build = _bind(pose_program_into, (self._pose, self._zero_wrench, self.model, self.rows, self.work,
+        self._build = bound_call(pose_program_into, (self._pose, self._zero_wrench, self.model, self.rows, self.work,
                                                 self.data, self.code))
-        self._finish = _bind(pose_solution_into, (np.zeros(m), self.data, self.rows, 1e-7, np.zeros((2, m)),
+        self._finish = bound_call(pose_solution_into, (np.zeros(m), self.data, self.rows, 1e-7, np.zeros((2, m)),
                                                   np.zeros(m, dtype=np.int8)))
 
     def set_payload(self, payload: float) -> None:
@@ -397,12 +388,3 @@ class PoseData:
         if w is None or w.shape != (n,):
             raise PoseError(f"wrench: expected 6 or {n} numbers [N, N m], got {wrench!r}")
         return np.require(w, np.float64, ("C", "W"))  # the types the compiled call is bound to
-
-
-def _bind(kernel, args):
-    """The compiled ``kernel`` for the types of ``args``, called without numba's type dispatch."""
-    kernel(*args)  # compiles it, or loads it from the cache
-    try:
-        return kernel.get_overload(tuple(nb.typeof(a) for a in args))
-    except KeyError:  # pragma: no cover - the overload has other types than typeof says
-        return kernel
