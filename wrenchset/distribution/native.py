@@ -453,7 +453,8 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
 def model_arrays(model, m):
     """The arrays of a model packed by :func:`pack_model` for m cables, as views: anchors and
     attachments (m, 3), rho g, tension_min, tension_max, weights, reference (m,), centre of mass
-    (3,), and the offset of its tail (weight, validity k, objective code, tolerances)."""
+    (3,), and the offset of its tail (weight, validity k, objective code, tolerances).
+    :func:`solve_pose_into` writes the same out, for speed."""
     o = 0
     anchors, o = _take(model, o, 3 * m)
     attachments, o = _take(model, o, 3 * m)
@@ -582,7 +583,17 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
             return _BAD_INPUT
     m = out.shape[1]
     n = rows.shape[0]
-    anchors, attachments, w, tmin, tmax, weights, ref, com, o = model_arrays(model, m)
+    # model_arrays written out: its tuple of views costs 0.2 us of this 5 us call
+    o = 0
+    anchors, o = _take(model, o, 3 * m)
+    attachments, o = _take(model, o, 3 * m)
+    w, o = _take(model, o, m)
+    tmin, o = _take(model, o, m)
+    tmax, o = _take(model, o, m)
+    weights, o = _take(model, o, m)
+    ref, o = _take(model, o, m)
+    com, o = _take(model, o, 3)
+    anchors, attachments = anchors.reshape((m, 3)), attachments.reshape((m, 3))
     weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
                                                                       model[o + 3], model[o + 4], model[o + 5],
                                                                       model[o + 6])
