@@ -46,8 +46,10 @@ __all__ = ["bound_call", "cache_dir", "compile_seconds", "kernel_sources", "njit
 log = logging.getLogger("wrenchset.jit")
 
 _PACKAGE = Path(__file__).resolve().parent
-#: a module is a kernel module when its source contains one of these
-_KERNEL_MARKS = (b"_jit import njit", b"import numba")
+#: a module is a kernel module when its source contains one of these: it imports from this module
+#: or numba (a few that only read the cache's name count too, which costs a recompilation, never a
+#: stale kernel)
+_KERNEL_MARKS = (b"_jit import ", b"import numba")
 
 
 def kernel_sources() -> list[Path]:
