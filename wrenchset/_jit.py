@@ -34,6 +34,7 @@ import functools
 import hashlib
 import logging
 import os
+import re
 import tempfile
 import threading
 import time
@@ -46,15 +47,14 @@ __all__ = ["bound_call", "cache_dir", "compile_seconds", "kernel_sources", "njit
 log = logging.getLogger("wrenchset.jit")
 
 _PACKAGE = Path(__file__).resolve().parent
-#: a module is a kernel module when its source contains one of these: it imports from this module
-#: or numba (a few that only read the cache's name count too, which costs a recompilation, never a
-#: stale kernel)
-_KERNEL_MARKS = (b"_jit import ", b"import numba")
+#: a module is a kernel module when it imports numba, or imports from this module at its top (a
+#: module that only reads the cache's name there counts too: a recompilation, never a stale kernel)
+_KERNEL_MARK = re.compile(rb"^(\s*import numba|from \.+_jit import )", re.MULTILINE)
 
 
 def kernel_sources() -> list[Path]:
     """The package's modules that declare or call compiled kernels, sorted."""
-    return sorted(p for p in _PACKAGE.rglob("*.py") if any(mark in p.read_bytes() for mark in _KERNEL_MARKS))
+    return sorted(p for p in _PACKAGE.rglob("*.py") if _KERNEL_MARK.search(p.read_bytes()))
 
 
 @functools.lru_cache(maxsize=1)
