@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import os
 import signal
 import subprocess
@@ -15,6 +16,7 @@ import pytest
 
 import wrenchset as ws
 from wrenchset.exceptions import PoseError, SweepError
+from wrenchset.sweep.store import BadChunk
 from wrenchset.sweep import ChunkStore, SweepSettings, evaluate_poses, plan_sweep, run_sweep, sample_mask
 from wrenchset.sweep import evaluate as evaluate_module
 from wrenchset.workspace import lattice_poses, parse_orientations, region_grid, region_lattice
@@ -152,29 +154,47 @@ def test_results_do_not_depend_on_chunking(small_run, tmp_path):
     np.testing.assert_array_equal(result.columns["pose"], np.arange(result.plan.total))
 
 
-def test_store_is_atomic_and_drops_unreadable_chunks(tmp_path):
+def test_store_is_atomic_and_reads_back_only_the_chunk_asked_for(tmp_path):
     store = ChunkStore(tmp_path / "sweep")
     store.folder.mkdir()
-    cols = {"pose": np.arange(3), "x": np.array([0.5, np.nan, 2.0]), "status": np.array(["ok", "slack", "ok"])}
-    store.write_chunk(0, cols, 1.25)
+    cols = {"pose": np.arange(5, 8), "x": np.array([0.5, np.nan, 2.0]), "status": np.array(["ok", "slack", "ok"])}
+    fp = "f" * 64
+    digest = store.write_chunk(0, cols, 1.25, fingerprint=fp, first=5)
     assert sorted(p.name for p in store.folder.iterdir()) == ["chunk-000000.npz"]
-    back, seconds = store.read_chunk(0)
-    assert_same_columns(cols, back)
-    assert seconds == 1.25
-    assert store.read_chunk_times(0) == (1.25, 0.0)
-    store.write_chunk(0, cols, 1.25, 0.5)
-    assert store.read_chunk_times(0) == (1.25, 0.5)
-    assert_same_columns(cols, store.read_chunk(0)[0])
-    store.chunk_path(1).write_bytes(store.chunk_path(0).read_bytes()[:100])  # a torn file
-    assert store.finished(3) == [0]
+    assert digest == hashlib.sha256(store.chunk_path(0).read_bytes()).hexdigest()
+    back = store.read_chunk(0, sha256=digest, fingerprint=fp, first=5, stop=8)
+    assert_same_columns(cols, back.columns)
+    assert (back.seconds, back.compile_seconds) == (1.25, 0.0)
+    digest = store.write_chunk(0, cols, 1.25, 0.5, fingerprint=fp, first=5)
+    back = store.read_chunk(0, sha256=digest, fingerprint=fp, first=5, stop=8)
+    assert (back.seconds, back.compile_seconds) == (1.25, 0.5)
+    for kwargs, message in (({"sha256": None}, "not recorded in the manifest"),
+                            ({"sha256": "0" * 64}, "content differs from what was stored"),
+                            ({"fingerprint": "e" * 64}, r"belongs to another sweep \(fingerprint ffffffffffff"),
+                            ({"first": 0, "stop": 3}, "holds the poses 5 to 7, not 0 to 2")):
+        asked = {"sha256": digest, "fingerprint": fp, "first": 5, "stop": 8, **kwargs}
+        with pytest.raises(BadChunk, match=message):
+            store.read_chunk(0, **asked)
+    with pytest.raises(FileNotFoundError):
+        store.read_chunk(1, sha256=digest, fingerprint=fp, first=5, stop=8)
+    torn = store.chunk_path(0).read_bytes()[:100]
+    store.chunk_path(1).write_bytes(torn)
+    with pytest.raises(BadChunk, match="cannot be read as a chunk file"):
+        store.read_chunk(1, sha256=hashlib.sha256(torn).hexdigest(), fingerprint=fp, first=5, stop=8)
+    assert [p.name for p in store.chunk_files()] == ["chunk-000000.npz", "chunk-000001.npz"]
+    (store.folder / "notes.txt").write_text("kept")
+    assert store.discard_chunks() == 2 and [p.name for p in store.folder.iterdir()] == ["notes.txt"]
 
 
-def test_a_chunk_stored_without_its_compile_time_counts_none(tmp_path):
+def test_a_chunk_of_an_earlier_version_is_not_read(tmp_path):
+    """Chunks stored before they described themselves carry no fingerprint or pose range."""
     store = ChunkStore(tmp_path / "sweep")
     store.folder.mkdir()
     np.savez(store.chunk_path(0), __seconds__=np.float64(2.0), pose=np.arange(3))
-    assert store.read_chunk_times(0) == (2.0, 0.0)
-    assert list(store.read_chunk(0)[0]) == ["pose"]
+    digest = hashlib.sha256(store.chunk_path(0).read_bytes()).hexdigest()
+    with pytest.raises(BadChunk, match="does not say __compile_seconds__, __fingerprint__, __first__, __stop__ "
+                                       r"\(stored by an earlier version\)"):
+        store.read_chunk(0, sha256=digest, fingerprint="f" * 64, first=0, stop=3)
 
 
 def test_a_chunk_task_returns_its_compile_time(small_run):

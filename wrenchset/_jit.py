@@ -40,9 +40,9 @@ import threading
 import time
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterable
 
-__all__ = ["bound_call", "cache_dir", "compile_seconds", "kernel_sources", "njit"]
+__all__ = ["bound_call", "cache_dir", "compile_seconds", "kernel_sources", "njit", "source_digest"]
 
 log = logging.getLogger("wrenchset.jit")
 
@@ -57,22 +57,27 @@ def kernel_sources() -> list[Path]:
     return sorted(p for p in _PACKAGE.rglob("*.py") if _KERNEL_MARK.search(p.read_bytes()))
 
 
-@functools.lru_cache(maxsize=1)
-def cache_dir() -> Path:
-    """The folder of the compiled kernels of this version of the sources (see the module notes)."""
+def source_digest(paths: Iterable[Path]) -> str:
+    """SHA-256 (hex) of modules of the package: each one's path in the package and its bytes, in the order given."""
     digest = hashlib.sha256()
-    for path in kernel_sources():
+    for path in paths:
         digest.update(path.relative_to(_PACKAGE).as_posix().encode())
         digest.update(b"\0")
         digest.update(path.read_bytes())
         digest.update(b"\0")
+    return digest.hexdigest()
+
+
+@functools.lru_cache(maxsize=1)
+def cache_dir() -> Path:
+    """The folder of the compiled kernels of this version of the sources (see the module notes)."""
     try:
         numba_version = metadata.version("numba")
     except metadata.PackageNotFoundError:  # pragma: no cover - numba is a dependency
         numba_version = "unknown"
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "wrenchset")
-    name = f"numba-{numba_version}-{digest.hexdigest()[:12]}"
+    name = f"numba-{numba_version}-{source_digest(kernel_sources())[:12]}"
     folder = Path(base) / name
     try:
         folder.mkdir(parents=True, exist_ok=True)

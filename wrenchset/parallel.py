@@ -17,10 +17,18 @@ from typing import Callable
 
 import numba as nb
 
-__all__ = ["SERIAL_BATCH", "chunk_size", "run_batch", "run_chunks"]
+__all__ = ["SERIAL_BATCH", "chunk_size", "run_batch", "run_chunks", "set_threads"]
 
 #: Batches of fewer items than this run on one thread.
 SERIAL_BATCH = 1024
+
+
+def set_threads(threads: int) -> int:
+    """Run this process's kernels on ``threads`` of numba's threads, held to [1, ``NUMBA_NUM_THREADS``];
+    returns the number set (a sweep's worker processes share the cores this way)."""
+    threads = max(1, min(int(threads), nb.config.NUMBA_NUM_THREADS))
+    nb.set_num_threads(threads)
+    return threads
 
 
 def chunk_size(total: int, smallest: int = 256, largest: int = 16384) -> int:

@@ -16,6 +16,9 @@ Per pose it computes
   A_i and B_i found, docs/conventions.md).
 
 A pose that fails gets its status; nothing is raised for it.
+
+:func:`column_kinds` lists the columns with what each may hold, and
+:func:`check_columns` says whether a stored chunk holds them.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from ..robot import Robot
 from ..aws import capacity_margin
 from ..distribution import DistributionStatus, distribute
 
-__all__ = ["evaluate_poses", "sample_mask", "per_cable_columns"]
+__all__ = ["check_columns", "column_kinds", "evaluate_poses", "sample_mask", "per_cable_columns"]
 
 log = logging.getLogger(__name__)
 
@@ -68,6 +71,67 @@ def sample_mask(index: np.ndarray, total: int, samples: int) -> np.ndarray:
 def per_cable_columns(prefix: str, m: int) -> list[str]:
     """Column names of a per-cable quantity: ``prefix_1 ... prefix_m``."""
     return [f"{prefix}_{i + 1}" for i in range(m)]
+
+
+#: the dtype of each kind of column of :func:`evaluate_poses` (text for ``status``)
+_DTYPES = {"index": np.dtype(np.int64), "coordinate": np.dtype(np.float64), "flag": np.dtype(bool),
+           "value": np.dtype(np.float64)}
+
+
+def column_kinds(m: int) -> dict[str, str]:
+    """The columns of :func:`evaluate_poses` for a robot of ``m`` cables, in its order, each with its kind:
+
+    ``index`` (int64), ``coordinate`` (float64, finite), ``flag`` (bool), ``value`` (float64, NaN and
+    infinities allowed), ``status`` (text, a :class:`~wrenchset.distribution.DistributionStatus` label
+    or ``"error"``).
+    """
+    kinds = {"pose": "index", **dict.fromkeys(("x", "y", "z", "roll", "pitch", "yaw"), "coordinate"),
+             "feasible": "flag", "margin": "value", "feasible_massless": "flag", "margin_massless": "value",
+             "models_disagree": "flag"}
+    for tag in ("light", "heavy"):
+        kinds[f"status_{tag}"] = "status"
+        kinds[f"tension_peak_{tag}"] = "value"
+        kinds.update(dict.fromkeys(per_cable_columns(f"tension_{tag}", m), "value"))
+        kinds.update(dict.fromkeys(per_cable_columns(f"length_{tag}", m), "value"))
+    kinds.update({"validity_min": "value", "elastic_sampled": "flag", "elastic_tension_error": "value",
+                  "elastic_length_error": "value"})
+    return kinds
+
+
+def check_columns(columns: dict[str, np.ndarray], m: int, first: int, stop: int) -> str | None:
+    """What is wrong with ``columns`` as the columns of the poses ``first`` to ``stop - 1`` of a sweep of a
+    robot of ``m`` cables (:func:`column_kinds`), in a few words; None when nothing is.
+
+    The ``pose`` column must be ``first, ..., stop - 1``; every column an array (stop - first,) of its
+    kind's dtype, without NaN unless its kind allows it.
+    """
+    kinds = column_kinds(m)
+    missing = [k for k in kinds if k not in columns]
+    if missing:
+        return f"no column {', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''}"
+    extra = sorted(str(k)[:40] for k in columns if k not in kinds)
+    if extra:
+        return f"unexpected column {', '.join(extra[:3])}{' ...' if len(extra) > 3 else ''}"
+    count = stop - first
+    for name, kind in kinds.items():
+        values = columns[name]
+        if not isinstance(values, np.ndarray) or values.shape != (count,):
+            shape = getattr(values, "shape", type(values).__name__)
+            return f"column {name} has shape {str(shape)[:30]}, expected ({count},)"
+        if kind == "status":
+            if values.dtype.kind != "U":
+                return f"column {name} has dtype {values.dtype}, expected text"
+            unknown = np.setdiff1d(values, _STATUSES)
+            if unknown.size:
+                return f"column {name} holds an unknown status {str(unknown[0])[:30]!r}"
+            continue
+        if values.dtype != _DTYPES[kind]:
+            return f"column {name} has dtype {values.dtype}, expected {_DTYPES[kind]}"
+        if kind == "coordinate" and not np.all(np.isfinite(values)):
+            return f"column {name} holds NaN or infinity"
+    if not np.array_equal(columns["pose"], np.arange(first, stop)):
+        return f"column pose is not the poses {first} to {stop - 1}"
+    return None
 
 
 def evaluate_poses(robot: Robot, poses: Poses, index: np.ndarray, total: int, elastic_samples: int
@@ -176,6 +240,8 @@ def _distribution(robot: Robot, poses: Poses, payload: float) -> _Distribution:
 
 
 _LABELS = np.array([s.label for s in sorted(DistributionStatus)])
+#: every status a pose can get
+_STATUSES = np.union1d(_LABELS, [ERROR_STATUS])
 
 
 def _status_labels(status) -> np.ndarray:

@@ -8,19 +8,34 @@ it finishes, by the process that runs the sweep (:class:`ChunkStore`).
 
 Resumption is automatic: running the same sweep into the same folder again
 skips the chunks already stored and computes only the others, so a run that
-was interrupted (Ctrl-C, SIGKILL, a crashed worker) is finished by the same
-command.  A folder holding another robot file's or other settings' sweep is
-refused (:class:`~wrenchset.exceptions.SweepError`).  The result does not
+was interrupted (Ctrl-C, SIGTERM, SIGKILL, a crashed worker) is finished by
+the same command.  A stored chunk is reused only when it is verified to be
+the plan's (:func:`_verified_chunk`); any other chunk file is computed again,
+with a warning that names it and says why.  A folder holding another robot
+file's or other settings' sweep is refused
+(:class:`~wrenchset.exceptions.SweepError`); one holding this sweep computed
+by another version of the evaluation (:func:`~wrenchset.sweep.settings.code_version`),
+or chunk files without a manifest, has its chunks computed again.  The
+gathered table is checked to hold every pose id once.  The result does not
 depend on how the chunks were run: in this process, on local workers or on a
 Dask cluster, the same function computes the same numbers.
+
+Local worker processes exit as soon as the process that runs the sweep stops
+early or dies (they watch a pipe whose other end only it holds, and their
+parent process id).
 """
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import logging
 import math
 import multiprocessing
 import os
+import re
+import signal
+import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -31,14 +46,13 @@ from typing import Callable, Iterable
 import numpy as np
 
 from .. import __version__
-from .._jit import compile_seconds
 from .._optional import check_extra, require
 from ..exceptions import SweepError
 from ..robot import Robot, load_robot
 from ..workspace import RegionLattice, lattice_poses, parse_orientations, region_lattice
-from .evaluate import evaluate_poses
-from .settings import SweepSettings, fingerprint
-from .store import ChunkStore
+from .evaluate import check_columns, evaluate_poses
+from .settings import SweepSettings, code_version, fingerprint, robot_digest
+from .store import BadChunk, ChunkStore, StoredChunk
 
 __all__ = ["SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "Progress"]
 
@@ -49,6 +63,10 @@ Progress = Callable[[int, int], None]
 
 #: a chunk whose evaluation broke the worker pool this many times is given up.
 _CRASH_RETRIES = 3
+#: [s] how often a local worker checks that its parent process is alive (besides watching its pipe)
+_WATCH_SECONDS = 1.0
+#: exit status of a local worker that ends because the sweep's process stopped or died
+_ORPHANED_EXIT = 75
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,19 +103,24 @@ class SweepPlan:
         start = chunk * self.settings.chunk_size
         return start, min(self.total, start + self.settings.chunk_size)
 
-    @property
+    @functools.cached_property
     def fingerprint(self) -> str:
+        """:func:`~wrenchset.sweep.fingerprint` of the robot file's text and the settings."""
         return fingerprint(self.robot_text, self.settings)
 
-    def manifest(self) -> dict:
+    def manifest(self, chunk_sha256: dict[int, str] | None = None) -> dict:
+        """The store's manifest, with the content hashes of the chunks stored (chunk id to SHA-256)."""
         return {
             "fingerprint": self.fingerprint,
             "robot_file": self.robot.source,
             "robot_name": self.robot.name,
+            "robot_sha256": robot_digest(self.robot_text),
             "settings": self.settings.to_dict(),
+            "code_version": code_version(),
             "poses": self.total,
             "chunks": self.chunks,
             "wrenchset": __version__,
+            "chunk_sha256": {str(c): h for c, h in sorted((chunk_sha256 or {}).items())},
         }
 
 
@@ -159,33 +182,119 @@ def plan_sweep(config: str | Path, settings: SweepSettings | None = None) -> Swe
 
 
 def stored_settings(folder: str | Path) -> SweepSettings | None:
-    """The settings of the sweep stored in a report folder, if any."""
-    manifest = ChunkStore(Path(folder) / "sweep").read_manifest()
-    return None if manifest is None else SweepSettings.from_dict(manifest["settings"])
+    """The settings of the sweep stored in a report folder, if any.
+
+    Raises
+    ------
+    SweepError
+        The folder's manifest cannot be read, or holds no valid settings.
+    """
+    store = ChunkStore(Path(folder) / "sweep")
+    manifest = store.read_manifest()
+    if manifest is None:
+        return None
+    try:
+        return SweepSettings.from_dict(manifest.get("settings"))
+    except SweepError as exc:
+        raise SweepError(f"{store.manifest_path}: {exc}; delete {store.folder} to start the sweep again") from None
 
 
-def _claim(store: ChunkStore, plan: SweepPlan) -> None:
-    """Make ``store`` the plan's, or refuse when it holds another sweep."""
+def _claim(store: ChunkStore, plan: SweepPlan) -> dict[int, str]:
+    """Make ``store`` the plan's, or refuse when it holds another sweep; returns the content hashes
+    of the chunks the manifest records (chunk id to SHA-256), which may be reused."""
     old = store.read_manifest()
     new = plan.manifest()
     if old is None:
+        stale = store.discard_chunks()
+        if stale:
+            log.warning("%s: %d chunk file(s) but no manifest, so nothing says what they hold: not used "
+                        "(deleted); computing every chunk", store.folder, stale)
         store.write_manifest(new)
-        return
+        return {}
     if old.get("fingerprint") == new["fingerprint"]:
-        return
+        return _recorded_hashes(old, plan.chunks)
+    _refuse_another_sweep(store, old, new)
+    stale = store.discard_chunks()
+    log.warning("%s: the %d stored chunk(s) were computed by another version of the evaluation (%s; this is "
+                "%s): not used (deleted); computing every chunk", store.folder, stale,
+                str(old.get("code_version") or f"wrenchset {old.get('wrenchset')}")[:40], new["code_version"])
+    store.write_manifest(new)
+    return {}
+
+
+def _refuse_another_sweep(store: ChunkStore, old: dict, new: dict) -> None:
+    """Raise when the stored sweep ``old`` is of another robot file or of other settings than ``new``."""
     what = []
     if old.get("robot_file") != new["robot_file"] or old.get("robot_name") != new["robot_name"]:
-        what.append(f"robot file {old.get('robot_file')!r} ({old.get('robot_name')}), "
+        what.append(f"robot file {repr(old.get('robot_file'))[:60]} ({str(old.get('robot_name'))[:40]}), "
                     f"not {new['robot_file']!r} ({new['robot_name']})")
-    diff = [f"{k} {old.get('settings', {}).get(k)!r} (asked: {v!r})" for k, v in new["settings"].items()
-            if old.get("settings", {}).get(k) != v]
+    elif old.get("robot_sha256", new["robot_sha256"]) != new["robot_sha256"]:
+        what.append("the same robot file name, but its contents changed")
+    stored = old.get("settings") if isinstance(old.get("settings"), dict) else {}
+    diff = [f"{k} {repr(stored.get(k))[:30]} (asked: {v!r})" for k, v in new["settings"].items()
+            if stored.get(k) != v]
     if diff:
         what.append("settings " + ", ".join(diff))
-    if not what:
-        what.append("the same robot file name, but its contents changed")
-    raise SweepError(f"{store.folder.parent}: holds the sweep of another robot or other settings: "
-                     f"{'; '.join(what)}. Choose another output folder (--out), or delete "
-                     f"{store.folder} to start this sweep there")
+    if what:
+        raise SweepError(f"{store.folder.parent}: holds the sweep of another robot or other settings: "
+                         f"{'; '.join(what)}. Choose another output folder (--out), or delete "
+                         f"{store.folder} to start this sweep there")
+
+
+def _recorded_hashes(manifest: dict, chunks: int) -> dict[int, str]:
+    """The manifest's content hashes of chunks ``0`` to ``chunks - 1`` (entries of another form are left
+    out: their chunks are computed again)."""
+    recorded = manifest.get("chunk_sha256")
+    hashes = {}
+    for key, value in (recorded.items() if isinstance(recorded, dict) else ()):
+        if isinstance(key, str) and key.isdigit() and int(key) < chunks and isinstance(value, str) \
+                and re.fullmatch(r"[0-9a-f]{64}", value):
+            hashes[int(key)] = value
+    return hashes
+
+
+def _verified_chunk(store: ChunkStore, plan: SweepPlan, chunk: int, hashes: dict[int, str]) -> StoredChunk:
+    """The stored chunk ``chunk``, when it is the plan's: the bytes the manifest recorded, of this sweep,
+    its poses (ids, positions and orientations) and the columns :func:`evaluate_poses` gives.
+
+    Raises
+    ------
+    FileNotFoundError
+        It is not stored.
+    BadChunk
+        It is not the plan's chunk (the message says why).
+    """
+    first, stop = plan.chunk_range(chunk)
+    stored = store.read_chunk(chunk, sha256=hashes.get(chunk), fingerprint=plan.fingerprint, first=first, stop=stop)
+    problem = check_columns(stored.columns, plan.robot.m, first, stop)
+    if problem is None:
+        poses = lattice_poses(plan.lattice, plan.orientations, first, stop)
+        cols = stored.columns
+        if not (np.array_equal(np.stack([cols[k] for k in ("x", "y", "z")], axis=1), poses.position)
+                and np.array_equal(np.stack([cols[k] for k in ("roll", "pitch", "yaw")], axis=1), poses.rpy)):
+            problem = "its positions or orientations are not the plan's poses"
+    if problem is not None:
+        raise BadChunk(problem)
+    return stored
+
+
+def _reusable(store: ChunkStore, plan: SweepPlan, hashes: dict[int, str]) -> list[int]:
+    """The chunks stored and verified (:func:`_verified_chunk`); each other chunk file found is named in a
+    warning, with why, and its hash dropped from ``hashes``."""
+    reused = []
+    for chunk in range(plan.chunks):
+        try:
+            _verified_chunk(store, plan, chunk, hashes)
+        except FileNotFoundError:
+            continue
+        except BadChunk as exc:
+            first, stop = plan.chunk_range(chunk)
+            log.warning("%s: chunk %d (poses %d to %d): %s; computing it again", store.chunk_path(chunk), chunk,
+                        first, stop - 1, exc)
+            hashes.pop(chunk, None)
+            continue
+        reused.append(chunk)
+    return reused
 
 
 # --------------------------------------------------------------------------- chunk work
@@ -193,6 +302,7 @@ def _evaluate_chunk(robot: Robot, chunk: int, position: np.ndarray, rpy: np.ndar
                     samples: int):
     """The task a worker runs: evaluate one chunk; return its columns, its time [s]
     and the part of it spent compiling kernels [s]."""
+    from .._jit import compile_seconds  # here, not at the top: this module declares no kernel (see _jit)
     from ..poses import Poses
 
     c0, t0 = compile_seconds(), time.perf_counter()
@@ -210,10 +320,28 @@ def _chunk_args(plan: SweepPlan, chunk: int) -> tuple:
     return (plan.robot, chunk, poses.position, poses.rpy, start, plan.total, plan.settings.elastic_samples)
 
 
-def _init_worker(threads: int) -> None:
-    import numba
+def _init_worker(threads: int, lifeline) -> None:
+    """Set up a local worker process: its share of the cores, and its watch on the sweep's process."""
+    from ..parallel import set_threads
 
-    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    set_threads(threads)
+    threading.Thread(target=_exit_with_driver, args=(lifeline, os.getppid()), name="wrenchset-lifeline",
+                     daemon=True).start()
+
+
+def _exit_with_driver(lifeline, parent: int) -> None:
+    """In a worker: end the process as soon as the process that runs the sweep closes its end of the
+    ``lifeline`` pipe (it does when it stops early) or dies (the system closes it then; a SIGKILL too),
+    or when the worker's parent process changes (then it died, whatever holds the pipe)."""
+    try:
+        while True:
+            if lifeline.poll(_WATCH_SECONDS):
+                lifeline.recv_bytes()  # nothing is ever sent: this raises EOFError once the end is closed
+            elif os.getppid() != parent:
+                break
+    except (EOFError, OSError):
+        pass
+    os._exit(_ORPHANED_EXIT)
 
 
 def _run_serial(plan: SweepPlan, todo: list[int]) -> Iterable[tuple]:
@@ -223,69 +351,126 @@ def _run_serial(plan: SweepPlan, todo: list[int]) -> Iterable[tuple]:
 
 def _run_local_pool(plan: SweepPlan, todo: list[int], workers: int) -> Iterable[tuple]:
     """Chunks on ``workers`` local processes; a pool broken by a crashed worker
-    is replaced and its unfinished chunks submitted again."""
+    is replaced and its unfinished chunks submitted again.  When the sweep stops
+    early (an exception, Ctrl-C, SIGTERM, the generator closed) the workers exit
+    at once, chunks in progress or not; when this process dies, they exit too."""
     threads = max(1, (os.cpu_count() or 1) // workers)
     pending = list(todo)
     crashes: dict[int, int] = {}
     context = multiprocessing.get_context("spawn")  # numba's thread pools do not survive fork
-    while pending:
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker,
-                                   initargs=(threads,))
-        futures = {}
-        try:
-            window = iter(list(pending))
-            # Keep a bounded number of chunks in flight, so memory follows the chunk size.
-            for chunk in window:
-                futures[pool.submit(_evaluate_chunk, *_chunk_args(plan, chunk))] = chunk
-                if len(futures) >= 2 * workers:
-                    break
-            while futures:
-                done, _ = wait(futures, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    chunk = futures.pop(fut)
-                    result = fut.result()
-                    pending.remove(chunk)
-                    yield result
-                    nxt = next(window, None)
-                    if nxt is not None:
-                        futures[pool.submit(_evaluate_chunk, *_chunk_args(plan, nxt))] = nxt
-        except BrokenProcessPool:
-            for chunk in futures.values():
-                crashes[chunk] = crashes.get(chunk, 0) + 1
-                if crashes[chunk] >= _CRASH_RETRIES:
-                    raise SweepError(f"chunk {chunk} (poses {plan.chunk_range(chunk)}) crashed its worker "
-                                     f"{crashes[chunk]} times; the chunks finished so far are stored, and "
-                                     "the same command resumes the sweep") from None
-            log.warning("a worker process died; restarting the pool for %d chunks", len(pending))
-        finally:
-            pool.shutdown(wait=False, cancel_futures=True)
-
-
-def _run_dask(plan: SweepPlan, todo: list[int], address: str, workers: int) -> Iterable[tuple]:
-    """Chunks as tasks of a Dask distributed cluster (``"local"``: a new LocalCluster)."""
-    from distributed import Client, LocalCluster, as_completed
-
-    cluster = None
-    if address == "local":
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        client = Client(cluster)
-    else:
-        client = Client(address)
+    # The workers hold the reading end; this process alone holds the writing end, and never writes.
+    lifeline, keep = context.Pipe(duplex=False)
     try:
-        robot = client.scatter(plan.robot, broadcast=True)
-        futures = []
-        for chunk in todo:
-            args = _chunk_args(plan, chunk)
-            futures.append(client.submit(_evaluate_chunk, robot, *args[1:], key=f"wrenchset-chunk-{chunk}-"
-                                         f"{plan.fingerprint[:12]}", retries=2))
-        for fut in as_completed(futures):
-            yield fut.result()
-            fut.release()
+        while pending:
+            pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker,
+                                       initargs=(threads, lifeline))
+            futures = {}
+            try:
+                window = iter(list(pending))
+                # Keep a bounded number of chunks in flight, so memory follows the chunk size.
+                for chunk in window:
+                    futures[pool.submit(_evaluate_chunk, *_chunk_args(plan, chunk))] = chunk
+                    if len(futures) >= 2 * workers:
+                        break
+                while futures:
+                    done, _ = wait(futures, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        chunk = futures.pop(fut)
+                        result = fut.result()
+                        pending.remove(chunk)
+                        yield result
+                        nxt = next(window, None)
+                        if nxt is not None:
+                            futures[pool.submit(_evaluate_chunk, *_chunk_args(plan, nxt))] = nxt
+            except BrokenProcessPool:
+                pool.shutdown(wait=False, cancel_futures=True)
+                for chunk in futures.values():
+                    crashes[chunk] = crashes.get(chunk, 0) + 1
+                    if crashes[chunk] >= _CRASH_RETRIES:
+                        raise SweepError(f"chunk {chunk} (poses {plan.chunk_range(chunk)}) crashed its worker "
+                                         f"{crashes[chunk]} times; the chunks finished so far are stored, and "
+                                         "the same command resumes the sweep") from None
+                log.warning("a worker process died; restarting the pool for %d chunks", len(pending))
+                continue
+            except BaseException:
+                keep.close()  # every worker exits now
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
+            pool.shutdown(wait=True)
+    finally:
+        keep.close()
+        lifeline.close()
+
+
+@contextlib.contextmanager
+def _dask_client(address: str, workers: int):
+    """A Dask client of the scheduler at ``address``, or of a new LocalCluster of ``workers`` processes
+    (``"local"``), closed on leaving.
+
+    Raises
+    ------
+    SweepError
+        The scheduler cannot be reached (the message names the address and the cause).
+    """
+    from distributed import Client, LocalCluster
+
+    if address == "local":
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        try:
+            client = Client(cluster)
+        except BaseException:
+            cluster.close()
+            raise
+    else:
+        cluster = None
+        try:
+            client = Client(address)
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            cause = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:120]
+            raise SweepError(f"cannot reach a Dask scheduler at {address[:80]!r}: {cause}. Check the address "
+                             "(tcp://HOST:PORT) and that the scheduler runs there, or use 'local' to start a "
+                             "cluster on this machine") from None
+    try:
+        yield client
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _run_dask(plan: SweepPlan, todo: list[int], client) -> Iterable[tuple]:
+    """Chunks as tasks of a Dask distributed cluster, through ``client``."""
+    from distributed import as_completed
+
+    robot = client.scatter(plan.robot, broadcast=True)
+    futures = []
+    for chunk in todo:
+        args = _chunk_args(plan, chunk)
+        futures.append(client.submit(_evaluate_chunk, robot, *args[1:], key=f"wrenchset-chunk-{chunk}-"
+                                     f"{plan.fingerprint[:12]}", retries=2))
+    for fut in as_completed(futures):
+        yield fut.result()
+        fut.release()
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """While in it, SIGTERM raises KeyboardInterrupt as Ctrl-C does, so that a sweep stopped by
+    either keeps its finished chunks and stops its workers.  Only in the main thread (where Python
+    runs signal handlers) and when SIGTERM has its default action (a program's own handler is kept)."""
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt("SIGTERM")
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 # --------------------------------------------------------------------------- driver
@@ -293,71 +478,121 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, workers: int | None = None, d
               progress: Progress | None = None, gather: bool = True) -> SweepResult:
     """Run (or finish) a sweep into the report folder ``out``.
 
+    Chunks already stored there by an earlier run of the same sweep are checked
+    (the content hash the manifest recorded, the sweep's fingerprint and the pose
+    range the chunk carries, its columns) and kept; a chunk file that fails a
+    check is computed again, with a warning on this module's logger naming it and
+    why.  Chunk files in a folder without a manifest are never used.  While the
+    sweep runs in the main thread, SIGTERM stops it as Ctrl-C does: it raises
+    KeyboardInterrupt, with the finished chunks stored and the worker processes
+    ended.
+
     Parameters
     ----------
     plan
         From :func:`plan_sweep`.
     out
-        Report folder; the chunks go to ``out/sweep``.  Chunks already there
-        from an earlier run of the same sweep are kept and not recomputed.
+        Report folder; the chunks go to ``out/sweep``.
     workers : int, optional
         Local worker processes (default: one per core); 1 runs the chunks in
         this process.  With ``dask="local"``, the LocalCluster's workers.
     dask : str, optional
         Address of a Dask scheduler (``"tcp://host:8786"``) to run the chunks
-        on, or ``"local"`` to start a LocalCluster.
+        on, or ``"local"`` to start a LocalCluster.  It is reached before
+        anything else is done.
     progress : callable, optional
         Called as ``progress(done, total)`` [poses] when chunks are stored.
     gather : bool
         Read the stored chunks back into ``result.columns`` (memory grows
         with the number of poses); False leaves ``columns`` empty, so that a
-        sweep's memory is bounded by the chunk size.
+        sweep's memory is bounded by the chunk size.  Either way every chunk
+        is checked again, and the pose ids of all of them must be the sweep's,
+        each once.
 
     Raises
     ------
     SweepError
-        ``out`` holds another sweep, or a chunk keeps crashing its worker.
+        ``out`` holds another sweep, a chunk keeps crashing its worker, the
+        Dask scheduler cannot be reached, or a stored chunk changed while the
+        sweep ran.
     MissingDependencyError
         ``dask`` is given and the [dask] extra is not installed.
     """
     if dask is not None:
         check_extra("dask", "a sweep on Dask (run_sweep(dask=...))")
     t0 = time.perf_counter()
-    store = ChunkStore(Path(out) / "sweep")
-    _claim(store, plan)
-    reused = store.finished(plan.chunks)
-    todo = [c for c in range(plan.chunks) if c not in set(reused)]
-    done = sum(stop - start for start, stop in map(plan.chunk_range, reused))
-    if progress is not None:
-        progress(int(done), plan.total)
     workers = workers or os.cpu_count() or 1
-    if dask is not None:
-        stream = _run_dask(plan, todo, dask, max(1, workers))
-    elif workers > 1 and len(todo) > 1:
-        stream = _run_local_pool(plan, todo, min(workers, len(todo)))
-    else:
-        stream = _run_serial(plan, todo)
-    computed = []
-    for chunk, cols, seconds, compiled in stream:
-        store.write_chunk(chunk, cols, seconds, compiled)
-        computed.append(chunk)
-        done += len(cols["pose"])
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(_terminate_as_interrupt())
+        client = stack.enter_context(_dask_client(dask, max(1, workers))) if dask is not None else None
+        store = ChunkStore(Path(out) / "sweep")
+        hashes = _claim(store, plan)
+        reused = _reusable(store, plan, hashes)
+        todo = [c for c in range(plan.chunks) if c not in set(reused)]
+        done = sum(stop - start for start, stop in map(plan.chunk_range, reused))
         if progress is not None:
             progress(int(done), plan.total)
-    columns, seconds, compiled = _gather(store, plan.chunks, gather)
+        if client is not None:
+            stream = _run_dask(plan, todo, client)
+        elif workers > 1 and len(todo) > 1:
+            stream = _run_local_pool(plan, todo, min(workers, len(todo)))
+        else:
+            stream = _run_serial(plan, todo)
+        computed = []
+        with contextlib.closing(stream):
+            for chunk, cols, seconds, compiled in stream:
+                hashes[chunk] = store.write_chunk(chunk, cols, seconds, compiled, fingerprint=plan.fingerprint,
+                                                  first=plan.chunk_range(chunk)[0])
+                store.write_manifest(plan.manifest(hashes))
+                computed.append(chunk)
+                done += len(cols["pose"])
+                if progress is not None:
+                    progress(int(done), plan.total)
+        columns, seconds, compiled = _gather(store, plan, hashes, gather)
     return SweepResult(plan, columns, sorted(computed), reused, time.perf_counter() - t0, seconds, compiled)
 
 
-def _gather(store: ChunkStore, chunks: int, load: bool) -> tuple[dict[str, np.ndarray], float, float]:
-    """The stored columns (when ``load``), and the chunks' compute and compile seconds summed."""
-    parts, seconds, compiled = [], 0.0, 0.0
-    for c in range(chunks):
-        s, k = store.read_chunk_times(c)
-        seconds += s
-        compiled += k
+def _gather(store: ChunkStore, plan: SweepPlan, hashes: dict[int, str], load: bool
+            ) -> tuple[dict[str, np.ndarray], float, float]:
+    """The stored columns (when ``load``), and the chunks' compute and compile seconds summed.
+
+    Every chunk is checked again (:func:`_verified_chunk`), and the pose ids of all of them
+    (:func:`_check_pose_ids`).
+    """
+    parts, ids, seconds, compiled = [], [], 0.0, 0.0
+    for c in range(plan.chunks):
+        try:
+            stored = _verified_chunk(store, plan, c, hashes)
+        except (BadChunk, FileNotFoundError) as exc:
+            why = "is gone" if isinstance(exc, FileNotFoundError) else f"changed: {exc}"
+            raise SweepError(f"{store.chunk_path(c)}: chunk {c} {why}, after this run checked or stored it (is "
+                             "another process writing to this folder?); run the same command again to "
+                             "compute it anew") from None
+        seconds += stored.seconds
+        compiled += stored.compile_seconds
+        ids.append(stored.columns["pose"])
         if load:
-            parts.append(store.read_chunk(c)[0])
+            parts.append(stored.columns)
+    _check_pose_ids(np.concatenate(ids), plan.total, store)
     if not parts:
         return {}, seconds, compiled
     keys = list(parts[0])
     return {k: np.concatenate([p[k] for p in parts]) for k in keys}, seconds, compiled
+
+
+def _check_pose_ids(ids: np.ndarray, total: int, store: ChunkStore) -> None:
+    """Raise unless ``ids`` holds every pose id ``0`` to ``total - 1`` once (a guard against a bug of the
+    sweep: each chunk's ids were checked before)."""
+    ids = np.asarray(ids, dtype=np.int64)
+    inside = (ids >= 0) & (ids < total)
+    counts = np.bincount(ids[inside], minlength=total)
+    problems = []
+    for what, bad in (("missing", np.flatnonzero(counts == 0)), ("repeated", np.flatnonzero(counts > 1)),
+                      (f"outside 0 to {total - 1}", ids[~inside])):
+        if bad.size:
+            shown = ", ".join(map(str, bad[:5])) + (", ..." if bad.size > 5 else "")
+            problems.append(f"{bad.size} {what} ({shown})")
+    if problems:
+        raise SweepError(f"{store.folder}: the gathered table is not the sweep's {total} poses once each: pose ids "
+                         f"{'; '.join(problems)}. This is a bug of wrenchset; delete {store.folder} and run "
+                         "again")

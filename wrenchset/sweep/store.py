@@ -2,32 +2,45 @@
 
 Layout, under the report folder::
 
-    sweep/manifest.json        fingerprint, robot file, settings, chunk plan
+    sweep/manifest.json        fingerprint, robot file, settings, code version, chunk plan,
+                               and the SHA-256 of every chunk file stored
     sweep/chunk-000000.npz     the columns of chunk 0, written when it finished, with
-                               its compute time and the compilation within it
+                               its compute time, the compilation within it, the
+                               sweep's fingerprint and its pose range
 
 Every file is written to a temporary name in the same folder and moved into
 place with :func:`os.replace`, which is atomic: after a crash or a kill a
 chunk file is either complete or absent, never half written.
+
+A chunk describes itself (the fingerprint of the sweep it belongs to and the
+poses it holds) and the manifest holds its content hash, recorded when it was
+stored: :meth:`ChunkStore.read_chunk` gives back a chunk only when its bytes
+are the ones recorded and it says it is the chunk asked for, and raises
+:class:`BadChunk`, saying why, otherwise.
 """
 
 from __future__ import annotations
 
+import hashlib
+import io
 import json
 import os
+import re
 import tempfile
-import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..exceptions import SweepError
 
-__all__ = ["ChunkStore", "atomic_write_bytes"]
+__all__ = ["BadChunk", "ChunkStore", "StoredChunk", "atomic_write_bytes"]
 
-#: keys of a chunk file that hold its times, not columns
+#: keys of a chunk file that describe it, not columns
 _SECONDS, _COMPILE_SECONDS = "__seconds__", "__compile_seconds__"
-_TIMES = (_SECONDS, _COMPILE_SECONDS)
+_FINGERPRINT, _FIRST, _STOP = "__fingerprint__", "__first__", "__stop__"
+_META = (_SECONDS, _COMPILE_SECONDS, _FINGERPRINT, _FIRST, _STOP)
+_CHUNK_NAME = re.compile(r"chunk-\d{6}\.npz")
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -44,6 +57,29 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+class BadChunk(SweepError):
+    """A stored chunk file that is not the chunk asked for; the message says why, in a few words."""
+
+
+@dataclass(frozen=True, eq=False)
+class StoredChunk:
+    """A chunk read back from the store.
+
+    Attributes
+    ----------
+    columns : dict of str to ndarray
+        Its per-pose columns.
+    seconds : float
+        [s] time its evaluation took, compilation included.
+    compile_seconds : float
+        [s] of which compiling wrenchset's kernels.
+    """
+
+    columns: dict[str, np.ndarray]
+    seconds: float
+    compile_seconds: float
 
 
 class ChunkStore:
@@ -66,14 +102,24 @@ class ChunkStore:
         return self.folder / self.MANIFEST
 
     def read_manifest(self) -> dict | None:
-        """The stored manifest, or None when the folder holds no sweep."""
+        """The stored manifest, or None when the folder holds none.
+
+        Raises
+        ------
+        SweepError
+            The manifest is not a JSON object.
+        """
         try:
-            return json.loads(self.manifest_path.read_text(encoding="utf-8"))
+            manifest = json.loads(self.manifest_path.read_text(encoding="utf-8"))
         except FileNotFoundError:
             return None
         except (OSError, ValueError) as exc:
-            raise SweepError(f"{self.manifest_path}: cannot read the sweep manifest ({exc}); "
+            raise SweepError(f"{self.manifest_path}: cannot read the sweep manifest ({str(exc)[:80]}); "
                              f"delete {self.folder} to start the sweep again") from None
+        if not isinstance(manifest, dict):
+            raise SweepError(f"{self.manifest_path}: the sweep manifest is a JSON {type(manifest).__name__}, "
+                             f"not an object; delete {self.folder} to start the sweep again")
+        return manifest
 
     def write_manifest(self, manifest: dict) -> None:
         self.folder.mkdir(parents=True, exist_ok=True)
@@ -83,58 +129,93 @@ class ChunkStore:
     def chunk_path(self, chunk: int) -> Path:
         return self.folder / f"chunk-{chunk:06d}.npz"
 
-    def finished(self, chunks: int) -> list[int]:
-        """Ids among ``range(chunks)`` whose file is present and readable."""
-        return [c for c in range(chunks) if self._readable(self.chunk_path(c))]
+    def chunk_files(self) -> list[Path]:
+        """The chunk files in the folder (``chunk-NNNNNN.npz``), sorted."""
+        if not self.folder.is_dir():
+            return []
+        return sorted(p for p in self.folder.iterdir() if _CHUNK_NAME.fullmatch(p.name))
 
-    @staticmethod
-    def _readable(path: Path) -> bool:
-        if not path.is_file():
-            return False
-        try:
-            with zipfile.ZipFile(path) as z:
-                return z.testzip() is None
-        except (OSError, zipfile.BadZipFile):
-            return False
+    def discard_chunks(self) -> int:
+        """Delete every chunk file of the folder; returns how many there were."""
+        files = self.chunk_files()
+        for path in files:
+            path.unlink(missing_ok=True)
+        return len(files)
 
     def write_chunk(self, chunk: int, columns: dict[str, np.ndarray], seconds: float,
-                    compile_seconds: float = 0.0) -> Path:
-        """Store a finished chunk atomically.
+                    compile_seconds: float = 0.0, *, fingerprint: str, first: int) -> str:
+        """Store a finished chunk atomically; returns the SHA-256 (hex) of its file, for the manifest.
 
         Parameters
         ----------
         chunk
             Chunk id.
         columns
-            Its per-pose columns.
+            Its per-pose columns; ``columns["pose"]`` holds the P poses' ids.
         seconds
             [s] time the chunk's evaluation took, compilation included.
         compile_seconds
             [s] of which compiling wrenchset's kernels.
+        fingerprint
+            The sweep's fingerprint (:func:`wrenchset.sweep.fingerprint`).
+        first
+            Id of its first pose: it holds the poses ``first`` to ``first + P - 1``.
         """
-        import io
-
         buffer = io.BytesIO()
-        np.savez(buffer, **{_SECONDS: np.float64(seconds), _COMPILE_SECONDS: np.float64(compile_seconds)},
-                 **columns)
-        path = self.chunk_path(chunk)
-        atomic_write_bytes(path, buffer.getvalue())
-        return path
+        np.savez(buffer, **{_SECONDS: np.float64(seconds), _COMPILE_SECONDS: np.float64(compile_seconds),
+                            _FINGERPRINT: np.str_(fingerprint), _FIRST: np.int64(first),
+                            _STOP: np.int64(first + len(columns["pose"]))}, **columns)
+        data = buffer.getvalue()
+        atomic_write_bytes(self.chunk_path(chunk), data)
+        return hashlib.sha256(data).hexdigest()
 
-    def read_chunk(self, chunk: int) -> tuple[dict[str, np.ndarray], float]:
-        """The columns of a stored chunk and its compute time [s]."""
-        with np.load(self.chunk_path(chunk), allow_pickle=False) as data:
-            columns = {k: data[k] for k in data.files if k not in _TIMES}
-            seconds = float(data[_SECONDS])
-        return columns, seconds
+    def read_chunk(self, chunk: int, *, sha256: str | None, fingerprint: str, first: int, stop: int
+                   ) -> StoredChunk:
+        """A stored chunk, when it is the one asked for.
 
-    def read_chunk_times(self, chunk: int) -> tuple[float, float]:
-        """[s] a stored chunk's compute time and the compilation within it.
+        Parameters
+        ----------
+        chunk
+            Chunk id.
+        sha256
+            The content hash the manifest recorded for it (None: none recorded).
+        fingerprint
+            The sweep's fingerprint, which the chunk must carry.
+        first, stop
+            The pose range it must say it holds: ``first`` to ``stop - 1``.
 
-        Only the two numbers are read, not the columns.  A chunk stored
-        before compilation was recorded counts none.
+        Raises
+        ------
+        FileNotFoundError
+            No file of that chunk.
+        BadChunk
+            Its hash is not recorded or not its bytes', it cannot be read, it says it belongs to
+            another sweep or holds other poses, or its times are not times.
         """
-        with np.load(self.chunk_path(chunk), allow_pickle=False) as data:
-            seconds = float(data[_SECONDS])
-            compiled = float(data[_COMPILE_SECONDS]) if _COMPILE_SECONDS in data.files else 0.0
-        return seconds, compiled
+        data = self.chunk_path(chunk).read_bytes()
+        if sha256 is None:
+            raise BadChunk("not recorded in the manifest (stored after the manifest's last update, or put there)")
+        if hashlib.sha256(data).hexdigest() != sha256:
+            raise BadChunk("its content differs from what was stored (SHA-256 not the manifest's)")
+        try:
+            with np.load(io.BytesIO(data), allow_pickle=False) as npz:
+                meta = {k: npz[k] for k in _META if k in npz.files}
+                columns = {k: npz[k] for k in npz.files if k not in _META}
+        except Exception as exc:  # noqa: BLE001 - whatever a damaged archive raises, it is recomputed
+            raise BadChunk(f"cannot be read as a chunk file ({type(exc).__name__}: {str(exc)[:60]})") from None
+        missing = [k for k in _META if k not in meta]
+        if missing:
+            raise BadChunk(f"does not say {', '.join(missing)} (stored by an earlier version)")
+        if meta[_FINGERPRINT].shape != () or str(meta[_FINGERPRINT]) != fingerprint:
+            raise BadChunk(f"belongs to another sweep (fingerprint {str(meta[_FINGERPRINT])[:12]}..., "
+                           f"this sweep's is {fingerprint[:12]}...)")
+        try:
+            held = (int(meta[_FIRST]), int(meta[_STOP]))
+            times = float(meta[_SECONDS]), float(meta[_COMPILE_SECONDS])
+        except (TypeError, ValueError):
+            raise BadChunk("its pose range or times are not numbers") from None
+        if held != (first, stop):
+            raise BadChunk(f"holds the poses {held[0]} to {held[1] - 1}, not {first} to {stop - 1}")
+        if not all(np.isfinite(t) and t >= 0 for t in times) or times[1] > times[0]:
+            raise BadChunk(f"its times are not times: {times[0]:.3g} s, of which {times[1]:.3g} s compiling")
+        return StoredChunk(columns, *times)
