@@ -32,13 +32,12 @@ import functools
 import logging
 import math
 import multiprocessing
+import multiprocessing.connection
 import os
 import re
 import signal
 import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable
@@ -67,6 +66,8 @@ _CRASH_RETRIES = 3
 _WATCH_SECONDS = 1.0
 #: exit status of a local worker that ends because the sweep's process stopped or died
 _ORPHANED_EXIT = 75
+#: [s] how long the sweep's process waits for a worker to end before it kills it
+_JOIN_SECONDS = 5.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -298,11 +299,17 @@ def _reusable(store: ChunkStore, plan: SweepPlan, hashes: dict[int, str]) -> lis
 
 
 # --------------------------------------------------------------------------- chunk work
+def compile_seconds() -> float:
+    """[s] spent compiling wrenchset's kernels in this process so far (:func:`wrenchset._jit.compile_seconds`)."""
+    from .._jit import compile_seconds as seconds  # here, not at the top: this module declares no kernel
+
+    return seconds()
+
+
 def _evaluate_chunk(robot: Robot, chunk: int, position: np.ndarray, rpy: np.ndarray, start: int, total: int,
                     samples: int):
     """The task a worker runs: evaluate one chunk; return its columns, its time [s]
     and the part of it spent compiling kernels [s]."""
-    from .._jit import compile_seconds  # here, not at the top: this module declares no kernel (see _jit)
     from ..poses import Poses
 
     c0, t0 = compile_seconds(), time.perf_counter()
@@ -321,9 +328,13 @@ def _chunk_args(plan: SweepPlan, chunk: int) -> tuple:
 
 
 def _init_worker(threads: int, lifeline) -> None:
-    """Set up a local worker process: its share of the cores, and its watch on the sweep's process."""
+    """Set up a local worker process: its share of the cores, and its watch on the sweep's process.
+
+    Ctrl-C reaches the workers too (a terminal signals the whole process group): they ignore it,
+    and end when the sweep's process, which handles it, closes their lifeline."""
     from ..parallel import set_threads
 
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     set_threads(threads)
     threading.Thread(target=_exit_with_driver, args=(lifeline, os.getppid()), name="wrenchset-lifeline",
                      daemon=True).start()
@@ -331,7 +342,7 @@ def _init_worker(threads: int, lifeline) -> None:
 
 def _exit_with_driver(lifeline, parent: int) -> None:
     """In a worker: end the process as soon as the process that runs the sweep closes its end of the
-    ``lifeline`` pipe (it does when it stops early) or dies (the system closes it then; a SIGKILL too),
+    ``lifeline`` pipe (it does when it stops) or dies (the system closes it then; a SIGKILL too),
     or when the worker's parent process changes (then it died, whatever holds the pipe)."""
     try:
         while True:
@@ -344,61 +355,118 @@ def _exit_with_driver(lifeline, parent: int) -> None:
     os._exit(_ORPHANED_EXIT)
 
 
+def _worker_main(conn, lifeline, threads: int) -> None:
+    """A local worker process: evaluate the chunks that come on ``conn`` and send back each one's
+    ``(True, result)``, or ``(False, exception)``, until ``conn`` is closed."""
+    _init_worker(threads, lifeline)
+    while True:
+        try:
+            args = conn.recv()
+        except (EOFError, OSError):
+            return
+        try:
+            reply = (True, _evaluate_chunk(*args))
+        except Exception as exc:  # noqa: BLE001 - the driver raises it
+            reply = (False, exc)
+        try:
+            conn.send(reply)
+        except (EOFError, OSError):
+            return
+        except Exception as exc:  # noqa: BLE001 - pickling fails before anything is written
+            conn.send((False, SweepError(f"a worker cannot send back its chunk: {_first_line(exc)}")))
+
+
 def _run_serial(plan: SweepPlan, todo: list[int]) -> Iterable[tuple]:
     for chunk in todo:
         yield _evaluate_chunk(*_chunk_args(plan, chunk))
 
 
+@dataclass(eq=False)
+class _LocalWorker:
+    """A local worker process, the driver's end of its pipe, and the chunk it evaluates (None: idle)."""
+
+    process: multiprocessing.process.BaseProcess
+    conn: multiprocessing.connection.Connection
+    chunk: int | None = None
+
+
 def _run_local_pool(plan: SweepPlan, todo: list[int], workers: int) -> Iterable[tuple]:
-    """Chunks on ``workers`` local processes; a pool broken by a crashed worker
-    is replaced and its unfinished chunks submitted again.  When the sweep stops
-    early (an exception, Ctrl-C, SIGTERM, the generator closed) the workers exit
-    at once, chunks in progress or not; when this process dies, they exit too."""
+    """Chunks on ``workers`` local processes, one chunk at a time each; a worker that dies is replaced
+    and its chunk computed again.
+
+    Each worker has a pipe of its own to this process, so that one dying, even while it sends,
+    leaves nothing half read.  Whenever the sweep stops (done, an exception, Ctrl-C, SIGTERM, the
+    generator closed) the workers end at once, chunks in progress or not, and this process waits
+    for them; should this process die, they end by themselves (:func:`_exit_with_driver`).
+    """
     threads = max(1, (os.cpu_count() or 1) // workers)
     pending = list(todo)
     crashes: dict[int, int] = {}
     context = multiprocessing.get_context("spawn")  # numba's thread pools do not survive fork
     # The workers hold the reading end; this process alone holds the writing end, and never writes.
     lifeline, keep = context.Pipe(duplex=False)
-    try:
-        while pending:
-            pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker,
-                                       initargs=(threads, lifeline))
-            futures = {}
+    pool: list[_LocalWorker] = []
+
+    def start() -> _LocalWorker:
+        ours, theirs = context.Pipe()
+        process = context.Process(target=_worker_main, args=(theirs, lifeline, threads),
+                                  name="wrenchset-sweep-worker", daemon=True)
+        process.start()
+        theirs.close()
+        worker = _LocalWorker(process, ours)
+        pool.append(worker)
+        return worker
+
+    def hand_out(worker: _LocalWorker) -> None:
+        if pending:
+            worker.chunk = pending.pop(0)
             try:
-                window = iter(list(pending))
-                # Keep a bounded number of chunks in flight, so memory follows the chunk size.
-                for chunk in window:
-                    futures[pool.submit(_evaluate_chunk, *_chunk_args(plan, chunk))] = chunk
-                    if len(futures) >= 2 * workers:
-                        break
-                while futures:
-                    done, _ = wait(futures, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        chunk = futures.pop(fut)
-                        result = fut.result()
-                        pending.remove(chunk)
-                        yield result
-                        nxt = next(window, None)
-                        if nxt is not None:
-                            futures[pool.submit(_evaluate_chunk, *_chunk_args(plan, nxt))] = nxt
-            except BrokenProcessPool:
-                pool.shutdown(wait=False, cancel_futures=True)
-                for chunk in futures.values():
+                worker.conn.send(_chunk_args(plan, worker.chunk))
+            except (BrokenPipeError, ConnectionResetError):
+                pass  # it died: found below, with its chunk
+
+    try:
+        for _ in range(workers):
+            hand_out(start())
+        while True:
+            busy = [w for w in pool if w.chunk is not None]
+            if not busy:
+                break
+            ready = set(multiprocessing.connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+            for worker in busy:
+                if worker.conn not in ready and worker.process.sentinel not in ready:
+                    continue
+                try:
+                    ok, result = worker.conn.recv()  # what it sent before it died is still read
+                except (EOFError, OSError):
+                    chunk = worker.chunk
+                    worker.process.join()
+                    worker.conn.close()
+                    pool.remove(worker)
                     crashes[chunk] = crashes.get(chunk, 0) + 1
                     if crashes[chunk] >= _CRASH_RETRIES:
                         raise SweepError(f"chunk {chunk} (poses {plan.chunk_range(chunk)}) crashed its worker "
                                          f"{crashes[chunk]} times; the chunks finished so far are stored, and "
                                          "the same command resumes the sweep") from None
-                log.warning("a worker process died; restarting the pool for %d chunks", len(pending))
-                continue
-            except BaseException:
-                keep.close()  # every worker exits now
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-            pool.shutdown(wait=True)
+                    log.warning("a worker process died (exit status %s) on chunk %d; starting another, which "
+                                "computes it again", worker.process.exitcode, chunk)
+                    pending.insert(0, chunk)
+                    hand_out(start())
+                    continue
+                if not ok:
+                    raise result
+                worker.chunk = None
+                yield result
+                hand_out(worker)
     finally:
-        keep.close()
+        keep.close()  # every worker ends now, idle or not
+        for worker in pool:
+            worker.conn.close()
+        for worker in pool:
+            worker.process.join(_JOIN_SECONDS)
+            if worker.process.exitcode is None:  # pragma: no cover - it ends at its closed lifeline
+                worker.process.kill()
+                worker.process.join()
         lifeline.close()
 
 
@@ -426,7 +494,12 @@ def _dask_client(address: str, workers: int):
         try:
             client = Client(address)
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
-            cause = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:120]
+            cause = _first_line(exc)
+            root = exc
+            while root.__cause__ is not None or root.__context__ is not None:
+                root = root.__cause__ or root.__context__
+            if root is not exc and str(root).strip():
+                cause += f" ({type(root).__name__}: {_first_line(root)})"
             raise SweepError(f"cannot reach a Dask scheduler at {address[:80]!r}: {cause}. Check the address "
                              "(tcp://HOST:PORT) and that the scheduler runs there, or use 'local' to start a "
                              "cluster on this machine") from None
@@ -436,6 +509,11 @@ def _dask_client(address: str, workers: int):
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _first_line(exc: BaseException) -> str:
+    """The first line of an exception's message, cut to 100 characters (its type's name when it has none)."""
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0][:100]
 
 
 def _run_dask(plan: SweepPlan, todo: list[int], client) -> Iterable[tuple]:
@@ -453,24 +531,45 @@ def _run_dask(plan: SweepPlan, todo: list[int], client) -> Iterable[tuple]:
         fut.release()
 
 
-@contextlib.contextmanager
-def _terminate_as_interrupt():
-    """While in it, SIGTERM raises KeyboardInterrupt as Ctrl-C does, so that a sweep stopped by
-    either keeps its finished chunks and stops its workers.  Only in the main thread (where Python
-    runs signal handlers) and when SIGTERM has its default action (a program's own handler is kept)."""
-    if threading.current_thread() is not threading.main_thread() \
-            or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
-        yield
-        return
+class _Interrupts:
+    """While in it, SIGTERM raises KeyboardInterrupt as Ctrl-C (SIGINT) does, so that a sweep stopped
+    by either keeps its finished chunks and ends its workers; inside :meth:`deferred` both wait until
+    its end, so that a chunk is never stored without its hash recorded.  Only in the main thread
+    (where Python runs signal handlers), and only for a signal at its default action (SIGINT at
+    Python's): a program's own handlers are kept."""
 
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt("SIGTERM")
+    def __init__(self) -> None:
+        self._previous: dict[int, object] = {}
+        self._deferring = 0
+        self._pending: int | None = None
 
-    previous = signal.signal(signal.SIGTERM, interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    def __enter__(self) -> "_Interrupts":
+        if threading.current_thread() is threading.main_thread():
+            for signum, default in ((signal.SIGTERM, signal.SIG_DFL), (signal.SIGINT, signal.default_int_handler)):
+                if signal.getsignal(signum) is default:
+                    self._previous[signum] = signal.signal(signum, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+    def _handle(self, signum: int, frame) -> None:
+        if self._deferring:
+            self._pending = signum
+            return
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    @contextlib.contextmanager
+    def deferred(self):
+        self._deferring += 1
+        try:
+            yield
+        finally:
+            self._deferring -= 1
+        if self._pending is not None and not self._deferring:
+            signum, self._pending = self._pending, None
+            raise KeyboardInterrupt(signal.Signals(signum).name)
 
 
 # --------------------------------------------------------------------------- driver
@@ -523,7 +622,7 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, workers: int | None = None, d
     t0 = time.perf_counter()
     workers = workers or os.cpu_count() or 1
     with contextlib.ExitStack() as stack:
-        stack.enter_context(_terminate_as_interrupt())
+        interrupts = stack.enter_context(_Interrupts())
         client = stack.enter_context(_dask_client(dask, max(1, workers))) if dask is not None else None
         store = ChunkStore(Path(out) / "sweep")
         hashes = _claim(store, plan)
@@ -541,9 +640,10 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, workers: int | None = None, d
         computed = []
         with contextlib.closing(stream):
             for chunk, cols, seconds, compiled in stream:
-                hashes[chunk] = store.write_chunk(chunk, cols, seconds, compiled, fingerprint=plan.fingerprint,
-                                                  first=plan.chunk_range(chunk)[0])
-                store.write_manifest(plan.manifest(hashes))
+                with interrupts.deferred():  # the chunk and its hash in the manifest, or neither
+                    hashes[chunk] = store.write_chunk(chunk, cols, seconds, compiled,
+                                                      fingerprint=plan.fingerprint, first=plan.chunk_range(chunk)[0])
+                    store.write_manifest(plan.manifest(hashes))
                 computed.append(chunk)
                 done += len(cols["pose"])
                 if progress is not None:
