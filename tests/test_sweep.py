@@ -177,6 +177,11 @@ def test_store_is_atomic_and_reads_back_only_the_chunk_asked_for(tmp_path):
             store.read_chunk(0, **asked)
     with pytest.raises(FileNotFoundError):
         store.read_chunk(1, sha256=digest, fingerprint=fp, first=5, stop=8)
+    seen = []  # the hash is handed over (for the manifest) before the file is there
+    store.write_chunk(2, cols, 1.0, fingerprint=fp, first=5,
+                      record=lambda h: seen.append((h, store.chunk_path(2).exists())))
+    assert seen == [(hashlib.sha256(store.chunk_path(2).read_bytes()).hexdigest(), False)]
+    store.chunk_path(2).unlink()
     torn = store.chunk_path(0).read_bytes()[:100]
     store.chunk_path(1).write_bytes(torn)
     with pytest.raises(BadChunk, match="cannot be read as a chunk file"):

@@ -102,8 +102,8 @@ def check_columns(columns: dict[str, np.ndarray], m: int, first: int, stop: int)
     """What is wrong with ``columns`` as the columns of the poses ``first`` to ``stop - 1`` of a sweep of a
     robot of ``m`` cables (:func:`column_kinds`), in a few words; None when nothing is.
 
-    The ``pose`` column must be ``first, ..., stop - 1``; every column an array (stop - first,) of its
-    kind's dtype, without NaN unless its kind allows it.
+    Every column must be an array (stop - first,) of its kind's dtype, the coordinates finite, the
+    statuses known ones, and the ``pose`` column ``first, ..., stop - 1``.
     """
     kinds = column_kinds(m)
     missing = [k for k in kinds if k not in columns]

@@ -640,10 +640,13 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, workers: int | None = None, d
         computed = []
         with contextlib.closing(stream):
             for chunk, cols, seconds, compiled in stream:
-                with interrupts.deferred():  # the chunk and its hash in the manifest, or neither
-                    hashes[chunk] = store.write_chunk(chunk, cols, seconds, compiled,
-                                                      fingerprint=plan.fingerprint, first=plan.chunk_range(chunk)[0])
+                def record(digest: str, chunk: int = chunk) -> None:
+                    hashes[chunk] = digest
                     store.write_manifest(plan.manifest(hashes))
+
+                with interrupts.deferred():  # the chunk and its hash in the manifest, or neither
+                    store.write_chunk(chunk, cols, seconds, compiled, fingerprint=plan.fingerprint,
+                                      first=plan.chunk_range(chunk)[0], record=record)
                 computed.append(chunk)
                 done += len(cols["pose"])
                 if progress is not None:

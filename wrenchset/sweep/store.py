@@ -29,6 +29,7 @@ import re
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -143,7 +144,8 @@ class ChunkStore:
         return len(files)
 
     def write_chunk(self, chunk: int, columns: dict[str, np.ndarray], seconds: float,
-                    compile_seconds: float = 0.0, *, fingerprint: str, first: int) -> str:
+                    compile_seconds: float = 0.0, *, fingerprint: str, first: int,
+                    record: Callable[[str], None] | None = None) -> str:
         """Store a finished chunk atomically; returns the SHA-256 (hex) of its file, for the manifest.
 
         Parameters
@@ -160,14 +162,21 @@ class ChunkStore:
             The sweep's fingerprint (:func:`wrenchset.sweep.fingerprint`).
         first
             Id of its first pose: it holds the poses ``first`` to ``first + P - 1``.
+        record : callable, optional
+            Called as ``record(sha256)`` before the file is written (to put the hash in the
+            manifest): after a kill in between, the chunk's file is absent, or an older one
+            whose hash is another, never there with its hash unrecorded.
         """
         buffer = io.BytesIO()
         np.savez(buffer, **{_SECONDS: np.float64(seconds), _COMPILE_SECONDS: np.float64(compile_seconds),
                             _FINGERPRINT: np.str_(fingerprint), _FIRST: np.int64(first),
                             _STOP: np.int64(first + len(columns["pose"]))}, **columns)
         data = buffer.getvalue()
+        digest = hashlib.sha256(data).hexdigest()
+        if record is not None:
+            record(digest)
         atomic_write_bytes(self.chunk_path(chunk), data)
-        return hashlib.sha256(data).hexdigest()
+        return digest
 
     def read_chunk(self, chunk: int, *, sha256: str | None, fingerprint: str, first: int, stop: int
                    ) -> StoredChunk:
