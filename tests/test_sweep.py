@@ -186,6 +186,10 @@ def test_store_is_atomic_and_reads_back_only_the_chunk_asked_for(tmp_path):
     store.chunk_path(1).write_bytes(torn)
     with pytest.raises(BadChunk, match="cannot be read as a chunk file"):
         store.read_chunk(1, sha256=hashlib.sha256(torn).hexdigest(), fingerprint=fp, first=5, stop=8)
+    store.chunk_path(2).mkdir()
+    with pytest.raises(BadChunk, match="cannot be read \\(Is a directory\\)"):
+        store.read_chunk(2, sha256=digest, fingerprint=fp, first=5, stop=8)
+    store.chunk_path(2).rmdir()
     assert [p.name for p in store.chunk_files()] == ["chunk-000000.npz", "chunk-000001.npz"]
     (store.folder / "notes.txt").write_text("kept")
     assert store.discard_chunks() == 2 and [p.name for p in store.folder.iterdir()] == ["notes.txt"]

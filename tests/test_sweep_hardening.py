@@ -290,7 +290,9 @@ def test_a_manifest_of_an_earlier_version_is_not_trusted(heavy, tmp_path, caplog
     again = run_sweep(plan, out, workers=1)
     assert again.computed == list(range(plan.chunks))
     assert_same_columns(fresh.columns, again.columns)
-    assert f"({old['wrenchset'] and 'wrenchset ' + old['wrenchset']}; this is {code_version()})" in notices(caplog)[0]
+    assert notices(caplog) == [f"{store.folder}: the 5 stored chunk(s) were computed by another version of the "
+                               f"evaluation (wrenchset {__version__}; this is {code_version()}): not used (deleted); "
+                               "computing every chunk"]
 
 
 def test_the_code_version_hashes_the_evaluation_sources():
@@ -341,9 +343,10 @@ def test_the_gather_refuses_a_repeated_or_missing_pose_id(heavy, tmp_path, monke
 
     monkeypatch.setattr(run_module, "_verified_chunk", lenient)
     for gather in (True, False):
-        with pytest.raises(SweepError, match=r"the gathered table is not the sweep's 81 poses once each: pose ids "
-                                             r"20 missing \(0, 1, 2, 3, 4, \.\.\.\); 20 repeated \(20, 21, 22, 23, "
-                                             r"24, \.\.\.\)\. This is a bug of wrenchset; delete .*sweep and run again"):
+        with pytest.raises(SweepError, match=r"the gathered table is not the sweep's 81 poses once each: pose "
+                                             r"ids 20 missing \(0, 1, 2, 3, 4, \.\.\.\); 20 repeated \(20, 21, "
+                                             r"22, 23, 24, \.\.\.\)\. This is a bug of wrenchset; delete .*sweep "
+                                             "and run again"):
             run_sweep(plan, out, workers=1, gather=gather)
 
 
@@ -442,7 +445,8 @@ def _alive(pids: list[int]) -> list[int]:
 
 
 #: the planar robot, 35,301 poses in 354 chunks: a sweep long enough to be stopped in the middle
-LONG = [PLANAR, "--resolution", "41", "--orientations", "pitch=-10:10:21", "--chunk-size", "100", "--elastic-samples", "0"]
+LONG = [PLANAR, "--resolution", "41", "--orientations", "pitch=-10:10:21", "--chunk-size", "100",
+        "--elastic-samples", "0"]
 def _start_report(tmp_path: Path, sweep: list, stored: int) -> tuple[subprocess.Popen, Path, list[int]]:
     """``wrenchset report`` of ``sweep`` on two workers, once it stored ``stored`` chunks; with the
     ids of its child processes (the workers and multiprocessing's resource tracker) at that moment."""

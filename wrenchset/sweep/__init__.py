@@ -1,5 +1,6 @@
 """Workspace sweeps: every pose of a lattice over the workspace region at every
-orientation of a set, evaluated chunk by chunk, stored atomically, resumable,
+orientation of a set, evaluated chunk by chunk, stored atomically, resumable (a stored
+chunk is reused only once verified to be the plan's),
 on local worker processes or a Dask cluster.
 
     >>> from wrenchset.sweep import SweepSettings, plan_sweep, run_sweep
@@ -10,18 +11,23 @@ on local worker processes or a Dask cluster.
 
 from __future__ import annotations
 
-from .evaluate import evaluate_poses, sample_mask
+from .evaluate import check_columns, column_kinds, evaluate_poses, sample_mask
 from .run import Progress, SweepPlan, SweepResult, plan_sweep, run_sweep, stored_settings
-from .settings import SweepSettings, fingerprint
-from .store import ChunkStore, atomic_write_bytes
+from .settings import SweepSettings, code_version, fingerprint
+from .store import BadChunk, ChunkStore, StoredChunk, atomic_write_bytes
 
 __all__ = [
+    "BadChunk",
     "ChunkStore",
     "Progress",
     "SweepPlan",
     "SweepResult",
     "SweepSettings",
+    "StoredChunk",
     "atomic_write_bytes",
+    "check_columns",
+    "code_version",
+    "column_kinds",
     "evaluate_poses",
     "fingerprint",
     "plan_sweep",

@@ -201,7 +201,12 @@ class ChunkStore:
             Its hash is not recorded or not its bytes', it cannot be read, it says it belongs to
             another sweep or holds other poses, or its times are not times.
         """
-        data = self.chunk_path(chunk).read_bytes()
+        try:
+            data = self.chunk_path(chunk).read_bytes()
+        except FileNotFoundError:
+            raise
+        except OSError as exc:
+            raise BadChunk(f"cannot be read ({exc.strerror or type(exc).__name__})") from None
         if sha256 is None:
             raise BadChunk("not recorded in the manifest (stored after the manifest's last update, or put there)")
         if hashlib.sha256(data).hexdigest() != sha256:
