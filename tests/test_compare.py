@@ -148,8 +148,10 @@ def test_height_outside_workspace(capsys, tmp_path):
 
 
 def test_bad_resolution(capsys, tmp_path):
-    err = run_error(capsys, "compare", CONFIG, "--resolution", "1", "--out", str(tmp_path))
-    assert "resolution" in err
+    with pytest.raises(SystemExit) as exc:  # an argparse error, before the robot file is read
+        main(["compare", CONFIG, "--resolution", "1", "--out", str(tmp_path)])
+    assert exc.value.code == 2
+    assert "--resolution: expected a whole number of at least 2, got 1" in capsys.readouterr().err
 
 
 def test_no_workspace(capsys, tmp_path, robocrane):

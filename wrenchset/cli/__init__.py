@@ -3,12 +3,16 @@
 One module per command in this package; each defines ``add_parser(subparsers)``
 which registers its sub-command and sets ``func(args) -> int`` on it.  Errors
 of the user's making (a bad robot file, bad poses) are printed as one line,
-``wrenchset: error: ...``, with exit status 2; never a traceback.
+``wrenchset: error: ...``, with exit status 2; never a traceback.  So are
+the errors of the environment (:class:`OSError`: no permission, a read-only
+file system, no space left; and running out of memory): :func:`main` is the
+one place that turns them into that line, naming the path and the cause.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import logging
 import os
@@ -16,7 +20,7 @@ import sys
 
 from ..exceptions import WrenchsetError
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "environment_error"]
 
 #: sub-command modules, in the order ``--help`` lists them.
 COMMANDS = ("check", "statics", "compare", "distribute", "aws", "report", "warmup")
@@ -76,6 +80,41 @@ def _show_compilations() -> None:
     jit.propagate = False
 
 
+#: what to do about an OSError, by errno.
+_HINTS = {
+    errno.ENOSPC: "free some disk space, or write elsewhere",
+    errno.EDQUOT: "free some of your disk quota, or write elsewhere",
+    errno.EROFS: "the file system is read-only: write elsewhere",
+    errno.EACCES: "check the permissions, or write elsewhere",
+    errno.EPERM: "check the permissions, or write elsewhere",
+    errno.ENOTDIR: "a part of the path is a file, not a folder",
+    errno.EISDIR: "give a file name, not a folder",
+    errno.ENOENT: "check the path",
+}
+
+
+def environment_error(exc: BaseException) -> str:
+    """The one line (without the ``wrenchset: error:`` prefix) that describes an
+    :class:`OSError` or a :class:`MemoryError`: the path, the cause, what to do."""
+    if isinstance(exc, MemoryError):
+        return ("out of memory; ask for less at once (a lower --resolution, fewer orientations or poses, "
+                "a smaller --chunk-size)")
+    if not isinstance(exc, OSError):
+        return _short(str(exc))
+    cause = exc.strerror or str(exc) or type(exc).__name__
+    where = exc.filename if exc.filename is not None else None
+    if exc.filename2 is not None:
+        where = f"{exc.filename} -> {exc.filename2}"
+    hint = _HINTS.get(exc.errno)
+    text = f"{where}: {cause}" if where is not None else cause
+    return _short(text + (f" ({hint})" if hint else ""))
+
+
+def _short(text: str, limit: int = 300) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``wrenchset`` command; returns the exit status."""
     parser = build_parser(_command_of(sys.argv[1:] if argv is None else argv))
@@ -98,6 +137,9 @@ def main(argv: list[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
+    except (OSError, MemoryError) as exc:
+        print(f"wrenchset: error: {environment_error(exc)}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

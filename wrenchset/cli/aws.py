@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._files import output_file
 from ..exceptions import EmptySetError, FlatSetError, ModelError
 from .statics import payload_kg
 
@@ -80,7 +81,9 @@ def run(args: argparse.Namespace) -> int:
         raise ModelError(f"{args.config}: {robot.name} has {robot.n} DOF ({robot.motion}): its available wrench "
                          f"set is 3-D and is meshed as it is; drop {flag}")
     if args.export is not None:
-        file_format(args.export)  # refuse a bad extension before computing
+        # refuse a bad extension, a missing or unwritable folder before computing
+        file_format(args.export)
+        output_file(args.export)
     aws = available_wrench_set(robot, args.position, args.rpy)
     required = required_wrench_set(robot, payload=args.payload)
     mesh, note = _view(aws, args)

@@ -5,9 +5,14 @@ section (Section VI of the paper), written as maps, a CSV and ``summary.json``."
 from __future__ import annotations
 
 import argparse
+import math
+import sys
 from pathlib import Path
 
+from .._files import check_folder, path_slug
 from .._optional import check_extra
+from ..exceptions import SweepError
+from .report import whole_number
 from .statics import payload_kg, require_square
 
 __all__ = ["add_parser", "run", "default_out"]
@@ -31,20 +36,34 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                     "the relative errors on maximal tension and cable length against the elastic catenary, "
                     "a per-pose CSV (poses.csv) and summary.json (errors as fractions).")
     p.add_argument("config", help="robot file (YAML) with a workspace region and the cables' axial_stiffness")
-    p.add_argument("--height", type=float, metavar="Z",
+    p.add_argument("--height", type=finite_number, metavar="Z",
                    help="height of the section [m] (default: the bottom of the workspace)")
     p.add_argument("--payload", type=payload_kg, metavar="KG",
                    help="payload at the centre of mass [kg] (default: the robot's minimal payload)")
-    p.add_argument("--resolution", type=int, default=41, metavar="N",
+    p.add_argument("--resolution", type=whole_number(2), default=41, metavar="N",
                    help="grid points along each axis of the section's bounding square (default 41)")
     p.add_argument("--out", metavar="DIR",
                    help="output folder (default: reports/<config name>/z<Z>_payload<KG>)")
+    p.add_argument("--yes", action="store_true",
+                   help="start even when the size estimate (memory, disk, time) is over the limits")
     p.set_defaults(func=run)
 
 
+def finite_number(text: str) -> float:
+    """argparse type: a finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text[:40]!r}")
+    return value
+
+
 def default_out(config: str, height: float, payload: float) -> Path:
-    """``reports/<config stem>/z<Z>_payload<KG>``, relative to the working folder."""
-    return Path("reports") / Path(config).stem / f"z{height:g}_payload{payload:g}"
+    """``reports/<config stem>/z<Z>_payload<KG>``, relative to the working folder (the stem made a
+    path slug, :func:`wrenchset._files.path_slug`)."""
+    return Path("reports") / path_slug(Path(config).stem, "robot") / f"z{height:g}_payload{payload:g}"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,10 +71,23 @@ def run(args: argparse.Namespace) -> int:
     from ..report.compare import compare_models, write_comparison
     from ..robot import load_robot
 
+    from ..sweep.estimate import check_limits, default_limits, estimate_comparison
+    from ..workspace import section_grid
+
     robot = load_robot(args.config)
     require_square(robot, args.config)
+    payload = robot.payload_min if args.payload is None else args.payload
+    height = section_grid(robot, args.height, 2).z  # refuses a missing workspace or a height outside it, now
+    out = Path(args.out) if args.out else default_out(args.config, height, payload)
+    estimate = estimate_comparison(robot, args.resolution)
+    over = check_limits(estimate, default_limits(out))
+    if over:
+        print(f"{robot.name}: {estimate.text()} -> {out}", file=sys.stderr)
+        if not args.yes:
+            raise SweepError(f"{args.config}: this comparison would take {'; '.join(over)}. Lower --resolution, "
+                             f"or pass --yes to start it anyway")
+    check_folder(out)  # made when the comparison is written
     comparison = compare_models(robot, args.height, args.payload, args.resolution)
-    out = Path(args.out) if args.out else default_out(args.config, comparison.grid.z, comparison.payload)
     write_comparison(comparison, out)
     summary = comparison.summary()
     print(f"{robot.name}: {summary['poses']} poses at z = {comparison.grid.z:g} m, payload {comparison.payload:g} kg, "

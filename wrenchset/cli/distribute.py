@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import os
 import sys
 from typing import TYPE_CHECKING
@@ -13,7 +12,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..distribution.objectives import OBJECTIVES
-from ._poses_args import add_pose_arguments, poses_from_args
+from ._output import JsonStream, stdout_errors
+from ._poses_args import add_pose_arguments, pose_chunks_from_args
 from .statics import payload_kg
 
 if TYPE_CHECKING:
@@ -44,7 +44,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="also require the validity criterion of Eq 13, tau_x >= rho g L")
     p.add_argument("--check", action="store_true",
                    help="check the distribution with the elastic catenary (residual wrench, tension error)")
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table (one line per pose)")
     p.set_defaults(func=run)
 
 
@@ -53,19 +53,26 @@ def run(args: argparse.Namespace) -> int:
     from ..robot import load_robot
 
     robot = load_robot(args.config)
-    poses = poses_from_args(args)
-    # A pose that fails gets its status; the floating-point warnings it raises on the way say no more.
-    # Some solver libraries print banners on the C side: keep them off the standard output (JSON).
-    with np.errstate(all="ignore"), _native_stdout_to_stderr():
-        result = distribute(robot, poses, payload=args.payload, wrench=args.wrench, objective=args.objective,
-                            solver=args.solver, validity=args.validity,
-                            check="elastic-catenary" if args.check else None)
     payload = robot.payload_min if args.payload is None else args.payload
-    if args.json:
-        json.dump(distribution_json(result, robot, payload, poses), sys.stdout, indent=2, allow_nan=False)
-        sys.stdout.write("\n")
-    else:
-        print(distribution_table(result, robot, payload, poses))
+    stream, start = None, 0
+    for poses in pose_chunks_from_args(args):
+        # A pose that fails gets its status; the floating-point warnings it raises on the way say no more.
+        # Some solver libraries print banners on the C side: keep them off the standard output (JSON).
+        with np.errstate(all="ignore"), _native_stdout_to_stderr():
+            result = distribute(robot, poses, payload=args.payload, wrench=args.wrench, objective=args.objective,
+                                solver=args.solver, validity=args.validity,
+                                check="elastic-catenary" if args.check else None)
+        with stdout_errors():
+            if args.json:
+                if stream is None:
+                    stream = JsonStream(sys.stdout, _json_head(result, robot, payload))
+                stream.write(_records(result, poses))
+            else:
+                print(distribution_table(result, robot, payload, poses, start=start, title=start == 0))
+        start += len(poses)
+    if stream is not None:
+        with stdout_errors():
+            stream.close()
     return 0
 
 
@@ -87,36 +94,49 @@ def _native_stdout_to_stderr():
         os.close(saved)
 
 
-def distribution_json(result: DistributionResult, robot: Robot, payload: float, poses) -> dict:
-    """The JSON document of ``wrenchset distribute --json``."""
+def _json_head(result: DistributionResult, robot: Robot, payload: float) -> dict:
+    return {"robot": robot.name, "objective": result.objective, "solver": result.solver, "payload": payload}
+
+
+def _records(result: DistributionResult, poses) -> list[dict]:
     records = result.to_records()
+    positions, rpys = poses.position.tolist(), poses.rpy.tolist()
     for p, rec in enumerate(records):
-        rec["position"] = poses.position[p].tolist()
-        rec["rpy"] = poses.rpy[p].tolist()
-    return {"robot": robot.name, "objective": result.objective, "solver": result.solver, "payload": payload,
-            "poses": records}
+        rec["position"] = positions[p]
+        rec["rpy"] = rpys[p]
+    return records
+
+
+def distribution_json(result: DistributionResult, robot: Robot, payload: float, poses) -> dict:
+    """The JSON document of ``wrenchset distribute --json`` (which writes it a chunk of poses at a time)."""
+    return {**_json_head(result, robot, payload), "poses": _records(result, poses)}
 
 
 _COLUMNS = (("tau_x", "tau_x [N]"), ("tau_z", "tau_z [N]"), ("tension_max", "T_max [N]"), ("length", "length [m]"),
             ("unstrained_length", "payout [m]"))
 
 
-def distribution_table(result: DistributionResult, robot: Robot, payload: float, poses) -> str:
-    """A readable table per pose: one line per cable."""
+def distribution_table(result: DistributionResult, robot: Robot, payload: float, poses, start: int = 0,
+                       title: bool = True) -> str:
+    """A readable table per pose: one line per cable.
+
+    ``start``: poses before these (numbered from ``start + 1``); ``title``:
+    begin with the line naming robot, objective, solver and payload.
+    """
     from ..distribution import DistributionStatus
 
     names = list(robot.cable_names)
     width = max(5, *(len(n) for n in names))
     cols = list(_COLUMNS) + ([("check_t", "T_max cat [N]")] if result.check is not None else []) + [("active", "bound")]
     head = f"{'cable':<{width}}" + "".join(f"{title:>15}" for _, title in cols)
-    lines = [f"{robot.name}: {result.objective} ({result.solver}), payload {payload:g} kg"]
+    lines = [f"{robot.name}: {result.objective} ({result.solver}), payload {payload:g} kg"] if title else []
     for p in range(len(result)):
         pos = " ".join(f"{v:g}" for v in poses.position[p])
         rpy = " ".join(f"{v:g}" for v in poses.rpy[p])
         label = DistributionStatus(int(result.status[p])).label
         if result.status[p] != DistributionStatus.OPTIMAL:
             label += f" ({result.reason[p]})"
-        lines += ["", f"pose {p + 1}: position [{pos}] m, rpy [{rpy}] rad: {label}"]
+        lines += ["", f"pose {start + p + 1}: position [{pos}] m, rpy [{rpy}] rad: {label}"]
         if result.status[p] != DistributionStatus.OPTIMAL:
             continue
         lines.append(head)

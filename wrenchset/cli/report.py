@@ -2,23 +2,63 @@
 
 Sweeps the robot file's workspace region at every orientation of a set and
 writes ``report.html``, ``summary.md``/``.json``, the per-pose table, maps and
-meshes into ``--out`` (default ``reports/<robot name>/``).  Chunks are stored
-as they finish: the same command finishes an interrupted run, and
-``--resume`` continues the sweep stored in ``--out`` with its own settings.
+meshes into ``--out`` (default ``reports/<robot name as a path slug>/``).
+Chunks are stored as they finish: the same command finishes an interrupted
+run, and ``--resume`` continues the sweep stored in ``--out`` with its own
+settings.
+
+Every argument is checked, the output folder made and tried, and the report's
+size estimated (:mod:`wrenchset.sweep.estimate`) before the sweep starts: a
+report over the limits needs ``--yes``.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from dataclasses import replace
 from pathlib import Path
 
+from .._files import check_folder, output_folder, path_slug, subfolder
 from .._optional import check_extra
 from ..exceptions import SweepError
 from .progress import ProgressReporter
 
+__all__ = ["add_parser", "run", "default_out", "heights_list", "whole_number"]
+
 _SETTING_OPTIONS = ("resolution", "orientations", "chunk_size", "elastic_samples")
+
+
+def whole_number(minimum: int):
+    """argparse type: a whole number of at least ``minimum``."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text[:40]!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected a whole number of at least {minimum}, got {value}")
+        return value
+    parse.__name__ = "whole number"
+    return parse
+
+
+def heights_list(text: str) -> list[float]:
+    """argparse type of ``--heights``: ``Z[,Z...]``, finite numbers [m]."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if not values or not all(map(math.isfinite, values)):
+        raise argparse.ArgumentTypeError(f"expected heights in m separated by commas, such as 0,2.5,5, "
+                                         f"got {text[:40]!r}")
+    return values
+
+
+def default_out(robot_name: str) -> Path:
+    """``reports/<robot name as a path slug>``: the name can never lead outside ``reports/``."""
+    return Path("reports") / path_slug(robot_name)
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -27,24 +67,28 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description="Sweep the workspace of a robot file and write its feasibility report. Chunks are stored "
                     "as they finish; running the same command again resumes an interrupted run.")
     p.add_argument("config", help="robot file (YAML) with a workspace region")
-    p.add_argument("--out", metavar="DIR", help="report folder (default reports/<robot name>/)")
-    p.add_argument("--resolution", type=int, metavar="R",
+    p.add_argument("--out", metavar="DIR", help="report folder (default reports/<robot name>/, the name made a "
+                                                "safe folder name)")
+    p.add_argument("--resolution", type=whole_number(2), metavar="R",
                    help="lattice points along each axis of the workspace's bounding box (default 21)")
     p.add_argument("--orientations", metavar="SPEC",
                    help="orientations in degrees: 'r,p,y[;r,p,y...]' or 'roll=A:B:N,pitch=A:B:N,yaw=A:B:N' "
                         "(default 0,0,0)")
-    p.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core)")
+    p.add_argument("--workers", type=whole_number(1), metavar="N",
+                   help="local worker processes (default: one per core)")
     p.add_argument("--dask", metavar="ADDRESS",
                    help="run the chunks on the Dask scheduler at ADDRESS, or on a new LocalCluster ('local')")
     p.add_argument("--resume", action="store_true",
                    help="continue the sweep stored in --out with its stored settings (options given here "
                         "must agree with them)")
-    p.add_argument("--chunk-size", type=int, metavar="N", help="poses per stored chunk (default 20000)")
-    p.add_argument("--elastic-samples", type=int, metavar="N",
+    p.add_argument("--chunk-size", type=whole_number(1), metavar="N", help="poses per stored chunk (default 20000)")
+    p.add_argument("--elastic-samples", type=whole_number(0), metavar="N",
                    help="poses given the elastic-catenary check (default 200)")
-    p.add_argument("--heights", metavar="Z[,Z...]", help="heights [m] of the section maps (default: bottom, "
-                                                         "middle, top)")
+    p.add_argument("--heights", type=heights_list, metavar="Z[,Z...]",
+                   help="heights [m] of the section maps (default: bottom, middle, top)")
     p.add_argument("--no-interactive", action="store_true", help="leave the 3-D views out of report.html")
+    p.add_argument("--yes", action="store_true",
+                   help="start even when the size estimate (memory, disk, time) is over the limits")
     p.set_defaults(func=run)
 
 
@@ -65,14 +109,27 @@ def run(args: argparse.Namespace) -> int:
     check_extra("report", "wrenchset report")
     if args.dask is not None:
         check_extra("dask", "wrenchset report --dask")
-    from ..report.workspace_report import write_workspace_report
     from ..robot import load_robot
-    from ..sweep import plan_sweep, run_sweep
+    from ..sweep.estimate import check_limits, default_limits, estimate_report
 
     robot = load_robot(args.config)
-    out = Path(args.out) if args.out else Path("reports") / robot.name
+    out = Path(args.out) if args.out else default_out(robot.name)
     settings = _settings(args, out)
+    estimate = estimate_report(robot, settings, args.workers)
+    print(f"{robot.name}: {estimate.text()} -> {out}", file=sys.stderr)
+    over = check_limits(estimate, default_limits(out))
+    if over and not args.yes:
+        raise SweepError(f"{args.config}: this report would take {'; '.join(over)}. Lower --resolution or the "
+                         f"orientations, or pass --yes to start it anyway")
+    check_folder(out)
+
+    from ..report.workspace_report import write_workspace_report
+    from ..sweep import plan_sweep, run_sweep
+
     plan = plan_sweep(args.config, settings)
+    output_folder(out)
+    for name in ("sweep", "maps", "meshes"):  # refused now when one is a link, not after the sweep
+        subfolder(out, name)
     print(f"{robot.name}: {plan.total:,} poses ({len(plan.lattice.points):,} positions x "
           f"{len(plan.orientations)} orientations) in {plan.chunks} chunks -> {out}", file=sys.stderr)
     progress = ProgressReporter("poses")
@@ -86,10 +143,9 @@ def run(args: argparse.Namespace) -> int:
     progress.close()
     if result.reused:
         print(f"reused {len(result.reused)} stored chunks, computed {len(result.computed)}", file=sys.stderr)
-    heights = [float(h) for h in args.heights.split(",")] if args.heights else None
-    files = write_workspace_report(result, out, heights=heights, interactive=not args.no_interactive)
+    files = write_workspace_report(result, out, heights=args.heights, interactive=not args.no_interactive)
     for note in files.notes:
         print(f"note: {note}", file=sys.stderr)
-    print((out / "summary.md").read_text(encoding="utf-8"))
+    print(files.summary_md.read_text(encoding="utf-8"))
     print(f"report: {files.html}")
     return 0

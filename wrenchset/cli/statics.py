@@ -4,7 +4,6 @@ cable forces, tensions and lengths of a robot with as many cables as DOF."""
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from typing import TYPE_CHECKING
@@ -12,7 +11,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..exceptions import ModelError
-from ._poses_args import add_pose_arguments, poses_from_args
+from ._output import JsonStream, stdout_errors
+from ._poses_args import add_pose_arguments, pose_chunks_from_args
 
 if TYPE_CHECKING:
     from ..cables import StaticsResult
@@ -47,7 +47,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--payload", type=payload_kg, metavar="KG",
                    help="payload at the centre of mass [kg] (default: the robot's minimal payload)")
     add_pose_arguments(p)
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table (one line per pose)")
     p.set_defaults(func=run)
 
 
@@ -57,16 +57,23 @@ def run(args: argparse.Namespace) -> int:
 
     robot = load_robot(args.config)
     require_square(robot, args.config)
-    poses = poses_from_args(args)
-    # A pose that fails gets its status; the floating-point warnings it raises on the way say no more.
-    with np.errstate(all="ignore"):
-        result = solve_statics(robot, poses, model=args.model, payload=args.payload)
     payload = robot.payload_min if args.payload is None else args.payload
-    if args.json:
-        json.dump(statics_json(result, robot, payload), sys.stdout, indent=2, allow_nan=False)
-        sys.stdout.write("\n")
-    else:
-        print(statics_table(result, robot, payload))
+    stream, start = None, 0
+    for poses in pose_chunks_from_args(args):
+        # A pose that fails gets its status; the floating-point warnings it raises on the way say no more.
+        with np.errstate(all="ignore"):
+            result = solve_statics(robot, poses, model=args.model, payload=args.payload)
+        with stdout_errors():
+            if args.json:
+                if stream is None:
+                    stream = JsonStream(sys.stdout, _json_head(result, robot, payload))
+                stream.write(result.to_records())
+            else:
+                print(statics_table(result, robot, payload, start=start, title=start == 0))
+        start += len(poses)
+    if stream is not None:
+        with stdout_errors():
+            stream.close()
     return 0
 
 
@@ -78,26 +85,34 @@ def require_square(robot: Robot, config: str) -> None:
                          f"with `wrenchset distribute {config}`")
 
 
+def _json_head(result: StaticsResult, robot: Robot, payload: float) -> dict:
+    return {"robot": robot.name, "model": result.model, "payload": payload}
+
+
 def statics_json(result: StaticsResult, robot: Robot, payload: float) -> dict:
-    """The JSON document of ``wrenchset statics --json``."""
-    return {"robot": robot.name, "model": result.model, "payload": payload, "poses": result.to_records()}
+    """The JSON document of ``wrenchset statics --json`` (which writes it a chunk of poses at a time)."""
+    return {**_json_head(result, robot, payload), "poses": result.to_records()}
 
 
 _COLUMNS = (("tau_x", "tau_x [N]"), ("tau_z", "tau_z [N]"), ("tension_a", "T_A [N]"), ("tension_b", "T_B [N]"),
             ("tension_max", "T_max [N]"), ("length", "length [m]"), ("validity_ratio", "ratio (Eq 13)"))
 
 
-def statics_table(result: StaticsResult, robot: Robot, payload: float) -> str:
-    """A readable table per pose: one line per cable."""
+def statics_table(result: StaticsResult, robot: Robot, payload: float, start: int = 0, title: bool = True) -> str:
+    """A readable table per pose: one line per cable.
+
+    ``start``: poses before these (numbered from ``start + 1``); ``title``:
+    begin with the line naming robot, model and payload.
+    """
     c = result.cables
     names = list(robot.cable_names)
     name_width = max(5, *(len(n) for n in names))
     head = f"{'cable':<{name_width}}" + "".join(f"{title:>15}" for _, title in _COLUMNS)
-    lines = [f"{robot.name}: {result.model} cables, payload {payload:g} kg"]
+    lines = [f"{robot.name}: {result.model} cables, payload {payload:g} kg"] if title else []
     for p, label in enumerate(result.status_labels()):
         pos = " ".join(f"{v:g}" for v in result.poses.position[p])
         rpy = " ".join(f"{v:g}" for v in result.poses.rpy[p])
-        lines += ["", f"pose {p + 1}: position [{pos}] m, rpy [{rpy}] rad: {label}", head]
+        lines += ["", f"pose {start + p + 1}: position [{pos}] m, rpy [{rpy}] rad: {label}", head]
         for i, name in enumerate(names):
             cells = "".join(_fmt(getattr(c, key)[p, i]) for key, _ in _COLUMNS)
             lines.append(f"{name:<{name_width}}{cells}")

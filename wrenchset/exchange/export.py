@@ -25,6 +25,7 @@ import trimesh
 from trimesh.exchange.obj import export_obj
 
 from ..aws.mesh import AXES, AXIS_UNITS, convex_hull_mesh
+from .._files import write_bytes
 from ..exceptions import ExportError, FlatSetError
 
 __all__ = ["FORMATS", "export_mesh", "export_scene", "marker_mesh", "set_mesh", "units_line"]
@@ -122,11 +123,14 @@ def export_mesh(mesh: trimesh.Trimesh, path: str | Path) -> Path:
     ------
     ExportError
         The extension is not one of :data:`FORMATS`.
+    OSError
+        The file cannot be written (its ``filename`` is ``path``).
+
+    The file is written whole or not at all, by atomic replace in its own
+    folder: a symbolic link at ``path`` is replaced, not written through.
     """
     fmt = file_format(path)
-    out = Path(path)
-    out.write_bytes(_WRITERS[fmt](mesh))
-    return out
+    return write_bytes(path, _WRITERS[fmt](mesh))
 
 
 def marker_mesh(point: np.ndarray, radius: float, metadata: dict[str, Any] | None = None) -> trimesh.Trimesh:
@@ -172,7 +176,7 @@ def export_scene(path: str | Path, aws: trimesh.Trimesh, required: np.ndarray | 
 
     Geometries are named ``available_wrench_set``, ``required_wrench_set`` and
     ``worst_margin_point``; marker sizes are 1.5 % of the available set's
-    largest extent.
+    largest extent.  The file is written atomically, as by :func:`export_mesh`.
     """
     file_format(path, ("glb",))
     size = _MARKER_FRACTION * float(np.max(aws.extents))
@@ -188,6 +192,4 @@ def export_scene(path: str | Path, aws: trimesh.Trimesh, required: np.ndarray | 
         mesh.metadata.update({"axes": axes, "axis_units": units})
         mesh.visual = trimesh.visual.ColorVisuals(mesh, face_colors=_COLOURS[key])
         scene.add_geometry(mesh, geom_name=SCENE_NAMES[key])
-    out = Path(path)
-    out.write_bytes(trimesh.exchange.gltf.export_glb(scene))
-    return out
+    return write_bytes(path, trimesh.exchange.gltf.export_glb(scene))

@@ -34,6 +34,7 @@ from ..exceptions import PoseError
 from ..robot import Robot
 from ..statics import external_wrench
 from ..workspace import SectionGrid, require_workspace, section_grid
+from ._files import atomic_path, output_folder, write_text
 from .figures import DEFAULT_DPI, save_figure, section_map
 
 __all__ = ["ModelComparison", "compare_models", "write_comparison", "COMPARED_MODELS", "REFERENCE_MODEL"]
@@ -153,11 +154,11 @@ class ModelComparison:
         return cols
 
     def write_csv(self, path: str | Path) -> Path:
-        """Write :meth:`columns` as CSV (a header line; empty cells for undefined values)."""
+        """Write :meth:`columns` as CSV (a header line; empty cells for undefined values), atomically."""
         path = Path(path)
         cols = self.columns()
         names = list(cols)
-        with path.open("w", newline="", encoding="utf-8") as handle:
+        with atomic_path(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as handle:
             writer = csv.writer(handle)
             writer.writerow(names)
             for row in zip(*(cols[k] for k in names)):
@@ -240,10 +241,16 @@ def write_comparison(comparison: ModelComparison, out: str | Path, dpi: int = DE
 
     The tension and length errors are drawn in %, with the excluded poses
     blank; on every map the excluded poses are crossed.  Returns the paths
-    written.
+    written.  Every file is written whole or not at all, inside ``out``
+    (:mod:`wrenchset._files`): a symbolic link at a file's name is replaced,
+    not written through.
+
+    Raises
+    ------
+    OSError
+        ``out`` cannot be made or written (its ``filename`` says which path).
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     c = comparison
     where = f"{c.robot.name}, z = {c.grid.z:g} m, payload {c.payload:g} kg"
     values = {"min_validity_ratio": c.min_validity_ratio, **c.errors}
@@ -258,9 +265,7 @@ def write_comparison(comparison: ModelComparison, out: str | Path, dpi: int = DE
                           contours=contours, marked=c.excluded, marked_label="excluded (slack / not converged)")
         written.append(save_figure(fig, out / filename, dpi))
     written.append(c.write_csv(out / "poses.csv"))
-    summary_path = out / "summary.json"
-    summary_path.write_text(json.dumps(c.summary(), indent=2, allow_nan=False) + "\n", encoding="utf-8")
-    written.append(summary_path)
+    written.append(write_text(out / "summary.json", json.dumps(c.summary(), indent=2, allow_nan=False) + "\n"))
     log.info("wrote %d files into %s", len(written), out)
     return written
 

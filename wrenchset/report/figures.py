@@ -16,6 +16,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .._files import atomic_path
 from .._optional import require
 from ..robot import BoxRegion, CylinderRegion, Workspace
 from ..workspace import SectionGrid
@@ -96,9 +97,11 @@ def section_map(grid: SectionGrid, values: np.ndarray, *, title: str, label: str
 
 
 def save_figure(fig: Figure, path: str | Path, dpi: int = DEFAULT_DPI) -> Path:
-    """Write ``fig`` to ``path`` (the format follows the suffix, e.g. ``.png``)."""
+    """Write ``fig`` to ``path`` (the format follows the suffix, e.g. ``.png``), atomically
+    (:func:`wrenchset._files.atomic_path`: never through a symbolic link)."""
     path = Path(path)
-    fig.savefig(path, dpi=dpi)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".").lower() or None)
     return path
 
 

@@ -19,8 +19,8 @@
 ``meshes/aws-*.glb|stl``   the AWS slices shown, at the worst and best poses
 =========================  ====================================================
 
-Every file is written whole or not at all, inside the folder
-(:mod:`wrenchset.report._files`).
+Every file is written whole or not at all, inside the folder, never through
+a symbolic link (:mod:`wrenchset._files`).
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ from .._optional import require
 from ..poses import as_poses
 from ..sweep import SweepResult
 from ..workspace import RegionLattice, SectionGrid
-from ._files import atomic_path, subfolder, write_bytes, write_text
+from ._files import atomic_path, output_folder, subfolder, write_bytes, write_text
 from .figures import DEFAULT_DPI, SectionMaps
 from .html import Section, packed_plotlyjs, page_html, sections_html
 from .summary import position_aggregates, summarize, summary_markdown
@@ -213,10 +213,12 @@ def write_workspace_report(result: SweepResult, out: str | Path, *, heights=None
     ------
     SweepError
         ``out/maps`` or ``out/meshes`` is a symbolic link or not a folder.
+    OSError
+        ``out`` cannot be made or written, or a file cannot be written (no
+        space left...); its ``filename`` names the path.
     """
     t0, c0 = time.perf_counter(), compile_seconds()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     map_dir, mesh_dir = subfolder(out, "maps"), subfolder(out, "meshes")
     notes: list[str] = []
     tables = [out / "poses.parquet", out / "poses.csv"]

@@ -6,22 +6,34 @@ on local worker processes or a Dask cluster.
     >>> plan = plan_sweep("configs/robocrane_6x6.yaml", SweepSettings(resolution=11))
     >>> result = run_sweep(plan, "reports/robocrane_6x6/workspace")   # doctest: +SKIP
     >>> result.table()                                                 # doctest: +SKIP
+
+:func:`~wrenchset.sweep.estimate.estimate_report` tells what a sweep and its
+report will cost before either starts.  The names are imported on first use,
+so that the estimate does not load the evaluation's kernels.
 """
 
 from __future__ import annotations
 
-from .evaluate import evaluate_poses, sample_mask
-from .run import Progress, SweepPlan, SweepResult, plan_sweep, run_sweep, stored_settings
-from .settings import SweepSettings, fingerprint
-from .store import ChunkStore, atomic_write_bytes
+from typing import TYPE_CHECKING
+
+from .._lazy import attach
+
+if TYPE_CHECKING:
+    from .estimate import ReportEstimate, estimate_report
+    from .evaluate import evaluate_poses, sample_mask
+    from .run import Progress, SweepPlan, SweepResult, plan_sweep, run_sweep, stored_settings
+    from .settings import SweepSettings, fingerprint
+    from .store import ChunkStore, atomic_write_bytes
 
 __all__ = [
     "ChunkStore",
     "Progress",
+    "ReportEstimate",
     "SweepPlan",
     "SweepResult",
     "SweepSettings",
     "atomic_write_bytes",
+    "estimate_report",
     "evaluate_poses",
     "fingerprint",
     "plan_sweep",
@@ -29,3 +41,20 @@ __all__ = [
     "sample_mask",
     "stored_settings",
 ]
+
+__getattr__, __dir__ = attach(__name__, {
+    "ChunkStore": ".store",
+    "atomic_write_bytes": ".store",
+    "Progress": ".run",
+    "SweepPlan": ".run",
+    "SweepResult": ".run",
+    "plan_sweep": ".run",
+    "run_sweep": ".run",
+    "stored_settings": ".run",
+    "SweepSettings": ".settings",
+    "fingerprint": ".settings",
+    "evaluate_poses": ".evaluate",
+    "sample_mask": ".evaluate",
+    "ReportEstimate": ".estimate",
+    "estimate_report": ".estimate",
+})
