@@ -26,12 +26,19 @@ __all__ = ["main", "build_parser", "environment_error"]
 COMMANDS = ("check", "statics", "compare", "distribute", "aws", "report", "warmup")
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, as every other error of the command line."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser of every command, or of ``command`` alone (its module is then the only one imported:
     some commands import large libraries that the others do not need)."""
     from .. import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="wrenchset",
         description="Static analysis of cable-driven parallel robots with heavy cables.",
     )

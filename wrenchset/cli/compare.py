@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 from .._files import check_folder, path_slug
@@ -81,11 +80,9 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else default_out(args.config, height, payload)
     estimate = estimate_comparison(robot, args.resolution)
     over = check_limits(estimate, default_limits(out))
-    if over:
-        print(f"{robot.name}: {estimate.text()} -> {out}", file=sys.stderr)
-        if not args.yes:
-            raise SweepError(f"{args.config}: this comparison would take {'; '.join(over)}. Lower --resolution, "
-                             f"or pass --yes to start it anyway")
+    if over and not args.yes:
+        raise SweepError(f"{args.config}: this comparison would take {'; '.join(over)} ({estimate.poses:,} "
+                         f"poses). Lower --resolution, or pass --yes to start it anyway")
     check_folder(out)  # made when the comparison is written
     comparison = compare_models(robot, args.height, args.payload, args.resolution)
     write_comparison(comparison, out)

@@ -93,10 +93,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _settings(args: argparse.Namespace, out: Path):
-    from ..sweep import SweepSettings, stored_settings
+    from ..sweep.settings import SweepSettings
 
     given = {k: getattr(args, k) for k in _SETTING_OPTIONS if getattr(args, k) is not None}
     if args.resume:
+        from ..sweep.run import stored_settings
+
         base = stored_settings(out)
         if base is None:
             raise SweepError(f"{out}: no sweep to resume there; run without --resume to start one")
@@ -116,11 +118,10 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else default_out(robot.name)
     settings = _settings(args, out)
     estimate = estimate_report(robot, settings, args.workers)
-    print(f"{robot.name}: {estimate.text()} -> {out}", file=sys.stderr)
     over = check_limits(estimate, default_limits(out))
     if over and not args.yes:
-        raise SweepError(f"{args.config}: this report would take {'; '.join(over)}. Lower --resolution or the "
-                         f"orientations, or pass --yes to start it anyway")
+        raise SweepError(f"{args.config}: this report would take {'; '.join(over)} ({estimate.poses:,} poses). "
+                         f"Lower --resolution or the orientations, or pass --yes to start it anyway")
     check_folder(out)
 
     from ..report.workspace_report import write_workspace_report
@@ -131,7 +132,8 @@ def run(args: argparse.Namespace) -> int:
     for name in ("sweep", "maps", "meshes"):  # refused now when one is a link, not after the sweep
         subfolder(out, name)
     print(f"{robot.name}: {plan.total:,} poses ({len(plan.lattice.points):,} positions x "
-          f"{len(plan.orientations)} orientations) in {plan.chunks} chunks -> {out}", file=sys.stderr)
+          f"{len(plan.orientations)} orientations) in {plan.chunks} chunks -> {out}; estimate "
+          f"{estimate.costs()}", file=sys.stderr)
     progress = ProgressReporter("poses")
     try:
         result = run_sweep(plan, out, workers=args.workers, dask=args.dask, progress=progress)

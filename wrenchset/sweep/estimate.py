@@ -41,18 +41,21 @@ PLAN_BYTES_PER_POINT = 48
 MEMORY_TABLE_FACTOR = 3.0
 #: [B] memory of a report command before any pose: Python, numpy, numba, matplotlib, plotly, pyarrow.
 MEMORY_BASE = 400e6
+#: [B] memory of each local worker process before its chunk; its chunk, in units of the chunk's table bytes.
+WORKER_BASE, WORKER_TABLE_FACTOR = 250e6, 4.0
 #: [B] per pose of the CSV per float column (shortest round-trip text and the comma), per other column.
 CSV_BYTES_PER_FLOAT, CSV_BYTES_PER_OTHER = 17.5, 7.0
 #: Parquet bytes per byte of the per-pose table (snappy; measured 29.5 MB at 97,336 poses, 8 cables).
 PARQUET_FACTOR = 0.65
 #: [B] the files whose size does not follow the poses: report.html (plotly.js), maps, meshes.
 DISK_BASE = 8e6
-#: [poses/s] one core's rate of the per-pose evaluation on the shipped 8-cable robot.
-POSES_PER_SECOND_PER_CORE = 20_000.0
-#: [s] per pose of writing the report (tables, aggregates), on one core.
+#: [poses/s] per core of the per-pose evaluation on the shipped 8-cable robot (the kernels of one
+#: process use every core, so the rate is the machine's whatever the number of workers).
+POSES_PER_SECOND_PER_CORE = 10_000.0
+#: [s] per pose of writing the report (tables, aggregates).
 WRITE_SECONDS_PER_POSE = 15e-6
-#: [s] of a report that do not follow the poses: imports, the maps, the page.
-SECONDS_BASE = 5.0
+#: [s] of a report that do not follow the poses: imports, the maps, meshes and AWS views, the page.
+SECONDS_BASE = 12.0
 
 
 @dataclass(frozen=True)
@@ -71,9 +74,9 @@ class ReportEstimate:
     disk_bytes : float
         [B] the stored chunks and the report's files.
     seconds : float
-        [s] wall time of the sweep and the report on ``workers`` cores.
+        [s] wall time of the sweep and the report on this machine's cores.
     workers : int
-        Cores the sweep runs on (0: the estimate does not count them).
+        Local worker processes counted in the memory (1: the command's own process).
     """
 
     poses: int
@@ -84,11 +87,14 @@ class ReportEstimate:
     seconds: float
     workers: int
 
+    def costs(self) -> str:
+        """``about 537 MB of memory, 165 MB of disk, 22 s``."""
+        return (f"about {_size(self.memory_bytes)} of memory, {_size(self.disk_bytes)} of disk, "
+                f"{_duration(self.seconds)}")
+
     def text(self) -> str:
-        """One line: ``97,336 poses: about 0.6 GB of memory, 0.2 GB of disk, 10 s on 2 cores``."""
-        cores = f" on {self.workers} core{'s' if self.workers > 1 else ''}" if self.workers else ""
-        return (f"{self.poses:,} poses: about {_size(self.memory_bytes)} of memory, {_size(self.disk_bytes)} of "
-                f"disk, {_duration(self.seconds)}{cores}")
+        """``97,336 poses: about 537 MB of memory, 165 MB of disk, 22 s``."""
+        return f"{self.poses:,} poses: {self.costs()}"
 
 
 @dataclass(frozen=True)
@@ -162,7 +168,7 @@ def estimate_report(robot: Robot, settings: SweepSettings, workers: int | None =
     settings
         The sweep's settings.
     workers : int, optional
-        Cores the sweep runs on (default: every core).
+        Local worker processes (default: one per core; 1 runs the sweep in this process).
 
     Returns
     -------
@@ -175,27 +181,31 @@ def estimate_report(robot: Robot, settings: SweepSettings, workers: int | None =
 
     Notes
     -----
-    Memory: ``max(64 B x box points + 48 B x poses, 400 MB + 3 x table)``,
-    the table being ``212 + 32 m`` bytes per pose (m cables).  Disk: the
-    table stored as chunks, as Parquet (0.65 of it) and as CSV (17.5 B per
-    float column, 7 B per other column), plus 8 MB.  Time: the poses at
-    20,000 poses/s per core, 15 us per pose of writing, plus 5 s.
+    Memory: ``max(64 B x box points + 48 B x points, 400 MB + 3 x table)``,
+    the table being ``212 + 32 m`` bytes per pose (m cables), plus, with
+    more than one worker, ``250 MB + 4 x`` a chunk's table per worker.
+    Disk: the table stored as chunks, as Parquet (0.65 of it) and as CSV
+    (17.5 B per float column, 7 B per other column), plus 8 MB.  Time: the
+    poses at 10,000 poses/s per core, 15 us per pose of writing, plus 12 s.
     """
     poses, box, orientations = sweep_size(robot, settings)
     table, floats, others = _table_bytes(robot.m)
     plan = PLAN_BYTES_PER_BOX_POINT * box + PLAN_BYTES_PER_POINT * poses // max(orientations, 1)
+    cores = max(1, os.cpu_count() or 1)
+    workers = max(1, min(int(workers or cores), -(-poses // settings.chunk_size)))
     memory = max(float(plan), MEMORY_BASE + MEMORY_TABLE_FACTOR * table * poses)
+    if workers > 1:
+        memory += workers * (WORKER_BASE + WORKER_TABLE_FACTOR * table * settings.chunk_size)
     csv = poses * (CSV_BYTES_PER_FLOAT * floats + CSV_BYTES_PER_OTHER * others)
     disk = table * poses * (1.0 + PARQUET_FACTOR) + csv + DISK_BASE
-    cores = max(1, int(workers or os.cpu_count() or 1))
     seconds = SECONDS_BASE + poses / (POSES_PER_SECOND_PER_CORE * cores) + poses * WRITE_SECONDS_PER_POSE
-    return ReportEstimate(int(poses), int(box), int(orientations), memory, float(disk), seconds, cores)
+    return ReportEstimate(int(poses), int(box), int(orientations), memory, float(disk), seconds, workers)
 
 
 #: [B] memory per pose of a model comparison (three statics results, the errors, the maps), and before any.
 COMPARE_BYTES_PER_POSE, COMPARE_MEMORY_BASE = 4000.0, 350e6
-#: [B] disk per pose of a comparison (poses.csv) and of its five maps.
-COMPARE_DISK_PER_POSE, COMPARE_DISK_BASE = 200.0, 2e6
+#: [B] disk per pose of a comparison (poses.csv), and of its five maps and summary.
+COMPARE_DISK_PER_POSE, COMPARE_DISK_BASE = 180.0, 0.5e6
 #: [s] per pose of the three models (the elastic catenary most of it), and before any.
 COMPARE_SECONDS_PER_POSE, COMPARE_SECONDS_BASE = 50e-6, 5.0
 
@@ -207,7 +217,7 @@ def estimate_comparison(robot: Robot, resolution: int) -> ReportEstimate:
     Notes
     -----
     Memory ``350 MB + 4 kB`` per pose (and the section's lattice, 64 B per
-    point), disk ``2 MB + 200 B`` per pose, time ``5 s + 50 us`` per pose.
+    point), disk ``0.5 MB + 180 B`` per pose, time ``5 s + 50 us`` per pose.
     """
     region = require_workspace(robot)
     x, y, _ = _box_axes(robot, resolution)
@@ -216,7 +226,7 @@ def estimate_comparison(robot: Robot, resolution: int) -> ReportEstimate:
     memory = COMPARE_MEMORY_BASE + COMPARE_BYTES_PER_POSE * poses + PLAN_BYTES_PER_BOX_POINT * box
     disk = COMPARE_DISK_BASE + COMPARE_DISK_PER_POSE * poses
     seconds = COMPARE_SECONDS_BASE + COMPARE_SECONDS_PER_POSE * poses
-    return ReportEstimate(int(poses), int(box), 1, float(memory), float(disk), float(seconds), 0)
+    return ReportEstimate(int(poses), int(box), 1, float(memory), float(disk), float(seconds), 1)
 
 
 def _physical_memory() -> float | None:
