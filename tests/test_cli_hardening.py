@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 import errno
 import json
+import math
 import os
 import time
 from pathlib import Path
@@ -362,6 +363,19 @@ def test_yes_starts_a_report_over_the_limits(capsys, monkeypatch, tmp_path):
 def test_too_large_a_comparison_is_refused(capsys, no_work, tmp_path):
     line = one_line_error(capsys, ["compare", ROBOCRANE, "--resolution", "30000", "--out", str(tmp_path / "o")])
     assert "this comparison would take" in line and "--yes" in line
+
+
+def test_yes_starts_a_comparison_over_the_limits(capsys, monkeypatch, tmp_path):
+    import wrenchset.sweep.estimate as estimate
+
+    monkeypatch.setattr(estimate, "default_limits", lambda out: ReportLimits(math.inf, math.inf, 1.0))
+    out = tmp_path / "out"
+    line = one_line_error(capsys, ["compare", ROBOCRANE, "--resolution", "5", "--out", str(out)])
+    assert line == (f"wrenchset: error: {ROBOCRANE}: this comparison would take 5 s (the limit is 1 s) (13 poses). "
+                    f"Lower --resolution, or pass --yes to start it anyway")
+    assert not out.exists()
+    assert main(["compare", ROBOCRANE, "--resolution", "5", "--out", str(out), "--yes"]) == 0
+    assert json.loads((out / "summary.json").read_text())["poses"] == 13
 
 
 # --------------------------------------------------------------------------- streamed --poses outputs

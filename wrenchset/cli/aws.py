@@ -19,6 +19,7 @@ import numpy as np
 
 from .._files import output_file
 from ..exceptions import EmptySetError, FlatSetError, ModelError
+from ._output import stdout_errors
 from .statics import payload_kg
 
 if TYPE_CHECKING:
@@ -89,11 +90,12 @@ def run(args: argparse.Namespace) -> int:
     mesh, note = _view(aws, args)
     if args.export is not None:
         _export(args.export, aws, required, mesh, note)
-    if args.json:
-        json.dump(aws_json(aws, required, mesh, note, args.export), sys.stdout, indent=2, allow_nan=False)
-        sys.stdout.write("\n")
-    else:
-        print(aws_text(aws, required, mesh, note, args.export))
+    with stdout_errors():
+        if args.json:
+            json.dump(aws_json(aws, required, mesh, note, args.export), sys.stdout, indent=2, allow_nan=False)
+            sys.stdout.write("\n")
+        else:
+            print(aws_text(aws, required, mesh, note, args.export))
     return 0
 
 

@@ -8,9 +8,9 @@ report's files.  :func:`check_limits` compares the estimate with limits that
 :func:`default_limits` takes from the machine (its memory, the free space
 where the report goes) and returns what is over them.
 
-The figures per pose were measured on this project's reports
-(``benchmarks/bench_report.py``; ``docs/cli.md`` gives the commands); they
-are estimates, right to within a factor of about two.
+The figures per pose were measured on reports of the shipped robots
+(``docs/cli.md``, "The size estimate", gives the runs and how they compare);
+they are estimates, right to within a factor of about two.
 """
 
 from __future__ import annotations
