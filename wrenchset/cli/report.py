@@ -40,7 +40,6 @@ def whole_number(minimum: int):
         if value < minimum:
             raise argparse.ArgumentTypeError(f"expected a whole number of at least {minimum}, got {value}")
         return value
-    parse.__name__ = "whole number"
     return parse
 
 

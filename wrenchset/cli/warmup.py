@@ -20,6 +20,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .._files import write_text
     from .._jit import cache_dir
     from ..robot import load_robot
     from ..warmup import marker_path, warm_up
@@ -38,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     finally:
         notice.setLevel(level)
     try:
-        marker.write_text(f"{report.steps} steps, {report.compile_seconds:.1f} s of compilation\n")
+        write_text(marker, f"{report.steps} steps, {report.compile_seconds:.1f} s of compilation\n")
     except OSError as exc:  # the kernels are cached all the same; only --if-needed will not know it
         print(f"wrenchset: cannot write {marker}: {exc.strerror or exc}", file=sys.stderr)
     print(f"wrenchset: warm-up done in {report.seconds:.1f} s ({report.compile_seconds:.1f} s of it compiling, "
