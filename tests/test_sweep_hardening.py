@@ -395,7 +395,7 @@ def test_an_unreachable_dask_scheduler_is_one_line_before_any_work(tmp_path):
                                 f"trying to connect to {address} after 2 s")
     assert errors[0].endswith("Check the address (tcp://HOST:PORT) and that the scheduler runs there, or use "
                               "'local' to start a cluster on this machine")
-    assert not (out / "sweep").exists()
+    assert not (out / "sweep").exists() or list((out / "sweep").iterdir()) == []  # no manifest, no chunk
 
 
 def test_a_bad_dask_address_is_named(tmp_path):

@@ -8,9 +8,10 @@ Layout, under the report folder::
                                its compute time, the compilation within it, the
                                sweep's fingerprint and its pose range
 
-Every file is written to a temporary name in the same folder and moved into
-place with :func:`os.replace`, which is atomic: after a crash or a kill a
-chunk file is either complete or absent, never half written.
+Every file is written to a temporary name in the same folder, flushed to
+disk, and moved into place with :func:`os.replace`, which is atomic
+(:mod:`wrenchset._files`): after a crash or a kill a chunk file is either
+complete or absent, never half written.
 
 A chunk describes itself (the fingerprint of the sweep it belongs to and the
 poses it holds) and the manifest holds its content hash, recorded when it was
@@ -24,15 +25,14 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
+from .._files import write_bytes
 from ..exceptions import SweepError
 
 __all__ = ["BadChunk", "ChunkStore", "StoredChunk", "atomic_write_bytes"]
@@ -45,19 +45,9 @@ _CHUNK_NAME = re.compile(r"chunk-\d{6}\.npz")
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` so that readers see all of it or nothing."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; the result is as readable as any output
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``data`` to ``path`` so that readers see all of it or nothing, flushed to disk before the
+    rename (:func:`wrenchset._files.write_bytes` with ``fsync=True``)."""
+    write_bytes(path, data, fsync=True)
 
 
 class BadChunk(SweepError):
