@@ -644,7 +644,7 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, workers: int | None = None, d
                     hashes[chunk] = digest
                     store.write_manifest(plan.manifest(hashes))
 
-                with interrupts.deferred():  # the chunk and its hash in the manifest, or neither
+                with interrupts.deferred():  # its hash recorded, then the file: a signal waits for both
                     store.write_chunk(chunk, cols, seconds, compiled, fingerprint=plan.fingerprint,
                                       first=plan.chunk_range(chunk)[0], record=record)
                 computed.append(chunk)
