@@ -322,9 +322,12 @@ def test_empty_file_and_top_level_list(tmp_path):
         "", "expected a mapping of keys at the top level, got list")
 
 
-def test_recursive_alias_does_not_hang(tmp_path):
+def test_recursive_alias_is_refused_with_its_key_path(tmp_path):
     text = ROBOCRANE.read_text() + "extra: &loop [1, *loop]\n"
-    assert _single_problem(_write(tmp_path, text)) == ("extra", "unknown key")
+    line = len(text.splitlines())
+    assert _single_problem(_write(tmp_path, text)) == (
+        "extra[1]", f"line {line}, column 8: an alias is used inside its own anchor: a robot file cannot hold "
+                    "a recursive structure")
 
 
 def test_numbers_without_a_dot_or_exponent_sign_are_numbers(tmp_path):
@@ -407,8 +410,9 @@ def test_with_changes_keeps_shapes_and_refuses_unknown_attributes(robocrane):
     assert light.linear_density.shape == (6,) and np.all(light.linear_density == 1e-9)
     assert light.required_wrenches.shape == (1, 6)
     assert np.all(robocrane.linear_density == 0.343)  # the original is untouched
-    with pytest.raises(AttributeError, match="no attribute 'density'"):
+    with pytest.raises(ws.ConfigError) as info:
         robocrane.with_changes(density=1.0)
+    assert str(info.value) == "Robot.with_changes: density: unknown attribute: see wrenchset.Robot for its attributes"
 
 
 def test_cylinder_region_spans_up_from_its_centre(robocrane):

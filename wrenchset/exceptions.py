@@ -7,7 +7,11 @@ value (``configs/x.yaml: cables[3].anchor: expected 3 numbers, got 2``).
 
 from __future__ import annotations
 
+import reprlib
+
 __all__ = [
+    "shorten",
+    "short_repr",
     "WrenchsetError",
     "ConfigError",
     "PoseError",
@@ -96,3 +100,47 @@ class MissingDependencyError(WrenchsetError, ImportError):
 class MissingSolverError(MissingDependencyError, DistributionError):
     """A tension-distribution solver whose package is not installed (a
     :class:`DistributionError` too, as every unavailable solver is)."""
+
+
+# --------------------------------------------------------------------------- message text
+#: Characters of a value (a repr, a key, a tag) that an error message shows at most.
+SHORT = 60
+
+
+def shorten(text: str, limit: int = SHORT) -> str:
+    """``text`` cut to at most ``limit`` characters (the cut marked by ``...``).
+
+    Every value an error message shows goes through here or :func:`short_repr`,
+    so that no message grows with its input (a huge key, tag or string).
+    """
+    text = str(text)
+    if len(text) <= limit:
+        return text
+    return text[: max(limit - 3, 0)] + "..."
+
+
+class _ShortRepr(reprlib.Repr):
+    def __init__(self, limit: int):
+        super().__init__()
+        self.maxlevel, self.maxtuple, self.maxlist, self.maxdict, self.maxset = 3, 6, 6, 4, 4
+        self.maxstring = self.maxlong = self.maxother = limit
+
+    def repr_int(self, x: int, level: int) -> str:
+        # str() of an integer of more than 4300 digits raises: say how long it is instead.
+        if x.bit_length() > 3 * self.maxlong:
+            return f"<an integer of about {int(x.bit_length() * 0.30103) + 1} digits>"
+        return super().repr_int(x, level)
+
+
+def short_repr(value: object, limit: int = SHORT) -> str:
+    """``repr(value)`` in at most ``limit`` characters, computed in bounded time.
+
+    Long strings, lists and mappings are elided by :mod:`reprlib` before the
+    full repr is built, so that a huge (or alias-expanded) value never costs
+    more than its first few items.
+    """
+    try:
+        text = _ShortRepr(limit).repr(value)
+    except Exception:  # a broken __repr__ of the user's object
+        text = f"<{type(value).__name__} object>"
+    return shorten(text, limit)

@@ -10,13 +10,13 @@ what every computation in wrenchset takes.
 from __future__ import annotations
 
 import math
-import re
+import numbers
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal, Mapping
 
 import numpy as np
-import yaml
 from pydantic import (
     BaseModel,
     BeforeValidator,
@@ -26,7 +26,8 @@ from pydantic import (
     model_validator,
 )
 
-from .exceptions import ConfigError
+from .exceptions import ConfigError, short_repr, shorten
+from .robot_file import key_path, load_robot_data
 from .tolerances import tol
 
 __all__ = [
@@ -48,17 +49,43 @@ MOTIONS: dict[str, tuple[int, ...]] = {
 }
 
 
-# --------------------------------------------------------------------------- schema
-def _finite(v: Any) -> Any:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ValueError(f"expected a number, got {v!r}")
+# --------------------------------------------------------------------------- rules
+# Each rule on a number is one function, used both by the file schema below (as a pydantic
+# validator) and by the validation of a Robot's arrays (element by element), so that a value is
+# refused with the same message wherever it comes from.
+def _finite(v: Any) -> float:
+    """``v`` as a float; ValueError unless it is a finite real number (not a bool, not complex)."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
+        raise ValueError(f"expected a number, got {short_repr(v)}")
     try:
         x = float(v)
     except OverflowError:
-        raise ValueError(f"expected a finite number, got an integer of {len(str(v))} digits") from None
+        digits = len(str(v)) if v.bit_length() < 10_000 else int(v.bit_length() * math.log10(2)) + 1
+        raise ValueError(f"expected a finite number, got an integer of {digits} digits") from None
     if not math.isfinite(x):
-        raise ValueError(f"expected a finite number, got {v}")
+        raise ValueError(f"expected a finite number, got {x}")
     return x
+
+
+def _positive(v: Any) -> float:
+    x = _finite(v)
+    if not x > 0:
+        raise ValueError(f"must be > 0, got {short_repr(v)}")
+    return x
+
+
+def _non_negative(v: Any) -> float:
+    x = _finite(v)
+    if not x >= 0:
+        raise ValueError(f"must be >= 0, got {short_repr(v)}")
+    return x
+
+
+def _positive_or_unset(v: Any) -> float:
+    """A positive number, or NaN for "not given" (the axial stiffness of a robot)."""
+    if isinstance(v, float) and math.isnan(v):
+        return v
+    return _positive(v)
 
 
 def _numbers(count: int):
@@ -66,7 +93,7 @@ def _numbers(count: int):
 
     def check(v: Any) -> Any:
         if not isinstance(v, (list, tuple)):
-            raise ValueError(f"expected {count} numbers, got {v!r}")
+            raise ValueError(f"expected {count} numbers, got {short_repr(v)}")
         if len(v) != count:
             raise ValueError(f"expected {count} numbers, got {len(v)}")
         return [_finite(x) for x in v]
@@ -74,11 +101,38 @@ def _numbers(count: int):
     return check
 
 
+def _order_problem(lo: float, hi: float, unit: str) -> str | None:
+    """The message of a ``min`` above its ``max`` (a payload [kg], a tension [N]), or None."""
+    return f"min ({lo:g} {unit}) is above max ({hi:g} {unit})" if lo > hi else None
+
+
+def _axes_problem(lo: Any, hi: Any) -> str | None:
+    """The message of a 3-D range whose ``min`` is above its ``max`` along some axis, or None."""
+    bad = [ax for ax, a, b in zip("xyz", lo, hi) if a > b]
+    return f"min is above max along {', '.join(bad)}" if bad else None
+
+
+def _raise_if(source: str, problems: list[tuple[str, str]]) -> None:
+    """Raise one ConfigError listing ``problems`` (at most :data:`MAX_PROBLEMS` of them), if any."""
+    if not problems:
+        return
+    problems = list(dict.fromkeys(problems))
+    if len(problems) > MAX_PROBLEMS:
+        more = len(problems) - MAX_PROBLEMS
+        problems = problems[:MAX_PROBLEMS] + [("", f"{more} more problem(s) not shown: fix these first")]
+    raise ConfigError(source, problems)
+
+
+#: Most problems one ConfigError lists.
+MAX_PROBLEMS = 20
+
+
+# --------------------------------------------------------------------------- schema
 Number = Annotated[float, BeforeValidator(_finite)]
 Vec3 = Annotated[list[float], BeforeValidator(_numbers(3))]
 Vec6 = Annotated[list[float], BeforeValidator(_numbers(6))]
-Positive = Annotated[float, BeforeValidator(_finite), Field(gt=0)]
-NonNegative = Annotated[float, BeforeValidator(_finite), Field(ge=0)]
+Positive = Annotated[float, BeforeValidator(_positive)]
+NonNegative = Annotated[float, BeforeValidator(_non_negative)]
 
 
 class _Strict(BaseModel):
@@ -111,8 +165,9 @@ class _PayloadSpec(_Strict):
 
     @model_validator(mode="after")
     def _ordered(self) -> "_PayloadSpec":
-        if self.min > self.max:
-            raise ValueError(f"min ({self.min:g} kg) is above max ({self.max:g} kg)")
+        problem = _order_problem(self.min, self.max, "kg")
+        if problem:
+            raise ValueError(problem)
         return self
 
 
@@ -136,9 +191,9 @@ class _RangeSpec(_Strict):
 
     @model_validator(mode="after")
     def _ordered(self) -> "_RangeSpec":
-        bad = [ax for ax, lo, hi in zip("xyz", self.min, self.max) if lo > hi]
-        if bad:
-            raise ValueError(f"min is above max along {', '.join(bad)}")
+        problem = _axes_problem(self.min, self.max)
+        if problem:
+            raise ValueError(problem)
         return self
 
 
@@ -187,6 +242,12 @@ class CylinderRegion:
     radius: float
     height: float
 
+    def __post_init__(self) -> None:
+        problems: list[tuple[str, str]] = []
+        _settle(self, {"center": _array(self.center, (3,), "center", _finite, problems),
+                       "radius": _scalar(self.radius, "radius", _positive, problems),
+                       "height": _scalar(self.height, "height", _non_negative, problems)}, "CylinderRegion", problems)
+
     @property
     def centroid(self) -> np.ndarray:
         """[m] (3,) centre of the cylinder, half-way up its axis."""
@@ -221,6 +282,14 @@ class BoxRegion:
     min: np.ndarray
     max: np.ndarray
 
+    def __post_init__(self) -> None:
+        problems: list[tuple[str, str]] = []
+        lo = _array(self.min, (3,), "min", _finite, problems)
+        hi = _array(self.max, (3,), "max", _finite, problems)
+        if not problems and (problem := _axes_problem(lo, hi)):
+            problems.append(("", problem))
+        _settle(self, {"min": lo, "max": hi}, "BoxRegion", problems)
+
     @property
     def centroid(self) -> np.ndarray:
         """[m] (3,) centre of the box."""
@@ -250,6 +319,15 @@ Workspace = CylinderRegion | BoxRegion
 @dataclass(frozen=True, eq=False)
 class Robot:
     """A validated cable robot; arrays have the cables on their leading axis.
+
+    The constructor (and so :meth:`with_changes` and ``dataclasses.replace``)
+    validates every attribute with the rules and messages of the robot file
+    (``docs/robot-files.md``), naming the attribute instead of the key: arrays
+    are converted to float and broadcast to their shape (``linear_density=0.5``
+    gives every cable 0.5 kg/m), complex, non-finite and out-of-range values
+    are refused with a :class:`ConfigError`.  One rule differs from the file: a
+    ``linear_density`` of 0 is accepted (a massless cable, as the comparisons
+    with the massless model use), where a file needs > 0.
 
     Attributes
     ----------
@@ -334,23 +412,35 @@ class Robot:
         """[N/m] rho_i g of each cable."""
         return self.linear_density * self.gravity
 
-    def with_changes(self, **changes: Any) -> "Robot":
-        """A copy with some attributes replaced (arrays are broadcast to (m,) or (m, 3)).
+    def __post_init__(self) -> None:
+        problems: list[tuple[str, str]] = []
+        values = _robot_fields(self, problems)
+        if not problems:
+            problems += _consistency_problems(values, _ROBOT_KEYS)
+        _settle(self, values, "Robot", problems)
 
-        Meant for studies and tests (``robot.with_changes(linear_density=1e-9)``);
-        no file-level validation is repeated.
+    def with_changes(self, **changes: Any) -> "Robot":
+        """A copy with some attributes replaced, validated as the constructor does.
+
+        Meant for studies and tests (``robot.with_changes(linear_density=1e-9)``).
+        Arrays are broadcast to the robot's shapes: (m,) or (m, 3) per cable,
+        (3,), (6,), (k, 6) for ``required_wrenches``.
+
+        Raises
+        ------
+        ConfigError
+            An unknown attribute, or a value the robot cannot take (the same
+            rules and messages as a robot file; the key is the attribute).
         """
         values = {k: getattr(self, k) for k in self.__dataclass_fields__}
-        for key, val in changes.items():
-            if key not in values:
-                raise AttributeError(f"Robot has no attribute {key!r}")
-            old = values[key]
-            if key == "required_wrenches":
-                val = np.array(val, dtype=float).reshape(-1, 6)
-            elif isinstance(old, np.ndarray):
-                val = np.broadcast_to(np.asarray(val, dtype=float), old.shape).copy()
-            values[key] = val
-        return Robot(**values)
+        unknown = [(key_path((k,)), "unknown attribute: see wrenchset.Robot for its attributes")
+                   for k in changes if k not in values]
+        _raise_if("Robot.with_changes", unknown)
+        values.update(changes)
+        try:
+            return Robot(**values)
+        except ConfigError as exc:
+            raise ConfigError("Robot.with_changes", exc.problems) from None
 
     def summary(self) -> str:
         """A few lines describing the robot, for people."""
@@ -387,308 +477,264 @@ def _span(a: np.ndarray) -> str:
     return f"{lo:g}" if lo == hi else f"{lo:g}-{hi:g}"
 
 
-# --------------------------------------------------------------------------- loading
-class _PlainLoader(yaml.SafeLoader):
-    """The safe loader, reading ``7.85e6`` as a number.
-
-    YAML 1.1 reads a float without a dot or a signed exponent (``7.85e6``,
-    ``1e3``) as a string; engineers write numbers that way, so the YAML 1.2
-    float forms are numbers here too.
-    """
-
-
-_PlainLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
-
-_YAML_CORE = "tag:yaml.org,2002:"
-#: The tags of plain data; any other (``!!python/...``, ``!!binary``, a local
-#: ``!tag``) is refused before anything is constructed.
-_PLAIN_TAGS = frozenset(_YAML_CORE + t for t in ("str", "int", "float", "bool", "null", "map", "seq",
-                                                  "merge", "timestamp"))
+# --------------------------------------------------------------------------- validation of a Robot
+_VECTOR_OK = {
+    _finite: np.isfinite,
+    _positive: lambda a: np.isfinite(a) & (a > 0),
+    _non_negative: lambda a: np.isfinite(a) & (a >= 0),
+    _positive_or_unset: lambda a: np.isnan(a) | (np.isfinite(a) & (a > 0)),
+}
 
 
-def load_robot(path: str | Path) -> Robot:
-    """Read and validate a robot file.
+def _settle(obj: Any, values: dict[str, Any], source: str, problems: list[tuple[str, str]]) -> None:
+    """Raise the ``problems`` found by a constructor, else store its converted ``values``."""
+    _raise_if(source, problems)
+    for name, value in values.items():
+        object.__setattr__(obj, name, value)
 
-    Parameters
-    ----------
-    path
-        A YAML robot file (``docs/robot-files.md`` documents every key).
 
-    Raises
-    ------
-    ConfigError
-        The file cannot be read, is not plain YAML (bad syntax, a tag, a
-        duplicate key), or describes an invalid robot; the message names the
-        file and the key path.
-    """
-    source = str(path)
+def _scalar(value: Any, key: str, rule, problems: list[tuple[str, str]]) -> float:
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(source, [("", f"cannot read the file: {exc.strerror or exc}")]) from None
-    except UnicodeDecodeError as exc:
-        raise ConfigError(source, [("", f"not a UTF-8 text file (byte {exc.start}): a robot file is "
-                                        "plain YAML text")]) from None
-    return robot_from_mapping(_read_plain_yaml(text, source), source=source)
+        return rule(value)
+    except ValueError as exc:
+        problems.append((key, str(exc)))
+        return math.nan
 
 
-def _read_plain_yaml(text: str, source: str) -> Any:
-    """Parse YAML text into plain Python data, refusing tags and duplicate keys.
-
-    The document is composed into nodes and checked before any object is
-    constructed, so a ``!!python/...`` tag never reaches a constructor.
-    """
-    loader = _PlainLoader(text)
+def _float_array(value: Any, key: str, problems: list[tuple[str, str]]) -> np.ndarray | None:
+    """``value`` as a float array, or None (and a problem) unless it holds real numbers."""
     try:
-        node = loader.get_single_node()
-        if node is None:
-            raise ConfigError(source, [("", "the file is empty: a robot file is a mapping of keys "
-                                            "(see docs/robot-files.md)")])
-        problems = _plain_yaml_problems(node)
-        if problems:
-            raise ConfigError(source, problems)
-        return loader.construct_document(node)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError(source, [("", f"{where}not valid YAML: {problem}")]) from None
-    finally:
-        loader.dispose()
+        a = np.asarray(value)
+        if a.dtype.kind in "iuf":
+            return a.astype(float)
+        if a.dtype.kind == "c":
+            problems.append((key, f"expected real numbers, got complex ones: {short_repr(value)}"))
+            return None
+        if a.dtype.kind == "O":
+            return a.astype(float)
+    except (TypeError, ValueError, OverflowError):
+        pass
+    problems.append((key, f"expected numbers, got {short_repr(value)}"))
+    return None
 
 
-def _plain_yaml_problems(root: yaml.Node) -> list[tuple[str, str]]:
-    """``(key_path, message)`` for every non-plain tag and duplicate key under ``root``."""
-    problems: list[tuple[int, str, str]] = []
-    seen: set[int] = set()  # aliases share nodes; a recursive alias would loop
-    stack: list[tuple[yaml.Node, tuple[Any, ...]]] = [(root, ())]
-    while stack:
-        node, loc = stack.pop()
-        if id(node) in seen:
-            continue
-        seen.add(id(node))
-        line = node.start_mark.line + 1
-        if node.tag not in _PLAIN_TAGS:
-            tag = node.tag.replace(_YAML_CORE, "!!")
-            problems.append((line, _key_path(loc), f"line {line}: the tag {tag} is refused: a robot file is plain "
-                                             "YAML (mappings, lists, numbers, strings), nothing is executed"))
-            continue
-        if isinstance(node, yaml.MappingNode):
-            first: dict[str, int] = {}
-            for key_node, value_node in node.value:
-                key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node.start_mark)
-                key_line = key_node.start_mark.line + 1
-                if key in first and key_node.tag != _YAML_CORE + "merge":
-                    problems.append((key_line, _key_path(loc + (key,)),
-                                     f"line {key_line}: duplicate key (first given on line {first[key]}): "
-                                     "give each key once"))
-                first.setdefault(key, key_line)
-                stack.append((key_node, loc + (key,)))
-                stack.append((value_node, loc + (key,)))
-        elif isinstance(node, yaml.SequenceNode):
-            stack.extend((item, loc + (i,)) for i, item in enumerate(node.value))
-    return [(path, msg) for _, path, msg in sorted(problems)]
+def _shape_text(shape: tuple[int, ...]) -> str:
+    return "(" + ", ".join(map(str, shape)) + ("," if len(shape) == 1 else "") + ")"
 
 
-def robot_from_mapping(data: Any, source: str = "<mapping>") -> Robot:
-    """Validate a robot description already parsed into Python objects.
-
-    Raises
-    ------
-    ConfigError
-        With one ``(key_path, message)`` per problem.
-    """
-    if not isinstance(data, Mapping):
-        raise ConfigError(source, [("", f"expected a mapping of keys at the top level, got "
-                                        f"{type(data).__name__}")])
+def _array(value: Any, shape: tuple[int, ...], key: str, rule, problems: list[tuple[str, str]]) -> np.ndarray:
+    """``value`` as a float array broadcast to ``shape``, each element checked by ``rule`` (one of
+    the number rules above: the problem of an element is the message the rule gives it)."""
+    a = _float_array(value, key, problems)
+    if a is None:
+        return np.full(shape, np.nan)
     try:
-        spec = _RobotSpec.model_validate(dict(data))
-    except ValidationError as exc:
-        raise ConfigError(source, [_describe(e) for e in exc.errors()]) from None
-    return _build(spec, dict(data), source)
+        a = np.broadcast_to(a, shape).copy()
+    except ValueError:
+        problems.append((key, f"expected shape {_shape_text(shape)}, got {_shape_text(a.shape)}"))
+        return np.full(shape, np.nan)
+    bad = ~_VECTOR_OK[rule](a)
+    if np.any(bad):
+        for idx in np.argwhere(bad)[:MAX_PROBLEMS]:
+            where = key + (f"[{idx[0]}]" if a.ndim else "")
+            try:
+                rule(float(a[tuple(idx)]))
+            except ValueError as exc:
+                problems.append((where, str(exc)))
+    return a
 
 
-def _key_path(loc: tuple[Any, ...]) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        else:
-            out += ("." if out else "") + str(part)
-    return out
+def _text(value: Any, key: str, problems: list[tuple[str, str]], optional: bool = False) -> Any:
+    if not isinstance(value, str) and not (optional and value is None):
+        problems.append((key, f"expected a string, got {short_repr(value)}"))
+    return value
 
 
-def _describe(err: Mapping[str, Any]) -> tuple[str, str]:
-    loc = tuple(err["loc"])
-    kind = err["type"]
-    if kind == "missing":
-        return _key_path(loc), "missing key"
-    if kind == "extra_forbidden":
-        return _key_path(loc), "unknown key"
-    msg = err["msg"]
-    if kind == "value_error":
-        msg = msg.removeprefix("Value error, ")
-    elif kind in ("greater_than", "greater_than_equal"):
-        bound = err.get("ctx", {}).get("gt", err.get("ctx", {}).get("ge"))
-        sign = ">" if kind == "greater_than" else ">="
-        msg = f"must be {sign} {bound}, got {err['input']!r}"
-    elif kind in ("model_type", "dict_type"):
-        msg = f"expected a mapping of keys, got {type(err['input']).__name__}"
-    elif kind == "list_type":
-        msg = f"expected a list, got {type(err['input']).__name__}"
-    elif kind == "string_type":
-        msg = f"expected a string, got {err['input']!r}"
-    elif kind == "literal_error":
-        msg = f"expected one of {err.get('ctx', {}).get('expected')}, got {err['input']!r}"
-    return _key_path(loc), msg
+def _motion_message(value: Any) -> str:
+    return f"expected one of 'spatial', 'point' or 'planar', got {short_repr(value)}"
 
 
-def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
-    problems: list[tuple[str, str]] = []
-    anchors, attachments, overrides, names, where = _cable_lists(spec, problems)
-    if problems:
-        raise ConfigError(source, problems)
-
+def _robot_fields(r: "Robot", problems: list[tuple[str, str]]) -> dict[str, Any]:
+    """The attributes of ``r`` converted (floats, float arrays of the robot's shapes) and checked one by one."""
+    v: dict[str, Any] = {"name": _text(r.name, "name", problems)}
+    if not (isinstance(r.motion, str) and r.motion in MOTIONS):
+        problems.append(("motion", _motion_message(r.motion)))
+    v["gravity"] = _scalar(r.gravity, "gravity", _positive, problems)
+    v["mass"] = _scalar(r.mass, "mass", _positive, problems)
+    v["payload_min"] = _scalar(r.payload_min, "payload_min", _non_negative, problems)
+    v["payload_max"] = _scalar(r.payload_max, "payload_max", _non_negative, problems)
+    v["center_of_mass"] = _array(r.center_of_mass, (3,), "center_of_mass", _finite, problems)
+    anchors = _float_array(r.anchors, "anchors", problems)
+    if anchors is not None and (anchors.ndim != 2 or anchors.shape[1] != 3):
+        problems.append(("anchors", f"expected an (m, 3) array, one point per cable, got shape "
+                                    f"{_shape_text(anchors.shape)}"))
+        anchors = None
+    if anchors is None:
+        return v
     m = len(anchors)
-    dflt = spec.cable
-    rho = np.array([o.linear_density or dflt.linear_density for o in overrides])
-    ea = np.array([o.axial_stiffness or dflt.axial_stiffness or np.nan for o in overrides])
-    t_min, t_max = _tension_limits(dflt.tension, overrides, where, problems)
+    v["anchors"] = _array(anchors, (m, 3), "anchors", _finite, problems)
+    v["attachments"] = _array(r.attachments, (m, 3), "attachments", _finite, problems)
+    v["linear_density"] = _array(r.linear_density, (m,), "linear_density", _non_negative, problems)
+    v["axial_stiffness"] = _array(r.axial_stiffness, (m,), "axial_stiffness", _positive_or_unset, problems)
+    v["tension_min"] = _array(r.tension_min, (m,), "tension_min", _non_negative, problems)
+    v["tension_max"] = _array(r.tension_max, (m,), "tension_max", _positive, problems)
+    names = r.cable_names
+    if isinstance(names, (list, tuple)) and len(names) == m and all(isinstance(c, str) for c in names):
+        v["cable_names"] = tuple(names)
+    else:
+        problems.append(("cable_names", f"expected {m} strings, one per cable, got {short_repr(names)}"))
+    if r.workspace is not None and not isinstance(r.workspace, (CylinderRegion, BoxRegion)):
+        problems.append(("workspace", f"expected a CylinderRegion, a BoxRegion or None, got {short_repr(r.workspace)}"))
+    v["disturbance_min"] = _array(r.disturbance_min, (6,), "disturbance_min", _finite, problems)
+    v["disturbance_max"] = _array(r.disturbance_max, (6,), "disturbance_max", _finite, problems)
+    wrenches = _float_array(r.required_wrenches, "required_wrenches", problems)
+    if wrenches is not None:
+        if wrenches.size == 0:
+            wrenches = np.zeros((0, 6))
+        elif wrenches.ndim == 1:
+            wrenches = wrenches[None, :]
+        if wrenches.ndim != 2 or wrenches.shape[1] != 6:
+            problems.append(("required_wrenches", f"expected a (k, 6) array of wrenches [Fx, Fy, Fz, Mx, My, Mz], "
+                                                  f"got shape {_shape_text(wrenches.shape)}"))
+        else:
+            v["required_wrenches"] = _array(wrenches, wrenches.shape, "required_wrenches", _finite, problems)
+    _text(r.description, "description", problems, optional=True)
+    _text(r.source, "source", problems)
+    if not isinstance(r.raw, Mapping):
+        problems.append(("raw", f"expected a mapping, got {type(r.raw).__name__}"))
+    v["motion"], v["workspace"] = r.motion, r.workspace
+    return v
 
-    motion = spec.motion
-    n = len(MOTIONS[motion])
+
+class _RobotKeys:
+    """The key paths that the checks of a whole robot name: the attributes of :class:`Robot`.
+    :class:`_FileKeys` names a robot file's keys instead."""
+
+    cables = "anchors"
+    payload = "payload_min"
+    center_of_mass = "center_of_mass"
+
+    def point(self, what: str, i: int) -> str:
+        return f"{what}s[{i}]"
+
+    def tension(self, i: int) -> str:
+        return f"tension_min[{i}]"
+
+    def workspace(self, region: Workspace) -> str:
+        return "workspace"
+
+    def disturbance(self, part: str, bound: str | None) -> str:
+        return f"disturbance_{bound or 'min'}"
+
+    def wrench(self, i: int) -> str:
+        return f"required_wrenches[{i}]"
+
+
+_ROBOT_KEYS = _RobotKeys()
+
+
+class _FileKeys(_RobotKeys):
+    payload = "platform.payload"
+    center_of_mass = "platform.center_of_mass"
+
+    def __init__(self, where: str, overrides: list["_CableSpec"]):
+        self.cables = where
+        self._own_tension = [o.tension is not None for o in overrides]
+
+    def point(self, what: str, i: int) -> str:
+        return _point_key(self.cables, i, what)
+
+    def tension(self, i: int) -> str:
+        return f"{self.cables}[{i}].tension" if self._own_tension[i] else "cable.tension"
+
+    def workspace(self, region: Workspace) -> str:
+        return "workspace.cylinder" if isinstance(region, CylinderRegion) else "workspace.box"
+
+    def disturbance(self, part: str, bound: str | None) -> str:
+        return f"required.disturbance.{part}" + (f".{bound}" if bound else "")
+
+    def wrench(self, i: int) -> str:
+        return f"required.wrenches[{i}]"
+
+
+def _consistency_problems(v: Mapping[str, Any], keys: _RobotKeys) -> list[tuple[str, str]]:
+    """What the values of a robot, each valid alone, forbid together: a min above its max, fewer
+    cables than DOF, what the motion forbids, a cable of no length at the workspace centre.
+
+    Both a robot file and the :class:`Robot` constructor are checked here; ``keys`` names the
+    key paths (the file's, or the attributes).
+    """
+    problems: list[tuple[str, str]] = []
+    motion, anchors, attachments = v["motion"], v["anchors"], v["attachments"]
+    if problem := _order_problem(v["payload_min"], v["payload_max"], "kg"):
+        problems.append((keys.payload, problem))
+    for i, (lo, hi) in enumerate(zip(v["tension_min"], v["tension_max"])):
+        if problem := _order_problem(lo, hi, "N"):
+            problems.append((keys.tension(i), problem))
+    m, n = len(anchors), len(MOTIONS[motion])
     if m < n:
-        problems.append((where, f"{m} cables for a {n}-DOF ({motion}) platform: at least {n} are needed"))
-    anchors_a = np.array(anchors, dtype=float).reshape(m, 3)
-    attach_a = np.array(attachments, dtype=float).reshape(m, 3)
-    com = np.array(spec.platform.center_of_mass, dtype=float)
-    problems.extend(_motion_problems(motion, where, anchors_a, attach_a, com, spec.workspace))
-    disturbance_min, disturbance_max, required = _required(spec.required, motion, problems)
-
-    region = _region(spec.workspace)
+        problems.append((keys.cables, f"{m} cables for a {n}-DOF ({motion}) platform: at least {n} are needed"))
+    problems += _motion_problems(motion, keys, anchors, attachments, v["center_of_mass"], v["workspace"])
+    problems += _required_problems(motion, keys, v["disturbance_min"], v["disturbance_max"], v["required_wrenches"])
+    region = v["workspace"]
     if region is not None and not problems:
         centre = region.centroid
-        gap = np.linalg.norm(anchors_a - (centre + attach_a), axis=1)
+        gap = np.linalg.norm(anchors - (centre + attachments), axis=1)
         for i in np.flatnonzero(gap <= tol.coincide):
-            problems.append((_point_key(where, i, "attachment"),
+            problems.append((keys.point("attachment", i),
                              f"coincides with its anchor when the platform is at the workspace centre "
                              f"{np.round(centre, 6).tolist()} m: the cable has no length there"))
-    if problems:
-        raise ConfigError(source, problems)
-
-    return Robot(
-        name=spec.name,
-        motion=motion,
-        gravity=float(spec.gravity),
-        mass=float(spec.platform.mass),
-        center_of_mass=com,
-        payload_min=float(spec.platform.payload.min),
-        payload_max=float(spec.platform.payload.max),
-        anchors=anchors_a,
-        attachments=attach_a,
-        linear_density=rho,
-        axial_stiffness=ea,
-        tension_min=t_min,
-        tension_max=t_max,
-        cable_names=tuple(names),
-        workspace=region,
-        disturbance_min=disturbance_min,
-        disturbance_max=disturbance_max,
-        required_wrenches=required,
-        description=spec.description,
-        source=source,
-        raw=raw,
-    )
+    return list(dict.fromkeys(problems))  # a bad default is reported once, not per cable
 
 
-def _tension_limits(default: _TensionSpec, overrides: list[_CableSpec], where: str,
-                    problems: list[tuple[str, str]]) -> tuple[np.ndarray, np.ndarray]:
-    """[N] tension_min, tension_max (m,): each cable's override, else the default."""
-    t_min, t_max = np.empty(len(overrides)), np.empty(len(overrides))
-    for i, o in enumerate(overrides):
-        own = o.tension
-        lo = own.min if own is not None and own.min is not None else default.min
-        hi = own.max if own is not None and own.max is not None else default.max
-        key = f"{where}[{i}].tension" if own is not None else "cable.tension"
-        if lo is None or hi is None:
-            problems.append((f"{key}.{'min' if lo is None else 'max'}", "missing key"))
-            continue
-        if lo > hi:
-            problems.append((key, f"min ({lo:g} N) is above max ({hi:g} N)"))
-        t_min[i], t_max[i] = lo, hi
-    problems[:] = list(dict.fromkeys(problems))  # a bad default is reported once, not per cable
-    return t_min, t_max
-
-
-def _motion_problems(motion: str, where: str, anchors: np.ndarray, attachments: np.ndarray, com: np.ndarray,
-                     workspace: _WorkspaceSpec | None) -> list[tuple[str, str]]:
+def _motion_problems(motion: str, keys: _RobotKeys, anchors: np.ndarray, attachments: np.ndarray,
+                     com: np.ndarray, region: Workspace | None) -> list[tuple[str, str]]:
     """What a point-mass or planar platform forbids: off-origin attachments, points out of the plane."""
     problems: list[tuple[str, str]] = []
     if motion == "point":
         for i in np.flatnonzero(np.any(attachments != 0.0, axis=1)):
-            problems.append((_point_key(where, i, "attachment"),
+            problems.append((keys.point("attachment", i),
                              "a point-mass platform has every cable at its origin: use [0, 0, 0] or omit it"))
         if np.any(com != 0.0):
-            problems.append(("platform.center_of_mass",
+            problems.append((keys.center_of_mass,
                              "a point-mass platform carries its mass at its origin: use [0, 0, 0] or omit it"))
     elif motion == "planar":
         out_of_plane = "a planar robot lies in the x-z plane: y must be 0"
-        problems += [(_point_key(where, i, "anchor"), out_of_plane) for i in np.flatnonzero(anchors[:, 1] != 0.0)]
-        problems += [(_point_key(where, i, "attachment"), out_of_plane)
-                     for i in np.flatnonzero(attachments[:, 1] != 0.0)]
+        problems += [(keys.point("anchor", i), out_of_plane) for i in np.flatnonzero(anchors[:, 1] != 0.0)]
+        problems += [(keys.point("attachment", i), out_of_plane) for i in np.flatnonzero(attachments[:, 1] != 0.0)]
         if com[1] != 0.0:
-            problems.append(("platform.center_of_mass", out_of_plane))
-        problems += _planar_workspace_problems(workspace)
+            problems.append((keys.center_of_mass, out_of_plane))
+        if isinstance(region, CylinderRegion):
+            problems.append((keys.workspace(region), "a planar robot moves in the x-z plane: give a flat box "
+                                                     "with min[1] = max[1] = 0 instead"))
+        elif isinstance(region, BoxRegion) and (region.min[1] != 0.0 or region.max[1] != 0.0):
+            problems.append((keys.workspace(region), "a planar robot moves in the x-z plane: y must be 0 in "
+                                                     "min and max"))
     return problems
-
-
-def _planar_workspace_problems(ws: _WorkspaceSpec | None) -> list[tuple[str, str]]:
-    if ws is None:
-        return []
-    if ws.cylinder is not None:
-        return [("workspace.cylinder", "a planar robot moves in the x-z plane: give a flat box "
-                                       "with min[1] = max[1] = 0 instead")]
-    assert ws.box is not None
-    if ws.box.min[1] != 0.0 or ws.box.max[1] != 0.0:
-        return [("workspace.box", "a planar robot moves in the x-z plane: y must be 0 in min and max")]
-    return []
 
 
 _WRENCH_NAMES = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 
 
-def _required(spec: _RequiredSpec | None, motion: str, problems: list[tuple[str, str]]):
-    """Disturbance bounds (6,), (6,) and further required wrenches (k, 6) [N, N m].
-
-    A component that the platform's motion does not keep (a moment on a
-    point mass, Fy on a planar robot) must be zero: it could not be balanced,
-    nor would it be checked.
-    """
-    lo, hi, extra = np.zeros(6), np.zeros(6), np.zeros((0, 6))
-    if spec is None:
-        return lo, hi, extra
+def _required_problems(motion: str, keys: _RobotKeys, lo: np.ndarray, hi: np.ndarray,
+                       wrenches: np.ndarray) -> list[tuple[str, str]]:
+    """A disturbance range with its min above its max, and any component of the required set that
+    the platform's motion does not keep (a moment on a point mass, Fy on a planar robot): such a
+    component must be zero, as it could not be balanced, nor would it be checked."""
+    problems: list[tuple[str, str]] = []
     dropped = [k for k in range(6) if k not in MOTIONS[motion]]
-    parts = (("force", slice(0, 3)), ("moment", slice(3, 6)))
-    for part, rows in parts:
-        rng = getattr(spec.disturbance, part) if spec.disturbance is not None else None
-        if rng is None:
-            continue
-        lo[rows], hi[rows] = rng.min, rng.max
+    for part, rows in (("force", slice(0, 3)), ("moment", slice(3, 6))):
+        if problem := _axes_problem(lo[rows], hi[rows]):
+            problems.append((keys.disturbance(part, None), problem))
         for bound, values in (("min", lo), ("max", hi)):
             bad = [_WRENCH_NAMES[k] for k in dropped if rows.start <= k < rows.stop and values[k] != 0.0]
             if bad:
-                problems.append((f"required.disturbance.{part}.{bound}", _dropped_message(motion, bad)))
-    if spec.wrenches:
-        extra = np.array(spec.wrenches, dtype=float)
-        for i, w in enumerate(extra):
-            bad = [_WRENCH_NAMES[k] for k in dropped if w[k] != 0.0]
-            if bad:
-                problems.append((f"required.wrenches[{i}]", _dropped_message(motion, bad)))
-    return lo, hi, extra
+                problems.append((keys.disturbance(part, bound), _dropped_message(motion, bad)))
+    for i, w in enumerate(wrenches):
+        bad = [_WRENCH_NAMES[k] for k in dropped if w[k] != 0.0]
+        if bad:
+            problems.append((keys.wrench(i), _dropped_message(motion, bad)))
+    return problems
 
 
 def _dropped_message(motion: str, names: list[str]) -> str:
@@ -701,6 +747,139 @@ def _point_key(where: str, i: int, what: str) -> str:
     if where == "cables":
         return f"cables[{i}].{what}"
     return f"{what}s[{i}]"
+
+
+# --------------------------------------------------------------------------- loading
+def load_robot(path: str | os.PathLike[str]) -> Robot:
+    """Read and validate a robot file.
+
+    Parameters
+    ----------
+    path
+        A YAML robot file (``docs/robot-files.md`` documents every key), as a
+        ``str`` or an ``os.PathLike``.
+
+    Raises
+    ------
+    ConfigError
+        ``path`` is not a path; the file cannot be read (missing, not a
+        regular file, over 16 MB, not UTF-8), is not plain YAML (bad syntax,
+        a tag, a duplicate key, aliases expanding too far, nested too deep),
+        or describes an invalid robot; the message names the file and the key
+        path.  See :mod:`wrenchset.robot_file` for the limits.
+    """
+    data, source = load_robot_data(path)
+    return robot_from_mapping(data, source=source)
+
+
+def robot_from_mapping(data: Any, source: str = "<mapping>") -> Robot:
+    """Validate a robot description already parsed into Python objects.
+
+    Raises
+    ------
+    ConfigError
+        With one ``(key_path, message)`` per problem.
+    """
+    source = str(source)
+    if not isinstance(data, Mapping):
+        raise ConfigError(source, [("", f"expected a mapping of keys at the top level, got "
+                                        f"{type(data).__name__}")])
+    try:
+        spec = _RobotSpec.model_validate(dict(data))
+    except ValidationError as exc:
+        _raise_if(source, [_describe(e) for e in exc.errors()])
+    except RecursionError:  # a structure that holds itself, given as Python objects
+        raise ConfigError(source, [("", "the mapping holds itself (a recursive structure)")]) from None
+    return _build(spec, dict(data), source)
+
+
+def _describe(err: Mapping[str, Any]) -> tuple[str, str]:
+    loc = tuple(err["loc"])
+    kind = err["type"]
+    if kind == "missing":
+        return key_path(loc), "missing key"
+    if kind == "extra_forbidden":
+        return key_path(loc), "unknown key"
+    msg = shorten(err["msg"], 120)
+    if kind == "value_error":
+        msg = msg.removeprefix("Value error, ")
+    elif kind in ("model_type", "dict_type"):
+        msg = f"expected a mapping of keys, got {type(err['input']).__name__}"
+    elif kind == "list_type":
+        msg = f"expected a list, got {type(err['input']).__name__}"
+    elif kind == "string_type":
+        msg = f"expected a string, got {short_repr(err['input'])}"
+    elif kind == "literal_error":
+        msg = _motion_message(err["input"])
+    return key_path(loc), msg
+
+
+def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
+    problems: list[tuple[str, str]] = []
+    anchors, attachments, overrides, names, where = _cable_lists(spec, problems)
+    _raise_if(source, problems)
+
+    m = len(anchors)
+    dflt = spec.cable
+    rho = np.array([o.linear_density or dflt.linear_density for o in overrides])
+    ea = np.array([o.axial_stiffness or dflt.axial_stiffness or np.nan for o in overrides])
+    t_min, t_max = _tension_limits(dflt.tension, overrides, where, problems)
+    disturbance_min, disturbance_max, required = _required(spec.required)
+    values = dict(
+        name=spec.name,
+        motion=spec.motion,
+        gravity=float(spec.gravity),
+        mass=float(spec.platform.mass),
+        center_of_mass=np.array(spec.platform.center_of_mass, dtype=float),
+        payload_min=float(spec.platform.payload.min),
+        payload_max=float(spec.platform.payload.max),
+        anchors=np.array(anchors, dtype=float).reshape(m, 3),
+        attachments=np.array(attachments, dtype=float).reshape(m, 3),
+        linear_density=rho.reshape(m),
+        axial_stiffness=ea.reshape(m),
+        tension_min=t_min,
+        tension_max=t_max,
+        cable_names=tuple(names),
+        workspace=_region(spec.workspace),
+        disturbance_min=disturbance_min,
+        disturbance_max=disturbance_max,
+        required_wrenches=required,
+    )
+    problems += _consistency_problems(values, _FileKeys(where, overrides))
+    _raise_if(source, problems)
+    return Robot(**values, description=spec.description, source=source, raw=raw)
+
+
+def _tension_limits(default: _TensionSpec, overrides: list[_CableSpec], where: str,
+                    problems: list[tuple[str, str]]) -> tuple[np.ndarray, np.ndarray]:
+    """[N] tension_min, tension_max (m,): each cable's override, else the default (NaN where neither
+    gives one, with a problem)."""
+    t_min, t_max = np.full(len(overrides), np.nan), np.full(len(overrides), np.nan)
+    for i, o in enumerate(overrides):
+        own = o.tension
+        lo = own.min if own is not None and own.min is not None else default.min
+        hi = own.max if own is not None and own.max is not None else default.max
+        if lo is None or hi is None:
+            key = f"{where}[{i}].tension" if own is not None else "cable.tension"
+            problems.append((f"{key}.{'min' if lo is None else 'max'}", "missing key"))
+            continue
+        t_min[i], t_max[i] = lo, hi
+    problems[:] = list(dict.fromkeys(problems))  # a bad default is reported once, not per cable
+    return t_min, t_max
+
+
+def _required(spec: _RequiredSpec | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Disturbance bounds (6,), (6,) and further required wrenches (k, 6) [N, N m]; zeros where absent."""
+    lo, hi, extra = np.zeros(6), np.zeros(6), np.zeros((0, 6))
+    if spec is None:
+        return lo, hi, extra
+    for part, rows in (("force", slice(0, 3)), ("moment", slice(3, 6))):
+        rng = getattr(spec.disturbance, part) if spec.disturbance is not None else None
+        if rng is not None:
+            lo[rows], hi[rows] = rng.min, rng.max
+    if spec.wrenches:
+        extra = np.array(spec.wrenches, dtype=float)
+    return lo, hi, extra
 
 
 def _cable_lists(spec: _RobotSpec, problems: list[tuple[str, str]]):
