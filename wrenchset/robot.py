@@ -446,7 +446,7 @@ class Robot:
         """A few lines describing the robot, for people."""
         lo, hi = self.tension_min, self.tension_max
         lines = [
-            f"robot {self.name}: {self.m} cables, {self.n} DOF ({self.motion})",
+            f"robot {shorten(self.name, 80)}: {self.m} cables, {self.n} DOF ({self.motion})",
             f"  platform {self.mass:g} kg, payload {self.payload_min:g}-{self.payload_max:g} kg, "
             f"g = {self.gravity:g} m/s^2",
             f"  cable density {_span(self.linear_density)} kg/m, EA {_span(self.axial_stiffness)} N, "
@@ -510,8 +510,9 @@ def _float_array(value: Any, key: str, problems: list[tuple[str, str]]) -> np.nd
         if a.dtype.kind == "c":
             problems.append((key, f"expected real numbers, got complex ones: {short_repr(value)}"))
             return None
-        if a.dtype.kind == "O":
-            return a.astype(float)
+        if a.dtype.kind == "O" and all(isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_))
+                                       for x in a.flat):
+            return a.astype(float)  # Python ints too large for int64, fractions...
     except (TypeError, ValueError, OverflowError):
         pass
     problems.append((key, f"expected numbers, got {short_repr(value)}"))

@@ -30,14 +30,12 @@ import yaml
 from yaml.events import (
     AliasEvent,
     DocumentEndEvent,
-    DocumentStartEvent,
     MappingEndEvent,
     MappingStartEvent,
     ScalarEvent,
     SequenceEndEvent,
     SequenceStartEvent,
     StreamEndEvent,
-    StreamStartEvent,
 )
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
@@ -157,7 +155,8 @@ def read_robot_file(path: str | os.PathLike[str]) -> tuple[str, str]:
     except OSError as exc:
         raise refuse(f"cannot read the file: {exc.strerror or exc}") from None
     except ValueError:  # a NUL character in the path
-        raise refuse("cannot read the file: the path holds a NUL character") from None
+        raise ConfigError(source.replace("\x00", "\\x00"),
+                          [("", "cannot read the file: the path holds a NUL character")]) from None
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
@@ -230,11 +229,12 @@ def parse_robot_yaml(text: str, source: str, loader: str | None = None) -> Any:
     parser = cls(text)
     try:
         try:
-            root = _compose(parser, source)
+            root, aliases = _compose(parser, source)
             if root is None:
                 raise ConfigError(source, [("", "the file is empty: a robot file is a mapping of keys "
                                                 "(see docs/robot-files.md)")])
-            problems = _graph_problems(root) or _plain_yaml_problems(root)
+            # without aliases the node graph is the tree written, which the composer has bounded
+            problems = (aliases and _graph_problems(root)) or _plain_yaml_problems(root)
             if problems:
                 raise ConfigError(source, problems)
             return parser.construct_document(root)
@@ -249,9 +249,10 @@ def parse_robot_yaml(text: str, source: str, loader: str | None = None) -> Any:
         parser.dispose()
 
 
-def _compose(parser: Any, source: str) -> Node | None:
-    """The single document's root node, composed without recursion (PyYAML's composer recurses
-    once per level), counting nodes and depth as it goes."""
+def _compose(parser: Any, source: str) -> tuple[Node | None, int]:
+    """The single document's root node (None for no document) and the number of aliases in it,
+    composed without recursion (PyYAML's composer recurses once per level), counting nodes and
+    depth as it goes."""
 
     def refuse(where: Any, msg: str) -> ConfigError:
         return ConfigError(source, [("", f"{_where(where)}: {msg}")])
@@ -259,23 +260,25 @@ def _compose(parser: Any, source: str) -> Node | None:
     get, check = parser.get_event, parser.check_event
     get()  # StreamStartEvent
     if check(StreamEndEvent):
-        return None
+        return None, 0
     get()  # DocumentStartEvent
     anchors: dict[str, Node] = {}
     stack: list[Node] = []  # open collections
     keys: list[Any] = []  # for a mapping on the stack: its pending key node, or None
     root: Node | None = None
-    count = 0
+    count = aliases = 0
     while True:
         event = get()
-        if isinstance(event, (SequenceEndEvent, MappingEndEvent)):
+        kind = type(event)
+        if kind is SequenceEndEvent or kind is MappingEndEvent:
             node = stack.pop()
             keys.pop()
             node.end_mark = event.end_mark
             if not stack:
                 break
             continue
-        if isinstance(event, AliasEvent):
+        if kind is AliasEvent:
+            aliases += 1
             if event.anchor not in anchors:
                 raise refuse(event, f"the alias *{shorten(event.anchor, 40)} is used before its "
                                     "anchor is defined")
@@ -286,18 +289,18 @@ def _compose(parser: Any, source: str) -> Node | None:
                 raise refuse(event, f"more than {MAX_NODES} values: a robot file holds a few hundred "
                                     "(see docs/robot-files.md)")
             tag = event.tag
-            if isinstance(event, ScalarEvent):
+            if kind is ScalarEvent:
                 if tag is None or tag == "!":
                     tag = parser.resolve(ScalarNode, event.value, event.implicit)
                 node = ScalarNode(tag, event.value, event.start_mark, event.end_mark, style=event.style)
-            elif isinstance(event, (SequenceStartEvent, MappingStartEvent)):
+            elif kind is SequenceStartEvent or kind is MappingStartEvent:
                 if len(stack) >= MAX_DEPTH:
                     raise refuse(event, f"nested deeper than {MAX_DEPTH} levels: a robot file needs a "
                                         "few (see docs/robot-files.md)")
-                kind = SequenceNode if isinstance(event, SequenceStartEvent) else MappingNode
+                node_kind = SequenceNode if kind is SequenceStartEvent else MappingNode
                 if tag is None or tag == "!":
-                    tag = parser.resolve(kind, None, event.implicit)
-                node = kind(tag, [], event.start_mark, None, flow_style=event.flow_style)
+                    tag = parser.resolve(node_kind, None, event.implicit)
+                node = node_kind(tag, [], event.start_mark, None, flow_style=event.flow_style)
             else:  # pragma: no cover - the parser gives no other event inside a document
                 raise refuse(event, f"unexpected {type(event).__name__}")
             if event.anchor is not None:
@@ -308,7 +311,7 @@ def _compose(parser: Any, source: str) -> Node | None:
                 anchors[event.anchor] = node
         if stack:
             parent = stack[-1]
-            if isinstance(parent, SequenceNode):
+            if type(parent) is SequenceNode:
                 parent.value.append(node)
             elif keys[-1] is None:
                 keys[-1] = node
@@ -317,7 +320,7 @@ def _compose(parser: Any, source: str) -> Node | None:
                 keys[-1] = None
         else:
             root = node
-        if isinstance(event, (SequenceStartEvent, MappingStartEvent)):
+        if kind is SequenceStartEvent or kind is MappingStartEvent:
             stack.append(node)
             keys.append(None)
         elif not stack:
@@ -325,7 +328,7 @@ def _compose(parser: Any, source: str) -> Node | None:
     if not isinstance(get(), DocumentEndEvent) or not check(StreamEndEvent):
         event = parser.peek_event()
         raise refuse(event, "a second YAML document: a robot file holds one (remove the '---' or '...')")
-    return root
+    return root, aliases
 
 
 def _children(node: Node) -> list[tuple[Any, Node]]:
@@ -352,17 +355,20 @@ def _graph_problems(root: Node) -> list[tuple[str, str]]:
     size: dict[int, int] = {}
     depth: dict[int, int] = {}
     on_path: set[int] = set()
-    stack: list[tuple[Node, bool, tuple[Any, ...]]] = [(root, False, ())]
+    # (node, None, loc) to visit a node; (node, distinct nodes seen before it, loc) once its children are done
+    stack: list[tuple[Node, int | None, tuple[Any, ...]]] = [(root, None, ())]
     distinct = 0
     while stack:
-        node, done, loc = stack.pop()
+        node, before, loc = stack.pop()
         key = id(node)
-        if done:
+        if before is not None:
             kids = [k for _, k in _children(node)]
             size[key] = 1 + sum(size[id(k)] for k in kids)
             depth[key] = 0 if isinstance(node, ScalarNode) else 1 + max((depth[id(k)] for k in kids), default=0)
             on_path.discard(key)
-            if size[key] > distinct + MAX_ALIAS_NODES:
+            # what aliases add under this node: its expanded size less the nodes first written under it
+            # (never more than they add to the whole document, which the root's check bounds)
+            if size[key] - (distinct - before) > MAX_ALIAS_NODES:
                 return [(key_path(loc), f"{_where(node)}: aliases expand this value to more than "
                                         f"{MAX_ALIAS_NODES} values beyond those written: a robot file needs "
                                         "a few; write the values out instead")]
@@ -376,9 +382,9 @@ def _graph_problems(root: Node) -> list[tuple[str, str]]:
             return [(key_path(loc), f"{_where(node)}: an alias is used inside its own anchor: a robot file "
                                     "cannot hold a recursive structure")]
         on_path.add(key)
+        stack.append((node, distinct, loc))
         distinct += 1
-        stack.append((node, True, loc))
-        stack.extend((k, False, loc + (part,)) for part, k in reversed(_children(node)) if id(k) not in size)
+        stack.extend((k, None, loc + (part,)) for part, k in reversed(_children(node)) if id(k) not in size)
     return []
 
 
