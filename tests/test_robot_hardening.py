@@ -512,3 +512,43 @@ def test_only_wrenchset_errors_escape(robocrane):
         with pytest.raises(ws.WrenchsetError):
             robocrane.with_changes(**bad)
 
+
+
+# --------------------------------------------------------------------------- found by the fuzz
+@pytest.mark.parametrize("loader", list(robot_file.LOADERS))
+@pytest.mark.parametrize("value, tag", [("!!float heavy", "!!float"), ("!!int 1.5", "!!int"),
+                                        ("!!bool maybe", "!!bool")])
+def test_an_explicit_tag_that_cannot_read_its_value(loader, value, tag):
+    with pytest.raises(ws.ConfigError) as info:
+        robot_file.parse_robot_yaml(f"name: x\nplatform:\n  mass: {value}\n", "f.yaml", loader)
+    written = value.split()[1]
+    assert info.value.problems == [("platform.mass", f"line 3: the tag {tag} cannot read '{written}': remove the "
+                                                     "tag or fix the value")]
+    assert robot_file.parse_robot_yaml("a: !!float 1\nb: !!str 2\n", "f.yaml", loader) == {"a": 1.0, "b": "2"}
+
+
+def test_a_key_with_a_line_break_stays_on_one_line(tmp_path):
+    text = ROBOCRANE.read_text() + 'required:\n  "a\\rb\\nc": 1\n'
+    key, msg = _only(_write(tmp_path, text))
+    assert (key, msg) == ("required.a\\rb\\nc", "unknown key")
+
+
+@pytest.mark.parametrize("loader", list(robot_file.LOADERS))
+@pytest.mark.parametrize("char", ["\x00", "\x07", "\ud800"])
+def test_a_character_yaml_does_not_allow(loader, char):
+    with pytest.raises(ws.ConfigError) as info:
+        robot_file.parse_robot_yaml(f"a: {char}\n", "f.yaml", loader)
+    assert str(info.value) == (f"f.yaml: character 4: the character {char!r} (U+{ord(char):04X}) is not allowed "
+                               "in YAML: remove it")
+
+
+def test_points_near_the_largest_float_are_accepted_without_warnings(tmp_path, capsys):
+    text = ROBOCRANE.read_text().replace("anchor: [0, 8, 8]", "anchor: [0, 1e308, 8]")
+    assert text.count("1e308") == 2
+    path = _write(tmp_path, text)
+    with np.errstate(all="raise"):
+        assert main(["check", str(path)]) == 0
+    out, err = capsys.readouterr()
+    assert err == "" and "anchor extent [13.964, inf, 0.0] m" in out
+    box = BoxRegion([-1e308, 0, 0], [1e308, 1e308, 1])
+    np.testing.assert_array_equal(box.centroid, [0.0, 5e307, 0.5])

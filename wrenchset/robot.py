@@ -293,7 +293,7 @@ class BoxRegion:
     @property
     def centroid(self) -> np.ndarray:
         """[m] (3,) centre of the box."""
-        return (self.min + self.max) / 2
+        return self.min / 2 + self.max / 2  # (min + max) / 2 without overflow near 1e308
 
     @property
     def z_range(self) -> tuple[float, float]:
@@ -444,6 +444,10 @@ class Robot:
 
     def summary(self) -> str:
         """A few lines describing the robot, for people."""
+        with np.errstate(over="ignore", invalid="ignore"):  # values near 1e308 are shown as inf
+            return self._summary()
+
+    def _summary(self) -> str:
         lo, hi = self.tension_min, self.tension_max
         lines = [
             f"robot {shorten(self.name, 80)}: {self.m} cables, {self.n} DOF ({self.motion})",
@@ -680,7 +684,8 @@ def _consistency_problems(v: Mapping[str, Any], keys: _RobotKeys) -> list[tuple[
     region = v["workspace"]
     if region is not None and not problems:
         centre = region.centroid
-        gap = np.linalg.norm(anchors - (centre + attachments), axis=1)
+        with np.errstate(over="ignore", invalid="ignore"):  # points near 1e308 m: an infinite gap is no coincidence
+            gap = np.linalg.norm(anchors - (centre + attachments), axis=1)
         for i in np.flatnonzero(gap <= tol.coincide):
             problems.append((keys.point("attachment", i),
                              f"coincides with its anchor when the platform is at the workspace centre "

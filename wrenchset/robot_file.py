@@ -39,7 +39,7 @@ from yaml.events import (
 )
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from .exceptions import ConfigError, shorten
+from .exceptions import ConfigError, short_repr, shorten
 
 __all__ = [
     "MAX_FILE_BYTES",
@@ -194,8 +194,15 @@ def key_path(loc: tuple[Any, ...]) -> str:
         if isinstance(part, int) and not isinstance(part, bool):
             out += f"[{part}]"
         else:
-            out += ("." if out else "") + shorten(str(part), 40)
+            text = str(part)
+            if not text.isprintable():  # a key holding a line break must not break the message's line
+                text = repr(text)[1:-1]
+            out += ("." if out else "") + shorten(text, 40)
     return shorten(out, 120)
+
+
+def _one_line(text: str, limit: int) -> str:
+    return shorten(" ".join(str(text).split()), limit)
 
 
 def _where(node_or_mark: Any) -> str:
@@ -226,32 +233,46 @@ def parse_robot_yaml(text: str, source: str, loader: str | None = None) -> Any:
         alias, a non-plain tag, a duplicate key, an over-long integer.
     """
     cls = LOADERS[loader or next(iter(LOADERS))]
-    parser = cls(text)
+    parser = None
     try:
         try:
-            root, aliases = _compose(parser, source)
+            parser = cls(text)  # PyYAML's reader checks every character here
+            root, aliases, explicit = _compose(parser, source)
             if root is None:
                 raise ConfigError(source, [("", "the file is empty: a robot file is a mapping of keys "
                                                 "(see docs/robot-files.md)")])
             # without aliases the node graph is the tree written, which the composer has bounded
-            problems = (aliases and _graph_problems(root)) or _plain_yaml_problems(root)
+            problems = (aliases and _graph_problems(root)) or _plain_yaml_problems(root, parser, explicit)
             if problems:
                 raise ConfigError(source, problems)
-            return parser.construct_document(root)
+            try:
+                return parser.construct_document(root)
+            except (ValueError, TypeError, KeyError, OverflowError) as exc:  # the checks above should leave none
+                raise ConfigError(source, [("", f"a value cannot be read as plain data: "
+                                                f"{_one_line(exc, 80)}")]) from None
+        except (yaml.reader.ReaderError, UnicodeEncodeError) as exc:  # libyaml encodes the text to UTF-8 first
+            if isinstance(exc, UnicodeEncodeError):
+                char, position = exc.object[exc.start], exc.start
+            else:
+                char = chr(exc.character) if isinstance(exc.character, int) else exc.character
+                position = exc.position
+            raise ConfigError(source, [("", f"character {position + 1}: the character {char!r} (U+{ord(char):04X}) "
+                                            "is not allowed in YAML: remove it")]) from None
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None)
             where = f"{_where(mark)}: " if mark is not None else ""
             problem = getattr(exc, "problem", None) or str(exc)
-            raise ConfigError(source, [("", f"{where}not valid YAML: {shorten(problem, 120)}")]) from None
+            raise ConfigError(source, [("", f"{where}not valid YAML: {_one_line(problem, 120)}")]) from None
         except RecursionError:  # a limit above should make this unreachable: still one line, not a traceback
             raise ConfigError(source, [("", f"nested too deeply (more than {MAX_DEPTH} levels)")]) from None
     finally:
-        parser.dispose()
+        if parser is not None:
+            parser.dispose()
 
 
-def _compose(parser: Any, source: str) -> tuple[Node | None, int]:
-    """The single document's root node (None for no document) and the number of aliases in it,
-    composed without recursion (PyYAML's composer recurses once per level), counting nodes and
+def _compose(parser: Any, source: str) -> tuple[Node | None, int, set[int]]:
+    """The single document's root node (None for no document), the number of aliases in it and the
+    ids of the scalar nodes that have an explicit tag (``!!float x``), composed without recursion (PyYAML's composer recurses once per level), counting nodes and
     depth as it goes."""
 
     def refuse(where: Any, msg: str) -> ConfigError:
@@ -260,13 +281,14 @@ def _compose(parser: Any, source: str) -> tuple[Node | None, int]:
     get, check = parser.get_event, parser.check_event
     get()  # StreamStartEvent
     if check(StreamEndEvent):
-        return None, 0
+        return None, 0, set()
     get()  # DocumentStartEvent
     anchors: dict[str, Node] = {}
     stack: list[Node] = []  # open collections
     keys: list[Any] = []  # for a mapping on the stack: its pending key node, or None
     root: Node | None = None
     count = aliases = 0
+    explicit: set[int] = set()
     while True:
         event = get()
         kind = type(event)
@@ -293,6 +315,8 @@ def _compose(parser: Any, source: str) -> tuple[Node | None, int]:
                 if tag is None or tag == "!":
                     tag = parser.resolve(ScalarNode, event.value, event.implicit)
                 node = ScalarNode(tag, event.value, event.start_mark, event.end_mark, style=event.style)
+                if event.tag is not None and event.tag != "!":
+                    explicit.add(id(node))
             elif kind is SequenceStartEvent or kind is MappingStartEvent:
                 if len(stack) >= MAX_DEPTH:
                     raise refuse(event, f"nested deeper than {MAX_DEPTH} levels: a robot file needs a "
@@ -328,7 +352,7 @@ def _compose(parser: Any, source: str) -> tuple[Node | None, int]:
     if not isinstance(get(), DocumentEndEvent) or not check(StreamEndEvent):
         event = parser.peek_event()
         raise refuse(event, "a second YAML document: a robot file holds one (remove the '---' or '...')")
-    return root, aliases
+    return root, aliases, explicit
 
 
 def _children(node: Node) -> list[tuple[Any, Node]]:
@@ -388,8 +412,9 @@ def _graph_problems(root: Node) -> list[tuple[str, str]]:
     return []
 
 
-def _plain_yaml_problems(root: Node) -> list[tuple[str, str]]:
-    """``(key_path, message)`` for every non-plain tag, duplicate key and over-long integer under ``root``."""
+def _plain_yaml_problems(root: Node, parser: Any, explicit: set[int]) -> list[tuple[str, str]]:
+    """``(key_path, message)`` for every non-plain tag, duplicate key, over-long integer and scalar
+    that its explicit tag cannot read (``!!float heavy``) under ``root``."""
     problems: list[tuple[int, str, str]] = []
     seen: set[int] = set()  # aliases share nodes: each is checked once
     stack: list[tuple[Node, tuple[Any, ...]]] = [(root, ())]
@@ -408,6 +433,8 @@ def _plain_yaml_problems(root: Node) -> list[tuple[str, str]]:
             if node.tag == _INT and len(node.value) > MAX_INT_DIGITS:
                 problems.append((line, key_path(loc), f"line {line}: an integer of {len(node.value)} characters: "
                                                       f"no number in a robot file needs more than {MAX_INT_DIGITS}"))
+            elif id(node) in explicit and (problem := _tag_problem(parser, node)):
+                problems.append((line, key_path(loc), f"line {line}: {problem}"))
         elif isinstance(node, MappingNode):
             first: dict[str, int] = {}
             for key_node, value_node in node.value:
@@ -423,6 +450,16 @@ def _plain_yaml_problems(root: Node) -> list[tuple[str, str]]:
         elif isinstance(node, SequenceNode):
             stack.extend((item, loc + (i,)) for i, item in enumerate(node.value))
     return [(path, msg) for _, path, msg in sorted(problems)]
+
+
+def _tag_problem(parser: Any, node: ScalarNode) -> str | None:
+    """Why the explicit tag of a scalar cannot read it (``!!int 1.5``, ``!!bool maybe``), or None."""
+    try:
+        parser.yaml_constructors[node.tag](parser, node)
+    except (ValueError, TypeError, KeyError, OverflowError, yaml.YAMLError):
+        tag = node.tag.replace(_YAML_CORE, "!!")
+        return f"the tag {tag} cannot read {short_repr(node.value, 40)}: remove the tag or fix the value"
+    return None
 
 
 def load_robot_data(path: str | os.PathLike[str], loader: str | None = None) -> tuple[Any, str]:
