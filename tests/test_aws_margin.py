@@ -182,7 +182,8 @@ def test_batch_agrees_with_the_polytope_of_each_pose(config):
 
 
 def test_empty_and_flat_poses_in_a_batch(suspended):
-    weak = suspended.with_changes(tension_max=np.r_[5.0, suspended.tension_max[1:]])
+    weak = suspended.with_changes(tension_min=np.r_[1.0, suspended.tension_min[1:]],
+                                  tension_max=np.r_[5.0, suspended.tension_max[1:]])
     res = capacity_margin(weak, [[0, 0, 10.0], [2, 2, 12.0]])
     assert np.all(res.status == MarginStatus.EMPTY) and np.all(res.margin == -np.inf) and not res.feasible.any()
     flat = singular_cube_robot()

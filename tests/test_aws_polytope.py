@@ -238,7 +238,8 @@ def test_zero_width_bounds_and_a_point_set():
 
 
 def test_empty_set_when_a_cable_cannot_carry_its_weight(suspended):
-    weak = suspended.with_changes(tension_max=np.r_[5.0, suspended.tension_max[1:]])
+    weak = suspended.with_changes(tension_min=np.r_[1.0, suspended.tension_min[1:]],
+                                  tension_max=np.r_[5.0, suspended.tension_max[1:]])
     aws = available_wrench_set(weak, [0.0, 0.0, 10.0])
     assert aws.empty and aws.dimension == -1 and "cable 0" in aws.reason
     assert not aws.contains(aws.centre) and aws.margin() == -np.inf and not aws.feasible()

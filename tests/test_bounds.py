@@ -163,7 +163,8 @@ def test_batched_bounds_from_poses_and_geometry(suspended):
 
 def test_empty_bounds_and_reasons(suspended):
     pose = ws.as_poses([[0.0, 0.0, 10.0]])
-    weak = suspended.with_changes(tension_max=np.r_[20.0, np.full(7, 18000.0)])  # below the cable's weight
+    weak = suspended.with_changes(tension_min=np.r_[1.0, np.full(7, 100.0)],  # max below the cable's weight
+                                  tension_max=np.r_[20.0, np.full(7, 18000.0)])
     b = tension_bounds(weak, pose)
     assert b.code[0, 0] == BoundCode.WEIGHT and b.code[0, 1:].tolist() == [0] * 7
     assert b.reasons[0] == "cable 0: " + BoundCode.WEIGHT.message

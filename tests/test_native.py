@@ -446,7 +446,8 @@ def test_argument_errors(suspended):
         solve_native(suspended, poses, validity=-1.0)
     full = point_robot([[-5, 0, 10], [5, 0, 10], [0, 5, 10]])
     short = dataclasses.replace(full, **{k: getattr(full, k)[:2] for k in (
-        "anchors", "attachments", "linear_density", "axial_stiffness", "tension_min", "tension_max")})
+        "anchors", "attachments", "linear_density", "axial_stiffness", "tension_min", "tension_max",
+        "cable_names")})
     with pytest.raises(DistributionError, match="at least as many cables"):
         solve_native(short, poses)
     with pytest.raises(DistributionError, match="at least as many cables"):

@@ -467,9 +467,11 @@ def test_messages_of_robot_values(robocrane):
     assert problems(workspace="everywhere") == [
         ("workspace", "expected a CylinderRegion, a BoxRegion or None, got 'everywhere'")]
     assert problems(raw=3) == [("raw", "expected a mapping, got int")]
-    assert problems(anchors=robocrane.anchors[:5], attachments=robocrane.attachments[:5], linear_density=0.3,
-                    axial_stiffness=np.nan, tension_min=1, tension_max=2, cable_names=("a",) * 5) == [
-        ("anchors", "5 cables for a 6-DOF (spatial) platform: at least 6 are needed")]
+    # fewer cables than DOF: refused in a file, accepted in code (the solvers refuse such a robot)
+    few = robocrane.with_changes(anchors=robocrane.anchors[:5], attachments=robocrane.attachments[:5],
+                                 linear_density=0.3, axial_stiffness=np.nan, tension_min=1, tension_max=2,
+                                 cable_names=("a",) * 5)
+    assert (few.m, few.n) == (5, 6) and few.linear_density.shape == (5,)
 
 
 def test_with_changes_keeps_what_a_study_needs(robocrane):

@@ -13,7 +13,6 @@ import math
 import numbers
 import os
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Annotated, Any, Literal, Mapping
 
 import numpy as np
@@ -325,9 +324,10 @@ class Robot:
     (``docs/robot-files.md``), naming the attribute instead of the key: arrays
     are converted to float and broadcast to their shape (``linear_density=0.5``
     gives every cable 0.5 kg/m), complex, non-finite and out-of-range values
-    are refused with a :class:`ConfigError`.  One rule differs from the file: a
+    are refused with a :class:`ConfigError`.  Two rules differ from the file: a
     ``linear_density`` of 0 is accepted (a massless cable, as the comparisons
-    with the massless model use), where a file needs > 0.
+    with the massless model use), where a file needs > 0; and fewer cables
+    than degrees of freedom are accepted (the solvers refuse such a robot).
 
     Attributes
     ----------
@@ -618,6 +618,9 @@ class _RobotKeys:
     cables = "anchors"
     payload = "payload_min"
     center_of_mass = "center_of_mass"
+    #: A robot file needs at least n cables; a Robot built in code may have fewer (the solvers
+    #: refuse it), so that code can study an under-constrained robot.
+    needs_n_cables = False
 
     def point(self, what: str, i: int) -> str:
         return f"{what}s[{i}]"
@@ -641,6 +644,7 @@ _ROBOT_KEYS = _RobotKeys()
 class _FileKeys(_RobotKeys):
     payload = "platform.payload"
     center_of_mass = "platform.center_of_mass"
+    needs_n_cables = True
 
     def __init__(self, where: str, overrides: list["_CableSpec"]):
         self.cables = where
@@ -664,7 +668,7 @@ class _FileKeys(_RobotKeys):
 
 def _consistency_problems(v: Mapping[str, Any], keys: _RobotKeys) -> list[tuple[str, str]]:
     """What the values of a robot, each valid alone, forbid together: a min above its max, fewer
-    cables than DOF, what the motion forbids, a cable of no length at the workspace centre.
+    cables than DOF (in a file), what the motion forbids, a cable of no length at the workspace centre.
 
     Both a robot file and the :class:`Robot` constructor are checked here; ``keys`` names the
     key paths (the file's, or the attributes).
@@ -677,7 +681,7 @@ def _consistency_problems(v: Mapping[str, Any], keys: _RobotKeys) -> list[tuple[
         if problem := _order_problem(lo, hi, "N"):
             problems.append((keys.tension(i), problem))
     m, n = len(anchors), len(MOTIONS[motion])
-    if m < n:
+    if m < n and keys.needs_n_cables:
         problems.append((keys.cables, f"{m} cables for a {n}-DOF ({motion}) platform: at least {n} are needed"))
     problems += _motion_problems(motion, keys, anchors, attachments, v["center_of_mass"], v["workspace"])
     problems += _required_problems(motion, keys, v["disturbance_min"], v["disturbance_max"], v["required_wrenches"])

@@ -56,7 +56,7 @@ __all__ = [
 
 #: [bytes] largest robot file read (the shipped ones are below 4 kB).
 MAX_FILE_BYTES = 16 * 1024 * 1024
-#: Most YAML nodes (scalars, lists, mappings) a document may hold, as written.
+#: Most YAML nodes (scalars, lists, mappings, aliases) a document may hold, as written.
 MAX_NODES = 500_000
 #: Deepest nesting of lists and mappings (aliases expanded); a robot file needs 5.
 MAX_DEPTH = 64
@@ -272,8 +272,11 @@ def parse_robot_yaml(text: str, source: str, loader: str | None = None) -> Any:
 
 def _compose(parser: Any, source: str) -> tuple[Node | None, int, set[int]]:
     """The single document's root node (None for no document), the number of aliases in it and the
-    ids of the scalar nodes that have an explicit tag (``!!float x``), composed without recursion (PyYAML's composer recurses once per level), counting nodes and
-    depth as it goes."""
+    ids of the scalar nodes that have an explicit tag (``!!float x``).
+
+    Composed without recursion (PyYAML's composer recurses once per level), counting nodes and
+    depth as it goes, so that the limits stop a file before it is all composed.
+    """
 
     def refuse(where: Any, msg: str) -> ConfigError:
         return ConfigError(source, [("", f"{_where(where)}: {msg}")])
@@ -299,6 +302,10 @@ def _compose(parser: Any, source: str) -> tuple[Node | None, int, set[int]]:
             if not stack:
                 break
             continue
+        count += 1  # an alias too: each is a reference to hold, and a node once expanded
+        if count > MAX_NODES:
+            raise refuse(event, f"more than {MAX_NODES} values: a robot file holds a few hundred "
+                                "(see docs/robot-files.md)")
         if kind is AliasEvent:
             aliases += 1
             if event.anchor not in anchors:
@@ -306,10 +313,6 @@ def _compose(parser: Any, source: str) -> tuple[Node | None, int, set[int]]:
                                     "anchor is defined")
             node = anchors[event.anchor]
         else:
-            count += 1
-            if count > MAX_NODES:
-                raise refuse(event, f"more than {MAX_NODES} values: a robot file holds a few hundred "
-                                    "(see docs/robot-files.md)")
             tag = event.tag
             if kind is ScalarEvent:
                 if tag is None or tag == "!":
