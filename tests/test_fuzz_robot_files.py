@@ -97,7 +97,7 @@ EXTREMES = st.sampled_from([
     {f"k{i}": i for i in range(2000)},
 ]).map(copy.deepcopy)  # a fresh object each time: a later mutation may edit it
 KINDS = ["drop", "replace", "extreme", "alias", "bomb", "recursive"]
-TEXT_KINDS = ["none", "none", "none", "tag", "cut", "garble", "deep", "duplicate"]
+TEXT_KINDS = ["none", "none", "tag", "tag", "cut", "garble", "deep", "duplicate"]
 
 
 @st.composite
@@ -131,8 +131,11 @@ def robot_files(draw) -> str:
     lines = text.splitlines(keepends=True)
     at = draw(st.integers(0, max(len(lines) - 1, 0)))
     if kind == "tag":
-        tag = draw(st.sampled_from(["!!python/object/apply:os.system ['true'] ", "!local ", "!!binary ",
-                                    "!!float ", "!!int ", "!!str ", "!!map ", "!!set "]))
+        tag = draw(st.sampled_from(["!!python/object/apply:os.system ['true'] ", "!!python/name:os.system ",
+                                    "!local ", "!!binary ", "!!float ", "!!int ", "!!bool ", "!!str ", "!!map ",
+                                    "!!set "]))
+        keyed = [i for i, line in enumerate(lines) if ": " in line] or [at]
+        at = draw(st.sampled_from(keyed))
         lines[at] = lines[at].replace(": ", ": " + tag, 1)
     elif kind == "cut":
         return text[: draw(st.integers(0, len(text)))]
@@ -215,10 +218,11 @@ def test_check_accepts_or_refuses_every_mutated_file_in_one_line_per_problem(tex
 
 def test_the_mutations_reach_both_outcomes_and_every_kind_of_refusal():
     """The strategy is not vacuous: over a fixed sample it gives accepted files, and refusals by the
-    reader (syntax, tags, aliases, depth) and by the schema."""
+    reader (syntax, tags, aliases, recursion, depth) and by the schema (each kind about 10 times or
+    more in this sample)."""
     seen: dict[str, int] = {}
 
-    @settings(derandomize=True, database=None, max_examples=120, deadline=None,
+    @settings(derandomize=True, database=None, max_examples=300, deadline=None,
               suppress_health_check=list(HealthCheck))
     @given(text=robot_files())
     def sample(text):
@@ -236,4 +240,5 @@ def test_the_mutations_reach_both_outcomes_and_every_kind_of_refusal():
     assert seen.get("ok", 0) > 0
     assert seen.get("not valid YAML", 0) > 0 and seen.get("the tag", 0) > 0
     assert seen.get("aliases expand", 0) > 0 and seen.get("recursive structure", 0) > 0
+    assert seen.get("nested deeper", 0) + seen.get("exceeded maximum nesting", 0) > 0
     assert seen.get("missing key", 0) > 0 and seen.get("expected", 0) > 0
