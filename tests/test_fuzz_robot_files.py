@@ -16,11 +16,10 @@ from __future__ import annotations
 import copy
 import io
 import resource
-import signal
 import tempfile
 import time
 import tracemalloc
-from contextlib import contextmanager, redirect_stderr, redirect_stdout
+from contextlib import redirect_stderr, redirect_stdout
 from datetime import timedelta
 from pathlib import Path
 from typing import Any
@@ -29,6 +28,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from timeouts import time_limit
 from wrenchset import robot_file
 from wrenchset.cli import main
 from wrenchset.robot import MAX_PROBLEMS
@@ -152,20 +152,6 @@ def robot_files(draw) -> str:
 
 
 # --------------------------------------------------------------------------- running
-@contextmanager
-def _time_limit(seconds: float):
-    def stop(signum, frame):
-        raise TimeoutError(f"wrenchset check took more than {seconds} s")
-
-    old = signal.signal(signal.SIGALRM, stop)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
-
-
 def _check(path: Path) -> tuple[int, str, str, float, float]:
     """Exit status, stdout, stderr, seconds and peak megabytes (Python allocations) of ``wrenchset check``."""
     out, err = io.StringIO(), io.StringIO()
@@ -173,7 +159,7 @@ def _check(path: Path) -> tuple[int, str, str, float, float]:
     tracemalloc.reset_peak()
     start = time.perf_counter()
     try:
-        with _time_limit(SECONDS), redirect_stdout(out), redirect_stderr(err):
+        with time_limit(SECONDS, "wrenchset check"), redirect_stdout(out), redirect_stderr(err):
             code = main(["check", str(path)])
         peak = tracemalloc.get_traced_memory()[1] / 2**20
     finally:

@@ -6,16 +6,15 @@ from __future__ import annotations
 
 import copy
 import os
-import signal
 import subprocess
 import sys
 import textwrap
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
+from timeouts import time_limit
 
 import wrenchset as ws
 from wrenchset import robot_file
@@ -49,22 +48,6 @@ def _only(path: Path) -> tuple[str, str]:
     problems = _problems(path)
     assert len(problems) == 1, problems
     return problems[0]
-
-
-@contextmanager
-def _time_limit(seconds: float):
-    """Fail (rather than hang the suite) if the block takes longer than ``seconds``."""
-
-    def stop(signum, frame):
-        raise TimeoutError(f"took more than {seconds} s")
-
-    old = signal.signal(signal.SIGALRM, stop)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
 
 
 def _laughs(levels: int = 9, width: int = 9) -> str:
@@ -195,7 +178,7 @@ def test_nesting_limit(flow, loader):
 @pytest.mark.parametrize("flow", [True, False], ids=["flow", "block"])
 def test_file_nested_5000_deep_is_one_line_naming_the_file(tmp_path, capsys, flow):
     path = _write(tmp_path, ROBOCRANE.read_text() + _nested(5000, flow))
-    with _time_limit(10):
+    with time_limit(10):
         assert main(["check", str(path)]) == 2
     out, err = capsys.readouterr()
     assert out == "" and err.count("\n") == 1 and err.startswith(f"wrenchset: error: {path}: line ")
@@ -233,7 +216,7 @@ def test_a_date_is_kept_as_written_and_an_invalid_one_does_not_raise(tmp_path):
 def test_a_device_is_refused_without_reading_it(device):
     if not os.path.exists(device):
         pytest.skip(f"no {device}")
-    with _time_limit(5):
+    with time_limit(5):
         assert _only(Path(device)) == ("", "cannot read the file: it is a character device, not a regular file: "
                                            "give the path of a YAML robot file")
 
@@ -241,7 +224,7 @@ def test_a_device_is_refused_without_reading_it(device):
 def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path):
     fifo = tmp_path / "robot.yaml"
     os.mkfifo(fifo)
-    with _time_limit(5):
+    with time_limit(5):
         assert _only(fifo) == ("", "cannot read the file: it is a FIFO (named pipe), not a regular file: "
                                    "give the path of a YAML robot file")
 
@@ -255,7 +238,7 @@ def test_a_file_above_the_size_cap_is_refused_without_reading_it(tmp_path):
     path = tmp_path / "huge.yaml"
     with open(path, "wb") as f:  # sparse: takes no disk space
         f.truncate(robot_file.MAX_FILE_BYTES + 1)
-    with _time_limit(5):
+    with time_limit(5):
         assert _only(path) == ("", "the file is larger than 16 MB: a robot file is a few kB of YAML "
                                    "(see docs/robot-files.md)")
 
