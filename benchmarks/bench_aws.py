@@ -125,7 +125,7 @@ def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, row
         if upto == 0:
             total += W[0, 0]
             continue
-        cable_bounds_into(L, c, s, w, tmin, tmax, 0.0, t_lo, t_hi, code)
+        cable_bounds_into(L, c, s, w, tmin, tmax, (0.0, 0.125), t_lo, t_hi, code)
         if code.any() or upto == 1:
             total += t_hi[0]
             continue

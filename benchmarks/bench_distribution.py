@@ -224,7 +224,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
                     bounds_l[2, i, lane], bounds_l[3, i, lane], bounds_l[4, i, lane] = c[i], s[i], L[i]
             if upto >= 1:
                 cable_bounds_into(bounds_l[4].reshape(flat), bounds_l[2].reshape(flat), bounds_l[3].reshape(flat),
-                                  cable_l[0].reshape(flat), cable_l[1].reshape(flat), cable_l[2].reshape(flat), 0.0,
+                                  cable_l[0].reshape(flat), cable_l[1].reshape(flat), cable_l[2].reshape(flat), (0.0, 0.125),
                                   bounds_l[0].reshape(flat), bounds_l[1].reshape(flat), bcode_l.reshape(flat))
             if upto >= 2:
                 K.null_space(U, b, perm, X, ratio, big, factor, pivot, mask, ratio.shape[0])

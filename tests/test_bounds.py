@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 import wrenchset as ws
 from wrenchset.bounds import (BoundCode, _bounds_from_chords, _hanging_bound, cable_bound, chord_force_bounds,
-                              tension_bounds)
+                              sag_factor, tension_bounds)
 from wrenchset.bounds import _least_tension_slope as least_tension
 from wrenchset.cables.parabolic import parabolic_cable
 
@@ -31,7 +31,7 @@ cables = st.tuples(
 def test_upper_bound_is_exact(cable):
     L, beta, w, tmax, fmin = cable
     c, s = np.cos(beta), np.sin(beta)
-    lo, hi = chord_force_bounds(L, c, s, w, fmin * tmax, tmax, 0.0)
+    lo, hi = chord_force_bounds(L, c, s, w, fmin * tmax, tmax, 0.0, 0.0)
     if not lo <= hi:
         return
     assert max_tension(hi, c, s, L, w) == pytest.approx(tmax, rel=1e-9)
@@ -44,7 +44,7 @@ def test_lower_bound_is_exact(cable):
     L, beta, w, tmax, fmin = cable
     c, s = np.cos(beta), np.sin(beta)
     tmin = max(fmin * tmax, 1.0)
-    lo, hi = chord_force_bounds(L, c, s, w, tmin, tmax, 0.0)
+    lo, hi = chord_force_bounds(L, c, s, w, tmin, tmax, 0.0, 0.0)
     if not lo <= hi:
         return
     least = least_tension(lo, c, s, L, w)[0]
@@ -57,7 +57,7 @@ def test_lower_bound_is_exact(cable):
 def test_least_tension_along_sampled_profile():
     """The least tension of Eq 27 sampled along the cable matches the rule of the bound."""
     L, c, s, w = 30.0, np.cos(1.2), np.sin(1.2), 30.0  # steep, rising to B: the lowest point is A
-    lo, hi = chord_force_bounds(L, c, s, w, 500.0, 20000.0, 0.0)
+    lo, hi = chord_force_bounds(L, c, s, w, 500.0, 20000.0, 0.0, 0.0)
     tau_x, tau_z, length, ta, tb = parabolic_cable(lo, c, s, L, w)
     u = np.linspace(0.0, length, 2001)
     tension = np.hypot(tau_x, tau_z - w * (length - u))
@@ -67,14 +67,14 @@ def test_least_tension_along_sampled_profile():
 
 
 def test_massless_limit():
-    lo, hi = chord_force_bounds(10.0, 0.6, -0.8, 0.0, 100.0, 5000.0, 0.0)
+    lo, hi = chord_force_bounds(10.0, 0.6, -0.8, 0.0, 100.0, 5000.0, 0.0, 0.0)
     assert (lo, hi) == pytest.approx((100.0, 5000.0), rel=1e-15)
 
 
 def test_vertical_hanging_cable():
     # T_A = t + rho g L at the anchor above: t_hi = tension.max - rho g L / 2 ... with l = L
     L, w = 10.0, 20.0
-    lo, hi = chord_force_bounds(L, 0.0, -1.0, w, 50.0, 1000.0, 0.0)
+    lo, hi = chord_force_bounds(L, 0.0, -1.0, w, 50.0, 1000.0, 0.0, 0.0)
     assert hi == pytest.approx(1000.0 - 0.5 * w * L, rel=1e-12)
     assert lo == pytest.approx(50.0 + 0.5 * w * L, rel=1e-12)
 
@@ -82,15 +82,37 @@ def test_vertical_hanging_cable():
 def test_sag_raises_the_lower_bound():
     """With no minimal tension, a tiny force makes the sag (and T_A) huge: t_lo comes from T_A = tension.max."""
     L, c, s, w, tmax = 50.0, 0.9, -np.sqrt(1 - 0.81), 30.0, 2000.0
-    lo, hi = chord_force_bounds(L, c, s, w, 0.0, tmax, 0.0)
+    lo, hi = chord_force_bounds(L, c, s, w, 0.0, tmax, 0.0, 0.0)
     assert 0.0 < lo < hi
     assert max_tension(lo, c, s, L, w) == pytest.approx(tmax, rel=1e-9)
     assert max_tension(0.5 * (lo + hi), c, s, L, w) < tmax
 
 
+def test_sag_limit_bound():
+    """t >= q rho g L: the mid-span sag rho g L^2 / (8 t) is then at most max_sag_ratio times the chord."""
+    L, c, s, w = 1.0, 0.8, -0.6, 20.0
+    q = sag_factor(0.5)
+    assert q == 0.25 and sag_factor(np.inf) == 0.0
+    lo, hi = chord_force_bounds(L, c, s, w, 0.0, 1e4, 0.0, q)
+    assert lo == q * w * L and w * L * L / (8 * lo) == pytest.approx(0.5 * L, rel=1e-15)
+    # without it, tension.min = 0 lets the force fall to where the sag makes T_A reach tension.max
+    unlimited = chord_force_bounds(L, c, s, w, 0.0, 1e4, 0.0, 0.0)[0]
+    assert unlimited < 1e-2 * lo and max_tension(unlimited, c, s, L, w) == pytest.approx(1e4, rel=1e-9)
+    # tension.min above it: the sag limit does not bind
+    assert chord_force_bounds(L, c, s, w, 100.0, 1e4, 0.0, q)[0] == chord_force_bounds(L, c, s, w, 100.0, 1e4,
+                                                                                        0.0, 0.0)[0]
+
+
+def test_sag_limit_beyond_tension_max_empties_the_bounds():
+    L, c, s, w = 40.0, 1.0, 0.0, 30.0
+    lo, hi, code = cable_bound(L, c, s, w, 0.0, 2000.0, 0.0, sag_factor(0.01))
+    assert lo > hi and code == BoundCode.SAG
+    assert BoundCode.SAG.message == "the sag limit (cable.max_sag_ratio) needs more force than tension.max allows"
+
+
 def test_validity_bound():
     L, c, s, w = 20.0, 0.8, -0.6, 10.0
-    lo, hi = chord_force_bounds(L, c, s, w, 1.0, 1e4, 2.0)
+    lo, hi = chord_force_bounds(L, c, s, w, 1.0, 1e4, 2.0, 0.0)
     assert lo * c == pytest.approx(2.0 * w * L)
 
 
@@ -104,8 +126,8 @@ pose_cables = st.lists(st.tuples(
 ), min_size=1, max_size=12)
 
 
-@given(pose_cables, st.sampled_from([0.0, 1.0, 3.0]))
-def test_vectorised_pass_gives_the_scalar_bounds_to_the_bit(cables, k):
+@given(pose_cables, st.sampled_from([0.0, 1.0, 3.0]), st.sampled_from([0.0, 0.125, 2.0]))
+def test_vectorised_pass_gives_the_scalar_bounds_to_the_bit(cables, k, q):
     """cable_bounds_into (a branch-free pass, then the scalar bound for the cables it leaves)
     equals cable_bound cable by cable, bounds and codes, in every case."""
     L, beta, w, tmax, fmin = (np.array(x) for x in zip(*cables))
@@ -114,9 +136,9 @@ def test_vectorised_pass_gives_the_scalar_bounds_to_the_bit(cables, k):
         tmin = fmin * tmax
     m = len(L)
     lo, hi, code = np.empty((1, m)), np.empty((1, m)), np.zeros((1, m), dtype=np.int8)
-    _bounds_from_chords(0, 1, L[None], c[None], s[None], w, tmin, tmax, k, lo, hi, code)
+    _bounds_from_chords(0, 1, L[None], c[None], s[None], w, tmin, tmax, (k, q), lo, hi, code)
     for i in range(len(L)):
-        expected = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
+        expected = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k, q)
         np.testing.assert_array_equal([lo[0, i], hi[0, i], code[0, i]], expected)
 
 
@@ -129,7 +151,7 @@ def test_hanging_cables_take_the_branch_free_pass(suspended):
     done = 0
     for p in range(40):
         for i in range(suspended.m):
-            args = geo.length[p, i], geo.cos_beta[p, i], geo.sin_beta[p, i], w[i], tmin[i], tmax[i], 0.0
+            args = geo.length[p, i], geo.cos_beta[p, i], geo.sin_beta[p, i], w[i], tmin[i], tmax[i], 0.0, 0.125
             t_lo, t_hi, ok = _hanging_bound(*args)
             if ok:
                 done += 1
@@ -142,6 +164,19 @@ def suspended():
     from conftest import CONFIGS
 
     return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
+
+
+def test_the_robot_sag_limit_applies_by_default(suspended):
+    """tension.min = 0: the default cable.max_sag_ratio (1) is the lower bound of every heavy cable."""
+    assert suspended.max_sag_ratio == 1.0
+    slack = suspended.with_changes(tension_min=np.zeros(8))
+    poses = ws.as_poses([[0.0, 0.0, 10.0], [5.0, -3.0, 15.0]])
+    b = tension_bounds(slack, poses)
+    L = ws.chord_geometry(slack, poses).length
+    np.testing.assert_allclose(b.t_min, slack.weight_per_length * L / 8.0, rtol=1e-15)
+    assert b.sag == 0.125 and b.feasible.all()
+    off = tension_bounds(slack.with_changes(max_sag_ratio=np.inf), poses)
+    assert off.sag == 0.0 and (off.t_min < 0.05 * b.t_min).all()
 
 
 def test_batched_bounds_from_poses_and_geometry(suspended):
@@ -171,6 +206,8 @@ def test_empty_bounds_and_reasons(suspended):
     assert (tension_bounds(crossing, pose).code == BoundCode.CROSSING).any()
     b = tension_bounds(suspended, pose, validity=True, k=1e4)
     assert (b.code == BoundCode.VALIDITY).all() and not b.feasible[0]
+    b = tension_bounds(suspended.with_changes(max_sag_ratio=1e-4), pose)
+    assert (b.code == BoundCode.SAG).all() and b.reasons[0] == "cable 0: " + BoundCode.SAG.message
     on_anchor = ws.as_poses([suspended.anchors[0] - suspended.attachments[0]])
     b = tension_bounds(suspended, on_anchor)
     assert b.code[0, 0] == BoundCode.ZERO_CHORD and "zero chord" in b.reasons[0]

@@ -440,8 +440,13 @@ def test_argument_errors(suspended):
         solve_native(suspended, poses, reference=np.full(8, np.inf))
     with pytest.raises(DistributionError, match="external"):
         solve_native(suspended, poses, np.zeros((2, 6)))
-    with pytest.raises(DistributionError, match="external"):
-        solve_native(suspended, poses, np.full(6, np.nan))
+    # a non-finite external wrench is a pose's status, not an error of the batch
+    two = ws.as_poses([[0, 0, 10], [0, 0, 12]])
+    fe = ws.external_wrench(suspended, two)
+    fe[0, 2] = np.nan
+    sol = solve_native(suspended, two, fe)
+    assert sol.status[0] == NativeStatus.INVALID and "external wrench has a non-finite value" in sol.reason(0)
+    assert (sol.status[1:] == NativeStatus.OPTIMAL).all() and np.isnan(sol.tau_x[0]).all()
     with pytest.raises(DistributionError, match="validity"):
         solve_native(suspended, poses, validity=-1.0)
     full = point_robot([[-5, 0, 10], [5, 0, 10], [0, 5, 10]])

@@ -207,13 +207,21 @@ def test_one_pose_data_are_the_batch_data(suspended, planar):
 
 
 @pytest.mark.parametrize("name", ["qpsolvers:daqp", "qpsolvers:osqp", "cvxpy"])
-def test_one_pose_bad_input_raises_as_the_batch(suspended, name):
+def test_one_pose_bad_input_raises_and_the_batch_gives_it_a_status(suspended, name):
+    """A non-finite pose raises in the one-pose call (there are no other poses to spare) and gets
+    status ``invalid`` in a batch; a non-finite wrench argument raises in both."""
     solver = TensionSolver(suspended, solver=name)
     for pose, wrench in (([0.0, np.nan, 10.0], None), ([0.0, 0.0, 10.0, 0.0, np.inf, 0.0], None),
                          ([0.0, 0.0, 10.0], [0.0, 0.0, np.nan, 0.0, 0.0, 0.0])):
-        with pytest.raises(PoseError, match="non-finite"):
-            distribute(suspended, np.reshape(pose, (1, -1))[:, :3], np.reshape(pose, (1, -1))[:, 3:] if len(pose) == 6
-                       else None, wrench=wrench, solver=name)
+        args = (suspended, np.reshape(pose, (1, -1))[:, :3], np.reshape(pose, (1, -1))[:, 3:] if len(pose) == 6
+                else None)
+        if wrench is None:
+            batch = distribute(*args, solver=name)
+            assert batch.status.tolist() == [DistributionStatus.INVALID]
+            assert batch.reason[0] == "the pose has a non-finite value"
+        else:
+            with pytest.raises(PoseError, match="non-finite"):
+                distribute(*args, wrench=wrench, solver=name)
         with pytest.raises(PoseError, match="non-finite"):
             solver.solve(pose, wrench=wrench)
     with pytest.raises(DistributionError, match="pose: expected 3 or 6 numbers"):

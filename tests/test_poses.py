@@ -77,14 +77,20 @@ def test_poses_pass_through_and_index():
     (np.zeros((2, 3, 1)), None, r"position: expected shape \(3,\) or \(P, 3\), got \(2, 3, 1\)"),
     ("abc", None, "position: expected numbers, got 'abc'"),
     ([[0, 0, 0], [0, 0]], None, "position: expected numbers"),
-    ([[0, 0, 0], [0, np.nan, 0]], None, r"position\[1\]: non-finite value \[0.0, nan, 0.0\]"),
-    (np.zeros((3, 3)), [0, 0, np.inf], r"rpy\[0\]: non-finite value"),
+    ([1 + 1j, 0, 0], None, "position: expected real numbers, got complex values"),
     (np.zeros((3, 3)), np.zeros((2, 3)), "rpy has 2 rows but position has 3: give one orientation, or one per"),
     (np.zeros(3), [0.1, 0.2], r"rpy: expected shape \(3,\) or \(P, 3\), got \(2,\)"),
 ])
 def test_bad_poses_are_refused(position, rpy, message):
     with pytest.raises(ws.PoseError, match=message):
         ws.as_poses(position, rpy)
+
+
+def test_non_finite_poses_are_kept_and_flagged():
+    """A non-finite pose is not an error of the batch: every computation gives it its own status."""
+    p = ws.as_poses([[0, 0, 0], [0, np.nan, 0], [1, 2, 3]], [[0, 0, np.inf], [0, 0, 0], [0, 0, 0]])
+    assert p.finite.tolist() == [False, False, True]
+    assert np.isnan(p.position[1, 1]) and np.isinf(p.rpy[0, 2])
 
 
 def test_rpy_beside_a_poses_object_is_refused():

@@ -18,6 +18,14 @@ tension limits ``tension.min <= T(s) <= tension.max`` anywhere along the cable
   ``tau_x >= tension.min`` admits, plus the steep cables whose lowest point is
   an end: for those the conservative rule wrongly excludes feasible forces
   (for a vertical cable tau_x = 0 and it would exclude everything).
+* the sag limit of the model, on by default: the mid-span sag of the
+  parabolic profile (Eq 11, |d| = rho g L^2 / (8 t)) may be at most
+  ``max_sag_ratio`` times the chord, t >= rho g L / (8 max_sag_ratio)
+  (:attr:`wrenchset.robot.Robot.max_sag_ratio`, the robot file's
+  ``cable.max_sag_ratio``, default :data:`DEFAULT_MAX_SAG_RATIO`).  Without
+  it, a cable whose ``tension.min`` is 0 has forces down to where its own
+  sag makes T_A reach ``tension.max``: kilometres of cable on a metre of
+  chord, which no robot has and the parabola does not describe.
 * optionally the validity criterion of Eq 13, tau_x >= k rho g L, so that the
   distribution stays where the parabolic model is accurate.
 
@@ -38,9 +46,14 @@ from .geometry import ChordGeometry
 from .pose_core import chord_frame, pose_chords
 from .parallel import run_batch
 from .poses import Poses
-from .robot import Robot
+from .robot import DEFAULT_MAX_SAG_RATIO, Robot
 
-__all__ = ["Bounds", "BoundCode", "cable_bound", "chord_force_bounds", "tension_bounds"]
+__all__ = ["DEFAULT_MAX_SAG_RATIO", "Bounds", "BoundCode", "cable_bound", "chord_force_bounds", "model_limits",
+           "sag_factor", "tension_bounds"]
+
+# DEFAULT_MAX_SAG_RATIO (1.0): a sag as deep as the chord is long, a validity ratio (Eq 13) of 1/8
+# for a level chord.  The shipped robots stay below 0.53 at their lower bounds (sampled over their
+# workspaces), so that for them this limit is never the binding one.
 
 _NEWTON_MAX_ITER = 60
 # Newton stops once the step is this small relative to t: T_A is then exact to rounding.
@@ -67,6 +80,8 @@ class BoundCode(IntEnum):
     VALIDITY = 3
     #: the attachment point lies on the anchor (zero chord).
     ZERO_CHORD = 4
+    #: the sag limit of the model (``cable.max_sag_ratio``) needs more force than tension.max allows.
+    SAG = 5
 
     @property
     def message(self) -> str:
@@ -79,7 +94,22 @@ _MESSAGES = {
     BoundCode.CROSSING: "tension.min needs more force than tension.max allows (bounds cross)",
     BoundCode.VALIDITY: "the validity criterion (Eq 13) needs more force than tension.max allows",
     BoundCode.ZERO_CHORD: "the attachment point is on the anchor (zero chord)",
+    BoundCode.SAG: "the sag limit (cable.max_sag_ratio) needs more force than tension.max allows",
 }
+
+
+def sag_factor(max_sag_ratio: float) -> float:
+    """q of the sag limit t >= q rho g L, q = 1 / (8 max_sag_ratio); 0 (off) for an infinite ratio."""
+    r = float(max_sag_ratio)
+    return 0.0 if r == np.inf else 1.0 / (8.0 * r)
+
+
+def model_limits(robot: Robot, validity_k: float = 0.0) -> tuple[float, float]:
+    """(k, q): the lower limits on the chord force that keep the cables where the parabolic
+    model holds, as the kernels take them: Eq 13's factor k (t >= k rho g L / cos(beta_0), 0: off)
+    and the sag limit's q (t >= q rho g L, :func:`sag_factor` of ``robot.max_sag_ratio``)."""
+    return float(validity_k), sag_factor(robot.max_sag_ratio)
+
 
 
 @njit(inline="always")
@@ -280,7 +310,7 @@ def _lower(L, c, s, w, tension_min):
 
 
 @njit
-def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
+def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k, sag_q):
     """Feasible interval (t_lo, t_hi) [N] of one parabolic cable's chord force.
 
     Parameters
@@ -296,6 +326,9 @@ def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
     validity_k : float
         Eq 13 with factor k: tau_x >= k rho g L, i.e. t >= k rho g L / c;
         ``<= 0`` disables it.
+    sag_q : float
+        The sag limit t >= q rho g L (:func:`sag_factor`); ``<= 0``
+        disables it.
 
     Returns
     -------
@@ -315,6 +348,8 @@ def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
     t_lo = _lower(L, c, s, w, tension_min)
     if validity_k > 0.0:
         t_lo = max(t_lo, validity_k * w * L / c) if c > 0.0 else np.inf
+    if sag_q > 0.0:
+        t_lo = max(t_lo, sag_q * w * L)
     if w > 0.0 and t_lo < t_hi:
         start = max(t_lo, 1e-9 * t_hi)
         if _max_tension_exceeds(start, c, s, L, w, tension_max):
@@ -325,25 +360,27 @@ def chord_force_bounds(L, c, s, w, tension_min, tension_max, validity_k):
 
 
 @njit
-def cable_bound(L, c, s, w, tension_min, tension_max, k):
+def cable_bound(L, c, s, w, tension_min, tension_max, k, q):
     """(t_lo, t_hi, :class:`BoundCode`) of one cable: :func:`chord_force_bounds` and why it is empty.
 
     Scalars in and out: a compiled caller pays no reference counting for it.
     """
     if L == 0.0 or not np.isfinite(L):
         return np.nan, np.nan, 4
-    lo, hi = chord_force_bounds(L, c, s, w, tension_min, tension_max, k)
+    lo, hi = chord_force_bounds(L, c, s, w, tension_min, tension_max, k, q)
     if not np.isfinite(hi):
         return lo, hi, 1
     if lo > hi:
-        if k > 0.0 and chord_force_bounds(L, c, s, w, tension_min, tension_max, 0.0)[0] <= hi:
+        if k > 0.0 and chord_force_bounds(L, c, s, w, tension_min, tension_max, 0.0, q)[0] <= hi:
             return lo, hi, 3
+        if q > 0.0 and chord_force_bounds(L, c, s, w, tension_min, tension_max, 0.0, 0.0)[0] <= hi:
+            return lo, hi, 5
         return lo, hi, 2
     return lo, hi, 0
 
 
 @njit(inline="always")
-def _hanging_bound(L, c, s, w, tension_min, tension_max, k):
+def _hanging_bound(L, c, s, w, tension_min, tension_max, k, q):
     """(t_lo, t_hi, done): :func:`cable_bound` in its common case, without branches.
 
     The case: a heavy cable (w > 0, L finite and > 0) hanging from an anchor
@@ -370,6 +407,7 @@ def _hanging_bound(L, c, s, w, tension_min, tension_max, k):
     t_lo = t_inside if h + t_inside * s >= 0.0 else t_end
     t_lo = 0.0 if tension_min <= 0.0 else t_lo  # a NaN limit stays NaN and leaves the cable undone
     t_lo = max(t_lo, k * w * L / c) if k > 0.0 else t_lo
+    t_lo = max(t_lo, q * w * L) if q > 0.0 else t_lo
     done = ((L > 0.0) & (L < np.inf) & (w > 0.0) & (s <= 0.0) & (c > 0.0) & (t > 0.0) & (m1 * m2 > 0.0)
             & (abs(x) < ASINHC_SERIES_MAX) & (slope > 0.0) & (t_hi > 0.0) & _last_newton_step(t, t_hi, h, 1.0)
             & (t_lo < t_hi) & (t_hi < np.inf) & _surely_within(max(t_lo, 1e-9 * t_hi), c, s, L, w, tension_max))
@@ -377,8 +415,10 @@ def _hanging_bound(L, c, s, w, tension_min, tension_max, k):
 
 
 @njit(inline="always")
-def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
+def cable_bounds_into(L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code):
     """Bounds and :class:`BoundCode` of the m cables of one pose (arrays (m,)).
+
+    ``limits`` = (k, q), the model's lower limits of :func:`model_limits`.
 
     Two passes: :func:`_hanging_bound` for every cable, a loop without
     branches that vectorises, then :func:`cable_bound` for the cables it
@@ -386,18 +426,19 @@ def cable_bounds_into(L, c, s, w, tmin, tmax, k, t_lo, t_hi, code):
     calls others counts a reference on each of them, which cost about as
     much as a bound.
     """
+    k, q = limits
     # the trip count from the robot's array, whose size is never a compile-time constant: a loop of
     # a known small count is unrolled rather than vectorised
     for i in range(tmax.shape[0]):
-        t_lo[i], t_hi[i], done = _hanging_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
+        t_lo[i], t_hi[i], done = _hanging_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k, q)
         code[i] = 0 if done else -1
     for i in range(tmax.shape[0]):
         if code[i] < 0:
-            t_lo[i], t_hi[i], code[i] = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k)
+            t_lo[i], t_hi[i], code[i] = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k, q)
 
 
 @njit(nogil=True)
-def _bounds_from_poses(first, last, position, rpy, anchors, attachments, w, tmin, tmax, k, t_lo, t_hi, cos_beta,
+def _bounds_from_poses(first, last, position, rpy, anchors, attachments, w, tmin, tmax, limits, t_lo, t_hi, cos_beta,
                        code) -> None:
     m = anchors.shape[0]
     R = np.empty((3, 3))
@@ -409,13 +450,13 @@ def _bounds_from_poses(first, last, position, rpy, anchors, attachments, w, tmin
         pose_chords(position[p], rpy[p], anchors, attachments, R, arm, chord)
         for i in range(m):
             L[i], cos_beta[p, i], s[i] = chord_frame(chord[i, 0], chord[i, 1], chord[i, 2])
-        cable_bounds_into(L, cos_beta[p], s, w, tmin, tmax, k, t_lo[p], t_hi[p], code[p])
+        cable_bounds_into(L, cos_beta[p], s, w, tmin, tmax, limits, t_lo[p], t_hi[p], code[p])
 
 
 @njit(nogil=True)
-def _bounds_from_chords(first, last, L, c, s, w, tmin, tmax, k, t_lo, t_hi, code) -> None:
+def _bounds_from_chords(first, last, L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code) -> None:
     for p in range(first, last):
-        cable_bounds_into(L[p], c[p], s[p], w, tmin, tmax, k, t_lo[p], t_hi[p], code[p])
+        cable_bounds_into(L[p], c[p], s[p], w, tmin, tmax, limits, t_lo[p], t_hi[p], code[p])
 
 
 @dataclass(frozen=True, eq=False)
@@ -433,6 +474,9 @@ class Bounds:
         :class:`BoundCode` per cable; non-zero where the interval is empty.
     validity : float
         The factor k of Eq 13 applied, 0 when the criterion was off.
+    sag : float
+        The factor q of the sag limit applied (t >= q rho g L,
+        :func:`sag_factor`), 0 when it was off.
     """
 
     t_min: np.ndarray
@@ -441,6 +485,7 @@ class Bounds:
     tau_x_max: np.ndarray
     code: np.ndarray
     validity: float = 0.0
+    sag: float = 0.0
 
     @property
     def empty(self) -> np.ndarray:
@@ -486,9 +531,10 @@ def tension_bounds(robot: Robot, poses: Poses | ChordGeometry, validity: bool = 
     Returns
     -------
     Bounds
-        See :func:`chord_force_bounds` for the rule of each bound.
+        See :func:`chord_force_bounds` for the rule of each bound; the sag
+        limit of ``robot.max_sag_ratio`` always applies.
     """
-    kk = float(k) if validity else 0.0
+    limits = model_limits(robot, float(k) if validity else 0.0)
     w = np.ascontiguousarray(robot.weight_per_length, dtype=float)
     tmin = np.ascontiguousarray(robot.tension_min, dtype=float)
     tmax = np.ascontiguousarray(robot.tension_max, dtype=float)
@@ -499,11 +545,11 @@ def tension_bounds(robot: Robot, poses: Poses | ChordGeometry, validity: bool = 
             s = np.ascontiguousarray(poses.sin_beta)
         P = L.shape[0]
         t_lo, t_hi, code = np.empty((P, robot.m)), np.empty((P, robot.m)), np.zeros((P, robot.m), dtype=np.int8)
-        run_batch(_bounds_from_chords, P, L, c, s, w, tmin, tmax, kk, t_lo, t_hi, code)
+        run_batch(_bounds_from_chords, P, L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code)
     else:
         P = len(poses)
         t_lo, t_hi, c = np.empty((P, robot.m)), np.empty((P, robot.m)), np.empty((P, robot.m))
         code = np.zeros((P, robot.m), dtype=np.int8)
         run_batch(_bounds_from_poses, P, np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
-                  robot.anchors, robot.attachments, w, tmin, tmax, kk, t_lo, t_hi, c, code)
-    return Bounds(t_lo, t_hi, t_lo * c, t_hi * c, code, kk)
+                  robot.anchors, robot.attachments, w, tmin, tmax, limits, t_lo, t_hi, c, code)
+    return Bounds(t_lo, t_hi, t_lo * c, t_hi * c, code, *limits)

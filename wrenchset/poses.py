@@ -20,12 +20,17 @@ from ._jit import njit
 from .exceptions import PoseError
 from .pose_core import rotation_into
 
-__all__ = ["Poses", "as_poses", "read_poses_csv", "rotation_matrices"]
+__all__ = ["Poses", "as_poses", "read_poses_csv", "real_array", "rotation_matrices"]
 
 
 @dataclass(frozen=True, eq=False)
 class Poses:
     """A batch of P platform poses.
+
+    Built from any real array_like of shape (P, 3) each: the constructor
+    stores them as float64 C-contiguous arrays.  Non-finite values are kept:
+    every computation gives such a pose its own status (``invalid``) and
+    never raises for the other poses (see :attr:`finite`).
 
     Attributes
     ----------
@@ -33,10 +38,31 @@ class Poses:
         [m] O_B in the fixed frame.
     rpy : ndarray (P, 3)
         [rad] roll, pitch, yaw.
+
+    Raises
+    ------
+    PoseError
+        An array that is not real numbers of shape (P, 3) (a 1-D array, a
+        complex one), or ``position`` and ``rpy`` with different numbers of
+        rows.
     """
 
     position: np.ndarray
     rpy: np.ndarray
+
+    def __post_init__(self) -> None:
+        p = _rows(self.position, "position", one=False)
+        r = _rows(self.rpy, "rpy", one=False)
+        if r.shape[0] != p.shape[0]:
+            raise PoseError(f"Poses: rpy has {r.shape[0]} rows but position has {p.shape[0]}: give one "
+                            "orientation per position (as_poses repeats a single one)")
+        object.__setattr__(self, "position", p)
+        object.__setattr__(self, "rpy", r)
+
+    @property
+    def finite(self) -> np.ndarray:
+        """(P,) bool: the pose's position and orientation are finite numbers."""
+        return np.isfinite(self.position).all(axis=1) & np.isfinite(self.rpy).all(axis=1)
 
     def __len__(self) -> int:
         return int(self.position.shape[0])
@@ -66,17 +92,19 @@ def as_poses(position, rpy=None) -> Poses:
     Raises
     ------
     PoseError
-        Wrong shapes, or non-finite values.
+        Wrong shapes, or values that are not real numbers.  Non-finite
+        values are accepted: such a pose gets its own status from every
+        computation (``Poses.finite``).
     """
     if isinstance(position, Poses):
         if rpy is not None:
             raise PoseError("rpy given together with a Poses object: the orientation is already in it")
         return position
-    p = _as_batch(position, "position")
+    p = _rows(position, "position", one=True)
     if rpy is None:
         r = np.zeros_like(p)
     else:
-        r = _as_batch(rpy, "rpy")
+        r = _rows(rpy, "rpy", one=True)
         if r.shape[0] == 1 and p.shape[0] > 1:
             r = np.repeat(r, p.shape[0], axis=0)
         elif r.shape[0] != p.shape[0]:
@@ -85,19 +113,40 @@ def as_poses(position, rpy=None) -> Poses:
     return Poses(p, r)
 
 
-def _as_batch(value, name: str) -> np.ndarray:
-    try:
-        a = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise PoseError(f"{name}: expected numbers, got {value!r}") from None
-    if a.ndim == 1:
+def _rows(value, name: str, one: bool) -> np.ndarray:
+    """``value`` as a float64 C-contiguous (P, 3) array; ``one``: a (3,) row is a batch of one.
+
+    Raises
+    ------
+    PoseError
+        Not real numbers (text, complex values, ragged rows) or the wrong shape.
+    """
+    shapes = "(3,) or (P, 3)" if one else "(P, 3)"
+    a = real_array(value, name)
+    if one and a.ndim == 1:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != 3:
-        raise PoseError(f"{name}: expected shape (3,) or (P, 3), got {np.shape(value)}")
-    if not np.all(np.isfinite(a)):
-        bad = int(np.flatnonzero(~np.all(np.isfinite(a), axis=1))[0])
-        raise PoseError(f"{name}[{bad}]: non-finite value {a[bad].tolist()}")
-    return a
+        raise PoseError(f"{name}: expected shape {shapes}, got {np.shape(value)}")
+    return np.ascontiguousarray(a)
+
+
+def real_array(value, name: str) -> np.ndarray:
+    """``value`` as a new float64 array, or a :class:`PoseError` naming ``name`` when it is not
+    real numbers (text, complex values, ragged rows, None)."""
+    try:
+        raw = np.asarray(value)
+        complex_ = raw.dtype.kind == "c" or (raw.dtype.kind == "O" and any(isinstance(v, complex) for v in raw.flat))
+        if not complex_:
+            return np.array(raw, dtype=float)
+    except (TypeError, ValueError):
+        raise PoseError(f"{name}: expected numbers, got {_short(value)}") from None
+    raise PoseError(f"{name}: expected real numbers, got complex values ({_short(value)})")
+
+
+def _short(value) -> str:
+    """repr of a value cut to a few dozen characters, for messages."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 @njit

@@ -81,6 +81,11 @@ Positive = Annotated[float, BeforeValidator(_finite), Field(gt=0)]
 NonNegative = Annotated[float, BeforeValidator(_finite), Field(ge=0)]
 
 
+#: The default ``cable.max_sag_ratio``: a mid-span sag at most as deep as the chord is long
+#: (a validity ratio, Eq 13, of 1/8 for a level chord; see wrenchset.bounds).
+DEFAULT_MAX_SAG_RATIO = 1.0
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -94,6 +99,7 @@ class _CableDefaults(_Strict):
     linear_density: Positive
     axial_stiffness: Positive | None = None
     tension: _TensionSpec
+    max_sag_ratio: Positive = DEFAULT_MAX_SAG_RATIO
 
 
 class _CableSpec(_Strict):
@@ -276,6 +282,10 @@ class Robot:
         [N] E*A of each cable; NaN where the file gives none.
     tension_min, tension_max : ndarray (m,)
         [N] allowed tension anywhere along each cable.
+    max_sag_ratio : float
+        Largest mid-span sag of a cable over its chord that the bounds admit
+        (``cable.max_sag_ratio``, default :data:`DEFAULT_MAX_SAG_RATIO`; see
+        :mod:`wrenchset.bounds`).
     cable_names : tuple of str
     workspace : CylinderRegion or BoxRegion or None
         The default region of sweeps and reports.
@@ -313,6 +323,7 @@ class Robot:
     description: str | None = None
     source: str = "<mapping>"
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False)
+    max_sag_ratio: float = DEFAULT_MAX_SAG_RATIO
 
     @property
     def m(self) -> int:
@@ -602,6 +613,7 @@ def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
         description=spec.description,
         source=source,
         raw=raw,
+        max_sag_ratio=float(dflt.max_sag_ratio),
     )
 
 

@@ -27,7 +27,7 @@ from .geometry import ChordGeometry, chord_geometry
 from .pose_core import balance_residual, columns_into, pose_chords
 from .linalg import lu_solve_inplace
 from .parallel import run_batch
-from .poses import Poses, as_poses
+from .poses import Poses, as_poses, real_array
 from .robot import Robot
 from .tolerances import tol
 
@@ -61,8 +61,11 @@ def external_wrench(robot: Robot, poses: Poses | np.ndarray, payload=None, wrenc
     Raises
     ------
     PoseError
-        A payload or wrench of the wrong shape, a negative or non-finite
-        payload, a non-finite wrench.
+        A payload or wrench that is not real numbers or of the wrong shape, a
+        negative or non-finite payload, a non-finite wrench.  A payload so
+        large that the weight overflows float64 does not raise: its rows of
+        f_e are infinite and the computations give those poses status
+        ``invalid``.
 
     Notes
     -----
@@ -72,24 +75,26 @@ def external_wrench(robot: Robot, poses: Poses | np.ndarray, payload=None, wrenc
     """
     poses = as_poses(poses)
     P = len(poses)
-    mp = robot.payload_min if payload is None else payload
-    mp = np.broadcast_to(np.asarray(mp, dtype=float), (P,)) if np.ndim(mp) == 0 else np.asarray(mp, dtype=float)
+    mp = real_array(robot.payload_min if payload is None else payload, "payload")
+    mp = np.broadcast_to(mp, (P,)) if mp.ndim == 0 else mp
     if mp.shape != (P,):
         raise PoseError(f"payload: expected a number or {P} values, got shape {mp.shape}")
     if not np.all(np.isfinite(mp) & (mp >= 0.0)):
         bad = int(np.flatnonzero(~(np.isfinite(mp) & (mp >= 0.0)))[0])
         raise PoseError(f"payload[{bad}]: expected a finite mass of at least 0 kg, got {mp[bad]!r}")
-    fz = -(robot.mass + mp) * robot.gravity
+    with np.errstate(over="ignore"):
+        fz = -(robot.mass + mp) * robot.gravity
     f6 = np.zeros((P, 6))
     f6[:, 2] = fz
     if np.any(robot.center_of_mass != 0.0):
         arm = poses.rotation @ robot.center_of_mass  # (P, 3)
-        f6[:, 3] = arm[:, 1] * fz
-        f6[:, 4] = -arm[:, 0] * fz
+        with np.errstate(over="ignore", invalid="ignore"):
+            f6[:, 3] = arm[:, 1] * fz
+            f6[:, 4] = -arm[:, 0] * fz
     rows = list(robot.wrench_rows)
     fe = f6 if robot.n == 6 else f6[:, rows]
     if wrench is not None:
-        w = np.asarray(wrench, dtype=float)
+        w = real_array(wrench, "wrench")
         if w.ndim == 1:
             w = w[None, :]
         if w.ndim != 2 or w.shape[0] not in (1, P) or w.shape[1] not in (6, robot.n):
@@ -180,7 +185,8 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     ``R`` (3, 3), ``arm``, ``chord`` (m, 3), ``W``, ``A`` (n, m), ``rhs`` (n,)
     and ``lane`` are scratch, all from one :func:`pose_scratch` call: ``lane``
     holds views of that call's W and rhs, from which the residual is taken.
-    Status 0 ok, 1 slack (some t < 0), 2 singular (t is NaN); the residual is
+    Status 0 ok, 1 slack (some t < 0, or t = 0 for a heavy cable), 2 singular
+    (t is NaN); the residual is
     |W t + f_cab - f_e|_inf over the largest term of the balance.
     """
     n, m = W.shape
@@ -201,7 +207,8 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
         return 2, np.nan
     status = 0
     for i in range(m):
-        if t[i] < 0.0:
+        # a heavy cable at zero force would sag without end: slack as much as a pushing one
+        if t[i] < 0.0 or (t[i] == 0.0 and w[i] > 0.0):
             status = 1
     W1, rhs1, t1, fe1, res = lane
     for i in range(m):
@@ -292,7 +299,10 @@ def solve_statics(robot: Robot, position, rpy=None, *, model: str = "parabolic",
         An unknown model, a robot with m != n, or (elastic catenary) a cable
         without axial stiffness.
     PoseError
-        Bad poses, payload or wrench; a pose of a planar robot off its plane.
+        Bad poses, payload or wrench; a pose of a planar robot off its plane
+        (:func:`require_in_plane`, the check every entry point shares).  A
+        pose with a non-finite value does not raise: it gets status
+        ``invalid``.
     """
     from .cables import get_model
 

@@ -74,6 +74,13 @@ class Tolerances:
     solver_accuracy : float
         Absolute and relative tolerance asked of those solvers (on forces
         scaled to order one).
+    residual_accept : float
+        The largest relative equilibrium residual (Eq 22, over the largest
+        term of the balance) of a pose reported ``ok`` by the linear statics
+        or ``optimal`` by a tension distribution; a larger one, or any
+        non-finite force, makes the pose fail with its reason.  Far above
+        the solvers' accuracy, so that only a solution that does not balance
+        the platform is refused.
     """
 
     coincide: float = 1e-9
@@ -89,6 +96,7 @@ class Tolerances:
     distribution_max_iter: int = 200
     distribution_active: float = 1e-7
     solver_accuracy: float = 1e-10
+    residual_accept: float = 1e-6
 
 
 tol = Tolerances()

@@ -24,10 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..bounds import BoundCode
+from ..bounds import BoundCode, model_limits
 from ..exceptions import PoseError, WrenchSetError
 from ..poses import as_poses
 from ..robot import Robot
+from ..statics import require_in_plane
 from ..tolerances import tol
 from .kernels import pose_aws
 from .required import as_required
@@ -245,16 +246,21 @@ def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool = F
     Raises
     ------
     PoseError
-        Not exactly one pose.
+        Not exactly one pose, a non-finite one, or a pose of a planar robot
+        off its plane (:func:`~wrenchset.statics.require_in_plane`).
     """
     poses = as_poses(position, rpy)
     if len(poses) != 1:
         raise PoseError(f"available_wrench_set takes one pose, got {len(poses)}: "
                         "use capacity_margin for a batch")
+    if not poses.finite[0]:
+        raise PoseError(f"available_wrench_set: the pose has a non-finite value: position "
+                        f"{poses.position[0].tolist()} m, rpy {poses.rpy[0].tolist()} rad")
+    require_in_plane(robot, poses)
     W, fcab, cos_beta, t_lo, t_hi, codes = pose_aws(
         poses.position[0], poses.rpy[0], robot.anchors, robot.attachments,
         np.ascontiguousarray(robot.weight_per_length, dtype=float), np.ascontiguousarray(robot.tension_min, dtype=float),
-        np.ascontiguousarray(robot.tension_max, dtype=float), float(k) if validity else 0.0,
+        np.ascontiguousarray(robot.tension_max, dtype=float), model_limits(robot, float(k) if validity else 0.0),
         np.array(robot.wrench_rows, dtype=np.int64))
     ell = characteristic_length_for(robot, characteristic_length)
     zono = None

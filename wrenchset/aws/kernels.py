@@ -219,7 +219,7 @@ def hyperplane_normals(directions, rank_tol, Jall, Joff, rowsets, drop, counts):
 
 
 @njit
-def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows,
+def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, limits, rows,
                 R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code) -> bool:
     """One pose's unit-chord wrench matrix W (n, m), f_cab (n,), chords
     (L, cos and sin of beta_0) and chord-force bounds with their codes;
@@ -230,7 +230,7 @@ def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, 
     columns_into(arm, chord, w, rows, W, fcab, L, c, s)
     for r in range(fcab.shape[0]):
         fcab[r] = -fcab[r]  # columns_into subtracts f_cab from a right-hand side
-    cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, t_lo, t_hi, code)
+    cable_bounds_into(L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code)
     for i in range(code.shape[0]):
         if code[i] != 0:
             return False
@@ -245,11 +245,11 @@ def cable_scratch(m, n):
 
 
 @njit
-def pose_aws(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows):
+def pose_aws(position, rpy, anchors, attachments, w, tmin, tmax, limits, rows):
     """W_u (n, m), f_cab (n,), cos(beta_0) (m,), t_lo, t_hi (m,) [N] and the
     bound codes (m,) of one pose (a scalar path: no thread start-up)."""
     R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = cable_scratch(anchors.shape[0], rows.shape[0])
-    pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows,
+    pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, limits, rows,
                 R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code)
     return W, fcab, c, t_lo, t_hi, code
 
@@ -438,7 +438,7 @@ def rows_times_y(nf, rf, y, TN, acc) -> None:
 
 
 @njit(nogil=True)
-def margin_kernel(first, last, position, rpy, anchors, attachments, w, tmin, tmax, validity_k, rows, dscale,
+def margin_kernel(first, last, position, rpy, anchors, attachments, w, tmin, tmax, limits, rows, dscale,
                   Jall, Joff, rowsets, drop, counts, req_centre, req_gens, req_verts, req_box, force_centre, force_gens,
                   force_point, rank_tol, margin, status, size) -> None:
     """Capacity margin of a required set at every pose, in the scaled wrench space.
@@ -500,7 +500,7 @@ def margin_kernel(first, last, position, rpy, anchors, attachments, w, tmin, tma
             columns_into(arm, chord, w_, rows, W, fcab, L, c, s)
             for r in range(n):
                 fcab[r] = -fcab[r]
-            cable_bounds_into(L, c, s, w_, tmin_, tmax_, validity_k, t_lo, t_hi, code)
+            cable_bounds_into(L, c, s, w_, tmin_, tmax_, limits, t_lo, t_hi, code)
             empty = False
             for i in range(m):
                 empty |= code[i] != 0

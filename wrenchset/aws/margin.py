@@ -28,7 +28,9 @@ import numpy as np
 
 from ..parallel import run_batch
 from ..poses import Poses, as_poses
+from ..bounds import model_limits
 from ..robot import Robot
+from ..statics import require_in_plane
 from ..status import PoseStatus
 from ..tolerances import tol
 from .available import available_wrench_set, characteristic_length_for, wrench_scale
@@ -47,6 +49,8 @@ class MarginStatus(PoseStatus):
     EMPTY = EMPTY
     #: the AWS is flat (rank-deficient W_u): margin <= 0 from the exact polytope.
     FLAT = FLAT
+    #: the pose has a non-finite value: no margin (NaN), not feasible.
+    INVALID = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,16 +103,27 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     Returns
     -------
     MarginResult
+        A pose with a non-finite value gets status ``invalid`` and a NaN
+        margin; the others are not affected.
+
+    Raises
+    ------
+    PoseError
+        Bad poses; a pose of a planar robot off its plane
+        (:func:`~wrenchset.statics.require_in_plane`).
     """
     poses = as_poses(poses, rpy)
+    require_in_plane(robot, poses)
     R = as_required(robot, required)
     ell = characteristic_length_for(robot, characteristic_length)
     n, m = robot.n, robot.m
-    kk = float(k) if validity else 0.0
+    kk = model_limits(robot, float(k) if validity else 0.0)
     rows = np.array(robot.wrench_rows, dtype=np.int64)
     sets = index_sets(m, n)
     margin, status, size = _run(robot, poses, R, ell, kk, rows, sets)
     feasible = margin >= -tol.membership * size
+    bad = ~poses.finite
+    status[bad], margin[bad], feasible[bad] = MarginStatus.INVALID, np.nan, False
     for p in np.flatnonzero(status == FLAT):
         aws = available_wrench_set(robot, poses.position[p], poses.rpy[p], validity=validity, k=k,
                                    characteristic_length=ell)
@@ -117,7 +132,7 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     return MarginResult(margin, feasible, status, ell)
 
 
-def _run(robot: Robot, poses: Poses, R, ell: float, kk: float, rows: np.ndarray, sets) -> tuple[np.ndarray, ...]:
+def _run(robot: Robot, poses: Poses, R, ell: float, kk: tuple[float, float], rows: np.ndarray, sets) -> tuple[np.ndarray, ...]:
     P = len(poses)
     margin, status, size = np.empty(P), np.zeros(P, dtype=np.int8), np.empty(P)
     # a pose is C(m, n - 1) hyperplanes: small batches run on one thread, weighed in units of 16 of them

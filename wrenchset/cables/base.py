@@ -14,7 +14,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..poses import Poses
     from ..robot import Robot
 
-__all__ = ["CableState", "CableModel", "StaticsResult", "StaticsStatus"]
+__all__ = ["CableState", "CableModel", "StaticsResult", "StaticsStatus", "finish_statics"]
 
 
 class StaticsStatus(PoseStatus):
@@ -27,7 +27,19 @@ class StaticsStatus(PoseStatus):
     SINGULAR = 2
     #: the catenary Newton iteration did not reach its tolerance.
     NOT_CONVERGED = 3
+    #: the pose or its external wrench has a non-finite value, or the solution is not finite or
+    #: does not satisfy the equations to the accepted tolerance (see the reason).
+    INVALID = 4
 
+#: the reasons of the statuses, as :attr:`StaticsResult.reason` gives them.
+NON_FINITE_POSE = "the pose has a non-finite value"
+NON_FINITE_WRENCH = "the external wrench has a non-finite value (a payload or wrench too large for float64?)"
+SINGULAR_REASON = "the wrench matrix is singular at this pose"
+SLACK_REASON = "cable {}: it would have to push, or carry no force while it has weight (slack)"
+SLACK_AT_ZERO = "the catenary solution has a cable at zero horizontal force (slack)"
+NOT_CONVERGED_REASON = "Newton's method stopped at a relative residual of {:.3g}, above tol.newton_accept = {:g}"
+UNSOUND_REASON = ("the solution is not finite or does not satisfy the equations (relative residual {:.3g}, "
+                  "accepted up to {:g})")
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,6 +106,15 @@ class StaticsResult:
         pose's force scale.  NaN for a singular pose.
     iterations : ndarray (P,) of int
         Newton iterations (zero for the linear models).
+    reason : ndarray (P,) of object
+        Why a pose is not ``ok`` ("" where it is).
+
+    A pose is ``ok`` only with finite cable values whose residual is at
+    most ``tol.residual_accept`` (linear models) or ``tol.newton_accept``
+    (catenaries).  A pose that is not ``ok`` has NaN cable values and
+    residual, except a ``slack`` pose of the linear models, which keeps the
+    exact solution of Eq 26 that shows which cable would push, and a
+    ``not-converged`` pose, which keeps the residual Newton stopped at.
     """
 
     model: str
@@ -103,6 +124,11 @@ class StaticsResult:
     cables: CableState
     residual: np.ndarray
     iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    reason: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.reason is None:
+            object.__setattr__(self, "reason", np.full(self.status.shape[0], "", dtype=object))
 
     @property
     def ok(self) -> np.ndarray:
@@ -124,18 +150,61 @@ class StaticsResult:
         records = []
         for p, label in enumerate(self.status_labels()):
             rows = zip(*(fields[k][p] for k in RECORD_FIELDS))
-            records.append({
-                "position": positions[p],
-                "rpy": rpys[p],
-                "status": label,
-                "residual": residual[p],
-                "cables": [dict(zip(RECORD_FIELDS, row)) for row in rows],
-            })
+            record = {"position": positions[p], "rpy": rpys[p], "status": label}
+            if label != "ok":
+                record["reason"] = str(self.reason[p])
+            record["residual"] = residual[p]
+            record["cables"] = [dict(zip(RECORD_FIELDS, row)) for row in rows]
+            records.append(record)
         return records
 
 
 #: the per-cable fields of :meth:`StaticsResult.to_records`, in order.
 RECORD_FIELDS = ("tau_x", "tau_z", "tension_a", "tension_b", "tension_max", "length", "validity_ratio")
+
+
+def finish_statics(model: str, poses: "Poses", external_wrench: np.ndarray, status: np.ndarray, cables: CableState,
+                   residual: np.ndarray, iterations: np.ndarray, accept: float, keep_slack: bool) -> StaticsResult:
+    """The :class:`StaticsResult` of a model's raw solution, checked the same way for every model.
+
+    ``ok`` stays only where every cable value is finite and the residual is
+    at most ``accept``; a pose or external wrench with a non-finite value,
+    or an ``ok`` pose that fails that check, becomes ``invalid``.  Every
+    pose that is not ``ok`` gets NaN cable values and residual (``slack``
+    poses keep theirs when ``keep_slack``: the linear models' exact
+    solution; ``not-converged`` poses keep the residual Newton stopped at)
+    and its reason.  ``status``, the arrays of ``cables`` and
+    ``residual`` are changed in place.
+    """
+    P = status.shape[0]
+    reason = np.full(P, "", dtype=object)
+    values = (cables.tau_x, cables.tau_z, cables.tension_a, cables.tension_b, cables.tension_max, cables.length)
+    with np.errstate(invalid="ignore"):
+        finite = np.logical_and.reduce([np.isfinite(v).all(axis=1) for v in values])
+        unsound = (status == StaticsStatus.OK) & ~(finite & (residual <= accept))
+    for p in np.flatnonzero(unsound):
+        reason[p] = UNSOUND_REASON.format(residual[p], accept)
+    status[unsound] = StaticsStatus.INVALID
+    finite_pose = poses.finite
+    bad_wrench = finite_pose & ~np.isfinite(external_wrench).all(axis=1)
+    status[~finite_pose | bad_wrench] = StaticsStatus.INVALID
+    reason[~finite_pose] = NON_FINITE_POSE
+    reason[bad_wrench] = NON_FINITE_WRENCH
+    reason[status == StaticsStatus.SINGULAR] = SINGULAR_REASON
+    for p in np.flatnonzero(status == StaticsStatus.SLACK):
+        force = cables.chord_force[p] if keep_slack else cables.tau_x[p]
+        weak = np.flatnonzero(~(force > 0.0))
+        reason[p] = SLACK_REASON.format(int(weak[0])) if keep_slack and weak.size else SLACK_AT_ZERO
+    for p in np.flatnonzero(status == StaticsStatus.NOT_CONVERGED):
+        reason[p] = NOT_CONVERGED_REASON.format(residual[p], accept)
+    failed = status != StaticsStatus.OK
+    if keep_slack:
+        failed &= status != StaticsStatus.SLACK
+    if failed.any():
+        for key in cables.__dataclass_fields__:
+            getattr(cables, key)[failed] = np.nan
+        residual[failed & (status != StaticsStatus.NOT_CONVERGED)] = np.nan
+    return StaticsResult(model, poses, external_wrench, status, cables, residual, iterations, reason)
 
 
 def _plain(a: np.ndarray) -> list:

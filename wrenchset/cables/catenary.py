@@ -28,7 +28,7 @@ from .._jit import njit
 
 from ..geometry import ChordGeometry, chord_geometry
 from ..tolerances import tol
-from .base import CableModel, CableState, StaticsResult, StaticsStatus
+from .base import CableModel, CableState, StaticsResult, StaticsStatus, finish_statics
 from .parabolic import ParabolicCable, asinhc
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -248,9 +248,10 @@ class CatenaryCable(CableModel):
         para, tau0, vz0, l00 = _start_from_parabolic(robot, poses, external_wrench, kappa)
         P, m = tau0.shape
         status = np.full(P, StaticsStatus.OK, dtype=np.int8)
-        singular = para.status == StaticsStatus.SINGULAR
-        status[singular] = StaticsStatus.SINGULAR
-        go = np.flatnonzero(~singular)
+        # singular, or a non-finite pose or wrench (invalid): no start, nothing to solve
+        unsolved = (para.status == StaticsStatus.SINGULAR) | (para.status == StaticsStatus.INVALID)
+        status[unsolved] = para.status[unsolved]
+        go = np.flatnonzero(~unsolved)
         w = robot.weight_per_length
         tau = np.full((P, m), np.nan)
         vz = np.full((P, m), np.nan)
@@ -271,8 +272,10 @@ class CatenaryCable(CableModel):
             status[go[failed & (was_slack | at_zero)]] = StaticsStatus.SLACK
             status[go[failed & ~(was_slack | at_zero)]] = StaticsStatus.NOT_CONVERGED
         chord = chord_geometry(robot, poses).length
-        state = catenary_state(tau, vz, l0, w, robot.weight_per_length, chord)
-        return StaticsResult(self.name, poses, external_wrench, status, state, resid, iters)
+        with np.errstate(invalid="ignore", over="ignore"):
+            state = catenary_state(tau, vz, l0, w, robot.weight_per_length, chord)
+        return finish_statics(self.name, poses, external_wrench, status, state, resid, iters, tol.newton_accept,
+                              keep_slack=False)
 
 
 def catenary_given_tau_x(geometry: ChordGeometry, tau_x: np.ndarray, w: np.ndarray, compliance: np.ndarray,

@@ -24,7 +24,7 @@ from ..geometry import ChordGeometry
 from ..parallel import run_batch
 from ..statics import pose_scratch, require_square, solve_square_pose
 from ..tolerances import tol
-from .base import CableModel, CableState, StaticsResult
+from .base import CableModel, CableState, StaticsResult, finish_statics
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..poses import Poses
@@ -243,5 +243,5 @@ class ParabolicCable(CableModel):
                   robot.anchors, robot.attachments, np.ascontiguousarray(self.weight_per_length(robot), dtype=float),
                   robot.weight_per_length, np.ascontiguousarray(external_wrench, dtype=float),
                   np.array(robot.wrench_rows, dtype=np.int64), tol.singular, out, status, residual)
-        return StaticsResult(self.name, poses, external_wrench, status, _state_from(out), residual,
-                             np.zeros(len(poses), dtype=int))
+        return finish_statics(self.name, poses, external_wrench, status, _state_from(out), residual,
+                              np.zeros(len(poses), dtype=int), tol.residual_accept, keep_slack=True)

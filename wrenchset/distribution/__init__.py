@@ -48,7 +48,9 @@ __all__ = [
     "distribution_problem",
     "load_backends",
     "register_backend",
+    "mark_sag_limit",
     "solve_problem",
+    "solve_valid",
     "tension_bounds",
 ]
 
@@ -68,6 +70,11 @@ def solve_problem(problem: DistributionProblem, solver: str = "native", check: s
     check : {"elastic-catenary", "catenary"}, optional
         Also check the distribution with that model (``result.check``).
 
+    Every backend's result is finished the same way: a pose or external
+    wrench with a non-finite value is not solved and gets status
+    ``invalid``; an optimal pose with a cable at the sag limit of the model
+    as its lower bound gets ``sag-limit`` (:func:`mark_sag_limit`).
+
     Raises
     ------
     DistributionError
@@ -77,9 +84,9 @@ def solve_problem(problem: DistributionProblem, solver: str = "native", check: s
     """
     solve, option = get_backend(solver)
     if problem.robot.m == problem.robot.n and not problem.has_constraints:
-        result = _square(problem, solver)
+        result = solve_valid(problem, lambda sub: _square(sub, solver), f"{solver} (square)")
     else:
-        result = solve(problem, option)
+        result = solve_valid(problem, lambda sub: solve(sub, option), solver)
     if check is not None:
         from .check import check_distribution
 
@@ -106,6 +113,65 @@ def distribute(robot, position, rpy=None, *, payload=None, wrench=None, external
                                    objective=objective, weights=weights, reference=reference, validity=validity,
                                    A_eq=A_eq, b_eq=b_eq, G=G, h=h)
     return solve_problem(problem, solver, check)
+
+
+def solve_valid(problem: DistributionProblem, solve, solver: str) -> DistributionResult:
+    """``solve(sub)`` on the poses of ``problem`` whose pose and external wrench are finite, then
+    :func:`mark_sag_limit`; the other poses get status ``invalid`` and their reason."""
+    from .solution import NON_FINITE_POSE, NON_FINITE_WRENCH, DistributionResult, DistributionStatus
+
+    finite_pose = problem.poses.finite
+    valid = finite_pose & np.isfinite(problem.wrench).all(axis=1)
+    if valid.all():
+        return mark_sag_limit(problem, solve(problem))
+    reason = np.where(finite_pose, NON_FINITE_WRENCH, NON_FINITE_POSE).astype(object)
+    if not valid.any():
+        P, m = len(problem), problem.robot.m
+        with np.errstate(invalid="ignore", divide="ignore"):  # the geometry of non-finite poses
+            return DistributionResult.from_chord_forces(problem, np.full((P, m), np.nan),
+                                                        np.full(P, DistributionStatus.INVALID), reason, 0.0,
+                                                        solver=solver)
+    sub = problem.take(np.flatnonzero(valid))
+    return mark_sag_limit(sub, solve(sub)).expanded(valid, reason)
+
+
+def mark_sag_limit(problem: DistributionProblem, result: DistributionResult) -> DistributionResult:
+    """``result`` with status ``sag-limit`` where an optimal pose has a cable at its lower bound
+    and that bound is the sag limit of the model (t = rho g L / (8 max_sag_ratio), the robot
+    file's ``cable.max_sag_ratio``): the distribution then depends on where the model is cut off.
+
+    The forces stay as they are; the reason names the first such cable.
+    """
+    from ..bounds import sag_factor, tension_bounds
+    from ..geometry import chord_geometry
+    from .solution import AT_SAG_LIMIT, DistributionStatus
+
+    robot = problem.robot
+    q = sag_factor(robot.max_sag_ratio)
+    w = robot.weight_per_length
+    candidates = result.optimal & (result.active[:, w > 0] == -1).any(axis=1) if q > 0 else np.zeros(0, bool)
+    rows = np.flatnonzero(candidates)
+    if rows.size == 0:
+        return result
+    geometry = chord_geometry(robot, problem.poses[rows])
+    t = result.chord_force[rows]
+    limit = q * w * geometry.length
+    # "at the bound" as the reported active set has it (tol.distribution_active of the upper bound)
+    upper = tension_bounds(robot, geometry).t_max
+    slack = tol.distribution_active * np.maximum(np.abs(np.where(np.isfinite(upper), upper, 1.0)), 1.0)
+    with np.errstate(invalid="ignore"):
+        at = (result.active[rows] == -1) & (w > 0) & (t <= limit + slack)
+    hit = at.any(axis=1)
+    if not hit.any():
+        return result
+    status, reason = result.status.copy(), result.reason.copy()
+    for p, row in zip(rows[hit], at[hit]):
+        i = int(np.flatnonzero(row)[0])
+        status[p] = DistributionStatus.SAG_LIMIT
+        reason[p] = AT_SAG_LIMIT.format(i, robot.max_sag_ratio)
+    fields = {k: getattr(result, k) for k in result.__dataclass_fields__}
+    fields.update(status=status, reason=reason)
+    return type(result)(**fields)
 
 
 def _square(problem: DistributionProblem, solver: str) -> DistributionResult:

@@ -48,7 +48,7 @@ import numpy as np
 
 from .._jit import bound_call, njit
 
-from ..bounds import BoundCode, cable_bounds_into
+from ..bounds import BoundCode, cable_bounds_into, model_limits
 from ..cables.base import CableState
 from ..cables.parabolic import _state_from, _store_state
 from ..exceptions import DistributionError
@@ -59,7 +59,7 @@ from ..pose_core import balance_residual, columns_into, pose_chords
 from ..statics import external_wrench
 from ..tolerances import tol
 from . import _kernels as K
-from .solution import unstrained_one
+from .solution import NON_FINITE_POSE, NON_FINITE_WRENCH, unstrained_one
 
 __all__ = ["NATIVE_OBJECTIVES", "SPECIALIZE_BATCH", "NativeStatus", "NativeSolution", "PoseSolver", "solve_native"]
 
@@ -90,8 +90,11 @@ class NativeStatus(IntEnum):
     #: W_u is rank-deficient (code 1), or min-norm does not determine the forces of
     #: vertical cables whose columns are dependent (code 2).
     SINGULAR = K.SINGULAR
-    #: iteration cap reached (code 1) or an unbounded LP direction (code 2).
+    #: iteration cap reached (code 1), an unbounded LP direction (code 2), or a solution that is
+    #: not finite or does not balance the platform to ``tol.residual_accept`` (code 3).
     SOLVER_ERROR = K.SOLVER_ERROR
+    #: the pose (code 1) or its external wrench (code 2) has a non-finite value.
+    INVALID = K.SOLVER_ERROR + 1
 
     @property
     def label(self) -> str:
@@ -104,6 +107,9 @@ _RANK_DEFICIENT = 1
 _UNDETERMINED_VERTICAL = 2
 _ITERATION_CAP = 1
 _UNBOUNDED = 2
+_UNSOUND = 3
+_BAD_POSE = 1
+_BAD_WRENCH = 2
 
 
 # --------------------------------------------------------------------------- kernel
@@ -177,9 +183,12 @@ def _fail(p, st, cd, cb, it, status, code, cable, iterations, residual, t_out, t
 
 
 @njit(nogil=True)
-def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k, rows, objective, weights, ref, tols,
+def _solve_block(first, last, position, rpy, fe, weight, com, cables, limits, rows, objective, weights, ref, tols,
                  work, outputs, extras, sizes):
     """Distributions at poses ``first`` to ``last - 1``, written into the (P, ...) outputs.
+
+    ``limits`` = (k, q): the lower limits of the model on the chord forces
+    (:func:`wrenchset.bounds.model_limits`).
 
     ``cables`` = (anchors, attachments, rho g, tension_min, tension_max, EA),
     ``tols`` = (feasibility, pivot, singular, iteration cap), ``outputs`` =
@@ -304,7 +313,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, validity_k
                 bounds_l[2, i, lane] = c[i]
                 bounds_l[3, i, lane] = s[i]
                 bounds_l[4, i, lane] = L[i]
-        cable_bounds_into(L_f, c_f, s_f, w_f, tmin_f, tmax_f, validity_k, lo_f, hi_f, bcode_f)
+        cable_bounds_into(L_f, c_f, s_f, w_f, tmin_f, tmax_f, limits, lo_f, hi_f, bcode_f)
         for lane in range(count):
             p = group + lane
             if status[p] != K.OPTIMAL:
@@ -429,7 +438,7 @@ def _far_point(a, radius, J, y) -> None:
             J[k, l] = 1.0 if k == l else 0.0
 
 
-_WEIGHT = -7  # index in the packed model of the weight [N], the one entry that changes after packing
+_WEIGHT = -8  # index in the packed model of the weight [N], the one entry that changes after packing
 
 
 def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.ndarray, validity_k: float,
@@ -439,14 +448,15 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
     Layout: anchors (3m), attachments (3m), rho g (m), tension_min (m),
     tension_max (m), min-norm weights (m) and reference (m) [N, NaN: middle
     of the bounds], centre of mass (3), then weight [N], validity k,
-    objective code and the tolerances feasibility, pivot, singular, iteration
-    cap.
+    objective code, the tolerances feasibility, pivot, singular, iteration
+    cap, and the sag factor q (:func:`wrenchset.bounds.model_limits`).
     """
     anchors, attachments, w, tmin, tmax = _robot_arrays(robot)
     feas, pivot, singular, max_iter = _tolerances()
+    k, q = model_limits(robot, validity_k)
     return np.concatenate([anchors.ravel(), attachments.ravel(), w, tmin, tmax, weights, reference,
                            np.asarray(robot.center_of_mass, dtype=float),
-                           [weight, validity_k, objective, feas, pivot, singular, max_iter]])
+                           [weight, k, objective, feas, pivot, singular, max_iter, q]])
 
 
 @njit(inline="always")
@@ -553,7 +563,7 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     wrench : float64 (n,)
         [N, N m] wrench applied at O_B besides gravity, the robot's rows of
         [F; M] (:attr:`~wrenchset.robot.Robot.wrench_rows`).
-    model : float64 (11 m + 10,)
+    model : float64 (11 m + 11,)
         The robot, objective and tolerances, from :func:`pack_model`; the
         gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, is
         added to ``wrench``.
@@ -594,15 +604,15 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     ref, o = _take(model, o, m)
     com, o = _take(model, o, 3)
     anchors, attachments = anchors.reshape((m, 3)), attachments.reshape((m, 3))
-    weight, validity_k, objective, feas, pivot, singular, max_iter = (model[o], model[o + 1], model[o + 2],
-                                                                      model[o + 3], model[o + 4], model[o + 5],
-                                                                      model[o + 6])
+    weight, objective, feas, pivot, singular, max_iter = (model[o], model[o + 2], model[o + 3], model[o + 4],
+                                                          model[o + 5], model[o + 6])
+    limits = (model[o + 1], model[o + 7])
     fbuf, ibuf, bbuf, codes, counts, residual = work
     S = _carve_work(fbuf, ibuf, bbuf, m, n)[0]
     status, code, cable, iterations = codes[0:1], codes[1:2], counts[0:1], counts[1:2]
     no_geometry, no_state = residual[:0].reshape((0, m)), residual[:0].reshape((9, 0, m))
     _solve_one_block(0, 1, pose[:3].reshape((1, 3)), pose[3:].reshape((1, 3)), wrench.reshape((1, n)), weight, com,
-                     (anchors, attachments, w, tmin, tmax, w), validity_k, rows,
+                     (anchors, attachments, w, tmin, tmax, w), limits, rows,
                      int(objective), weights, ref.reshape((1, m)), (feas, pivot, singular, int(max_iter)),
                      S,
                      (out[0].reshape((1, m)), out[1].reshape((1, m)), status, code, cable, active.reshape((1, m)),
@@ -701,7 +711,12 @@ def _reason_of(status: int, code: int, cable: int) -> str:
         return ("the wrench matrix is rank-deficient at this pose" if code == _RANK_DEFICIENT else
                 "min-norm does not determine the forces of vertical cables with dependent columns")
     if st == NativeStatus.SOLVER_ERROR:
+        if code == _UNSOUND:
+            return (f"the solution is not finite or does not balance the platform (relative residual above "
+                    f"tol.residual_accept = {tol.residual_accept:g})")
         return "active-set iteration cap reached" if code == _ITERATION_CAP else "unbounded LP direction"
+    if st == NativeStatus.INVALID:
+        return NON_FINITE_POSE if code == _BAD_POSE else NON_FINITE_WRENCH
     return ""
 
 
@@ -821,7 +836,10 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     -------
     NativeSolution
         Per pose, never raising for a bad pose: chord forces, tau_x, status,
-        active bounds, iterations and residual.
+        active bounds, iterations and residual.  A pose or external wrench
+        with a non-finite value gets status ``INVALID``; a pose is
+        ``OPTIMAL`` only with finite forces (and states) whose relative
+        residual is at most ``tol.residual_accept``, else ``SOLVER_ERROR``.
 
     Raises
     ------
@@ -838,8 +856,12 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
         fe = np.broadcast_to(fe, (P, n))
     if fe.shape != (P, n):
         raise DistributionError(f"external: expected shape ({P}, {n}) or ({n},), got {np.shape(external)}")
-    if not np.all(np.isfinite(fe)):
-        raise DistributionError("external: non-finite value")
+    finite_pose = poses.finite
+    finite_fe = np.isfinite(fe).all(axis=1)
+    valid = finite_pose & finite_fe
+    all_valid = bool(valid.all())
+    if not all_valid:  # the kernel computes the others; these get their status after it
+        fe = np.where(valid[:, None], fe, 0.0)
     if block is not None and (isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1):
         raise DistributionError(f"block: expected a whole number of poses >= 1, got {block!r}")
     geo = (P, m) if geometry else (0, m)
@@ -852,7 +874,8 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
                          np.empty(P), np.empty(geo), np.empty(geo), np.empty(geo))
     position, rpy, fe = (np.ascontiguousarray(x) for x in (poses.position, poses.rpy, fe))
     cables = (*_robot_arrays(robot), np.ascontiguousarray(robot.axial_stiffness, dtype=float))
-    rows, k, weight_of = np.array(robot.wrench_rows, dtype=np.int64), _validity_k(validity), _weights(robot, weights)
+    rows, weight_of = np.array(robot.wrench_rows, dtype=np.int64), _weights(robot, weights)
+    k = model_limits(robot, _validity_k(validity))
     specialize = P >= SPECIALIZE_BATCH if specialize is None else bool(specialize)
     ref, tols, sizes, com = _reference(robot, reference, P), _tolerances(), _size_tokens(robot, specialize), np.zeros(3)
     outputs = (out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active, out.iterations, out.residual)
@@ -863,10 +886,36 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
                      outputs, extras, sizes)
 
     run_chunks(solve_span, P, chunk_size(P) if block is None else int(block))
+    _certify(out, state, slack, None if all_valid else (finite_pose, finite_fe))
     return NativeSolution(objective, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active,
                           out.iterations, out.residual, *((out.length, out.cos_beta, out.sin_beta) if geometry else
                                                          (None, None, None)),
                           _state_from(state) if states else None, slack if states else None)
+
+
+def _certify(out: NativeSolution, state: np.ndarray, slack: np.ndarray, inputs) -> None:
+    """Keep ``OPTIMAL`` only where the forces (and states) are finite and the residual is at most
+    ``tol.residual_accept`` (else ``SOLVER_ERROR``, code 3); ``inputs`` = (finite pose, finite wrench)
+    (P,) bool, or None when every pose has both: the others get ``INVALID``."""
+    ok = out.status == NativeStatus.OPTIMAL
+    with np.errstate(invalid="ignore"):
+        sound = np.isfinite(out.chord_force).all(axis=1) & (out.residual <= tol.residual_accept)
+    if state.shape[1]:
+        sound &= np.isfinite(state[:6]).all(axis=(0, 2))
+    failed = [(ok & ~sound, NativeStatus.SOLVER_ERROR, _UNSOUND)]
+    if inputs is not None:
+        finite_pose, finite_fe = inputs
+        failed += [(~finite_pose, NativeStatus.INVALID, _BAD_POSE),
+                   (finite_pose & ~finite_fe, NativeStatus.INVALID, _BAD_WRENCH)]
+    for rows, status, code in failed:
+        if not rows.any():
+            continue
+        out.status[rows], out.code[rows], out.cable[rows], out.residual[rows] = status, code, -1, np.nan
+        out.chord_force[rows] = out.tau_x[rows] = np.nan
+        out.active[rows] = 0
+        if state.shape[1]:
+            state[:, rows] = np.nan
+            slack[rows] = np.nan
 
 
 class PoseSolver:

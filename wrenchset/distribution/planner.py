@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bounds import BoundCode
+from ..bounds import BoundCode, sag_factor
 from ..exceptions import DistributionError
+from ..poses import as_poses
 from ..robot import Robot
+from ..statics import require_in_plane
 from .backends import POSE_BACKENDS, get_backend
-from .backends.per_pose import RESIDUAL_ACCEPT, UNBALANCED
+from ..tolerances import tol
+from .backends.per_pose import UNBALANCED
 from .objectives import check_objective
 from .problem import distribution_problem, objective_terms
-from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
+from .solution import AT_SAG_LIMIT, OUTSIDE_AWS, DistributionResult, DistributionStatus
 
 __all__ = ["TensionSolver"]
 
@@ -87,6 +90,9 @@ class TensionSolver:
         name, _, option = solver.partition(":")
         self._native = None
         self._message = ""
+        self._planar = robot.motion == "planar"
+        self._sag_q = sag_factor(robot.max_sag_ratio)
+        self._heavy = robot.weight_per_length > 0
         if name == "native":
             from .backends.native_backend import STATUS_OF_NATIVE, check_native
             from .native import PoseSolver
@@ -134,6 +140,8 @@ class TensionSolver:
         if self._native is not None:
             from .native import NativeStatus, _reason_of
 
+            if self._status == DistributionStatus.SAG_LIMIT:
+                return self._message
             info = self._native.info
             if int(info[0]) == NativeStatus.INFEASIBLE:
                 return OUTSIDE_AWS
@@ -157,13 +165,21 @@ class TensionSolver:
         ------
         PoseError, DistributionError
             A pose or a wrench of the wrong size or with a non-finite value,
-            a negative payload.  A pose without a distribution does not
-            raise: it gets its status and :attr:`reason`.
+            a negative payload, a pose of a planar robot off its plane
+            (:func:`~wrenchset.statics.require_in_plane`).  A pose without a
+            distribution does not raise: it gets its status and
+            :attr:`reason`; one with a cable at the sag limit of the model
+            gets ``sag-limit``, as in the batch.
         """
         if payload is not None and payload != self._payload:
             self._set_payload(payload)
+        if self._planar:
+            p = np.asarray(pose, dtype=float).ravel()
+            require_in_plane(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None))
         if self._native is not None:
             self._status = self._status_of[self._native.solve(pose, wrench)]
+            if self._status == _OPTIMAL and self._sag_q > 0.0 and (self.active[self._heavy] == -1).any():
+                self._check_sag_limit(pose)
             return self._status
         data = self._data
         status = data.build(pose, wrench)
@@ -172,11 +188,13 @@ class TensionSolver:
             status, u, _, message = self._solve_program(self._backend.last)
             if status == _OPTIMAL:
                 residual = self._residual = data.finish(u, self._out, self.active)
-                if residual <= RESIDUAL_ACCEPT:
+                if residual <= tol.residual_accept and np.isfinite(self._out).all():
                     self._backend.last = u
                     self._status = _OPTIMAL
                     self._message = ""
-                    return _OPTIMAL
+                    if self._sag_q > 0.0 and (self.active[self._heavy] == -1).any():
+                        self._check_sag_limit(pose)
+                    return self._status
                 status, message = _SOLVER_ERROR, UNBALANCED.format(residual)
             elif status == _INFEASIBLE:
                 message = OUTSIDE_AWS
@@ -191,6 +209,19 @@ class TensionSolver:
         self._status = int(status)
         self._message = message
         return self._status
+
+    def _check_sag_limit(self, pose) -> None:
+        """Status ``sag-limit`` when a cable at its lower bound is at the sag limit of the model
+        (the batch's :func:`~wrenchset.distribution.mark_sag_limit`, on this one pose)."""
+        from ..geometry import chord_geometry
+
+        p = np.asarray(pose, dtype=float).ravel()
+        length = chord_geometry(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None)).length[0]
+        limit = self._sag_q * self.robot.weight_per_length * length
+        at = (self.active == -1) & self._heavy & (self.chord_force <= limit * (1.0 + tol.distribution_active))
+        if at.any():
+            self._status = int(DistributionStatus.SAG_LIMIT)
+            self._message = AT_SAG_LIMIT.format(int(np.flatnonzero(at)[0]), self.robot.max_sag_ratio)
 
     def solve_trajectory(self, poses, wrenches=None, rpy=None, payload=None) -> DistributionResult:
         """Distributions along a trajectory of P poses, in order.
@@ -218,11 +249,14 @@ class TensionSolver:
         return self._solve_each(poses, rpy, wrenches, mp)
 
     def _solve_each(self, position, rpy, wrench, payload=None) -> DistributionResult:
+        from . import solve_valid
         from .backends.per_pose import solve_each_pose
 
         problem = distribution_problem(self.robot, position, rpy, payload=self._payload if payload is None else payload,
                                        wrench=wrench, **self._options)
-        return solve_each_pose(problem, self._backend, self._backend.name, initvals=self._backend.last)
+        name = self._backend.name
+        return solve_valid(problem, lambda sub: solve_each_pose(sub, self._backend, name,
+                                                                initvals=self._backend.last), name)
 
     def _set_payload(self, payload: float) -> None:
         mp = _checked_payload(payload)

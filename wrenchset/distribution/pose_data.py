@@ -157,8 +157,10 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
             return BAD_INPUT
     m, n = code.shape[0], rows.shape[0]
     anchors, attachments, w, tmin, tmax, weights, ref, com, o = model_arrays(model, m)
-    # the tail of pack_model: weight, validity k, objective code, feasibility, pivot and singular tolerances, cap
-    weight, validity_k, objective, singular_tol = model[o], model[o + 1], model[o + 2], model[o + 5]
+    # the tail of pack_model: weight, validity k, objective code, feasibility, pivot and singular tolerances, cap,
+    # sag factor
+    weight, objective, singular_tol = model[o], model[o + 2], model[o + 5]
+    limits = (model[o + 1], model[o + 7])
     o = 0
     R, o = _take(work, o, 9)
     arm, o = _take(work, o, 3 * m)
@@ -179,7 +181,7 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
         fe[k] = g + wrench[k]
         rhs[k] = fe[k]
     columns_into(arm2, chord2, w, rows, W, rhs, L, c, s)
-    cable_bounds_into(L, c, s, w, tmin, tmax, validity_k, t_lo, t_hi, code)
+    cable_bounds_into(L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code)
     for i in range(m):
         if code[i] != 0:
             return EMPTY_BOUNDS

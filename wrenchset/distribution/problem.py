@@ -36,7 +36,7 @@ from ..exceptions import DistributionError
 from ..geometry import ChordGeometry, chord_geometry
 from ..poses import Poses, as_poses
 from ..robot import Robot
-from ..statics import cable_weight_wrench, external_wrench, wrench_matrix
+from ..statics import cable_weight_wrench, external_wrench, require_in_plane, wrench_matrix
 from .objectives import PoseProgram, check_objective
 
 __all__ = ["DistributionProblem", "distribution_problem", "objective_terms"]
@@ -166,10 +166,15 @@ def distribution_problem(robot: Robot, position, rpy=None, *, payload=None, wren
     DistributionError
         Unknown objective, fewer cables than DOF, or an argument of the wrong
         shape (the message gives the expected one).
+    PoseError
+        Bad poses or payload; a pose of a planar robot off its plane
+        (:func:`~wrenchset.statics.require_in_plane`).  A pose with a
+        non-finite value does not raise: it gets status ``invalid``.
     """
     check_objective(objective)
     _check_robot(robot)
     poses = as_poses(position, rpy)
+    require_in_plane(robot, poses)
     P, m, n = len(poses), robot.m, robot.n
     if external is not None:
         fe = _matrix(external, "external", (P, n), broadcast=True)

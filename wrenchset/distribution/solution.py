@@ -26,14 +26,27 @@ class DistributionStatus(PoseStatus):
     INFEASIBLE = 1
     #: the wrench matrix is rank-deficient, or the objective does not determine the forces.
     SINGULAR = 2
-    #: the solver failed (iteration cap, numerical trouble); see the reason.
+    #: the solver failed (iteration cap, numerical trouble, a solution that is not finite or does
+    #: not balance the platform to ``tol.residual_accept``); see the reason.
     SOLVER_ERROR = 3
+    #: the pose or its external wrench has a non-finite value: nothing was solved.
+    INVALID = 4
+    #: a distribution was found, but some cable is at the sag limit of the model
+    #: (``cable.max_sag_ratio``, :mod:`wrenchset.bounds`) as its lower bound: the forces depend on
+    #: where the model is cut off, not on the robot.  The forces are reported; the reason names the cable.
+    SAG_LIMIT = 5
 
 
 
 #: the reason of an infeasible pose whose bounds are not empty and that has no user constraints.
 OUTSIDE_AWS = "wrench outside the available set"
 OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraints balance the wrench"
+#: the reasons of an invalid pose.
+NON_FINITE_POSE = "the pose has a non-finite value"
+NON_FINITE_WRENCH = "the external wrench has a non-finite value (a payload or wrench too large for float64?)"
+#: the reason of a pose at the sag limit, formatted with the cable and the ratio.
+AT_SAG_LIMIT = ("cable {}: at the sag limit of the parabolic model (sag {:.3g} of the chord, cable.max_sag_ratio) "
+                "as its lower bound: raise tension.min to keep the cables taut, or lower cable.max_sag_ratio")
 
 
 @njit
@@ -198,6 +211,24 @@ class DistributionResult:
                    state.chord_force, state.tau_x, state.tau_z, state.tension_a, state.tension_b, state.tension_max,
                    state.length, unstrained, np.asarray(active, dtype=np.int8), residual,
                    np.full(P, float(solve_time)), np.asarray(iterations, dtype=np.int64), state.validity_ratio)
+
+    def expanded(self, rows: np.ndarray, reason: np.ndarray) -> "DistributionResult":
+        """This result of the poses ``rows`` (P,) bool spread over all P poses: the others get
+        status ``invalid``, their ``reason`` (P,), NaN values and no active bound."""
+        P = rows.shape[0]
+        fields = {}
+        for key in self.__dataclass_fields__:
+            value = getattr(self, key)
+            if isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == len(self):
+                fill = {"f": np.nan, "O": ""}.get(value.dtype.kind, -1 if key == "iterations" else 0)
+                full = np.full((P,) + value.shape[1:], fill, dtype=value.dtype)
+                full[rows] = value
+                value = full
+            fields[key] = value
+        fields["status"][~rows] = DistributionStatus.INVALID
+        fields["reason"][~rows] = reason[~rows]
+        fields["solve_time"][~rows] = 0.0
+        return DistributionResult(**fields)
 
     def with_check(self, check) -> "DistributionResult":
         """The same result carrying an a-posteriori model check."""

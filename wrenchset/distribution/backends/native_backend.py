@@ -32,6 +32,7 @@ STATUS_OF_NATIVE[NativeStatus.INFEASIBLE_BOUNDS] = DistributionStatus.INFEASIBLE
 STATUS_OF_NATIVE[NativeStatus.INFEASIBLE] = DistributionStatus.INFEASIBLE
 STATUS_OF_NATIVE[NativeStatus.SINGULAR] = DistributionStatus.SINGULAR
 STATUS_OF_NATIVE[NativeStatus.SOLVER_ERROR] = DistributionStatus.SOLVER_ERROR
+STATUS_OF_NATIVE[NativeStatus.INVALID] = DistributionStatus.INVALID
 
 
 #: solver="native[:option]" -> specialize= of solve_native

@@ -6,7 +6,7 @@ each warm-started from the previous pose's solution where the solver can use
 it.  A pose the solver fails on gets ``solver-error`` with the solver's
 message; it never stops the batch.  So does a pose whose solution, although
 the solver calls it optimal, leaves a relative equilibrium residual above
-:data:`RESIDUAL_ACCEPT` (the solvers are asked for 1e-10).
+:data:`RESIDUAL_ACCEPT` (``tol.residual_accept``; the solvers are asked for 1e-10).
 """
 
 from __future__ import annotations
@@ -23,10 +23,11 @@ from ..solution import OUTSIDE_AWS, OUTSIDE_CONSTRAINED, DistributionResult, Dis
 
 __all__ = ["PoseBackend", "RESIDUAL_ACCEPT", "prepared_solve", "solve_each_pose", "rank_ratio"]
 
-#: the largest relative equilibrium residual (:func:`~wrenchset.statics.equilibrium_residual`) of a
-#: solution reported optimal; far above the solvers' accuracy (``tol.solver_accuracy`` on forces of order
-#: one), so that only a solution that does not balance the platform is refused.
-RESIDUAL_ACCEPT = 1e-6
+#: the default largest relative equilibrium residual (:func:`~wrenchset.statics.equilibrium_residual`)
+#: of a solution reported optimal, ``tol.residual_accept`` (read at each solve); far above the solvers'
+#: accuracy (``tol.solver_accuracy`` on forces of order one), so that only a solution that does not
+#: balance the platform is refused.
+RESIDUAL_ACCEPT = tol.residual_accept
 #: the reason of an optimal-looking solution refused for its residual.
 UNBALANCED = "the solver's solution does not balance the platform (relative residual {:.1e})"
 
@@ -97,7 +98,7 @@ def solve_each_pose(problem, backend: PoseBackend, solver: str, warm_start: bool
             t[p] = u[:m] * program.scale
             res = equilibrium_residual(problem.chord_matrix[p:p + 1], t[p:p + 1], problem.cable_wrench[p:p + 1],
                                        problem.wrench[p:p + 1])[0]
-            if not res <= RESIDUAL_ACCEPT:
+            if not (res <= tol.residual_accept and np.isfinite(t[p]).all()):
                 status[p] = DistributionStatus.SOLVER_ERROR
                 reason[p] = UNBALANCED.format(res)
                 continue
