@@ -13,6 +13,7 @@ from wrenchset.aws import MarginStatus, available_wrench_set, capacity_margin
 from wrenchset.bounds import sag_factor
 from wrenchset.cables.base import NON_FINITE_POSE, NON_FINITE_WRENCH
 from wrenchset.distribution import DistributionStatus, TensionSolver
+from wrenchset.exceptions import DistributionError
 from wrenchset.tolerances import tol
 
 from conftest import CONFIGS
@@ -322,3 +323,33 @@ def test_ok_means_finite_and_balanced(suspended, robocrane, samples, payload):
                 assert_sound_statics(ws.solve_statics(robot, poses, model=model, payload=mp), accept)
         for objective in ("min-norm", "min-sum"):
             assert_sound_distribution(ws.distribute(robot, poses, payload=mp, objective=objective))
+
+
+# --------------------------------------------------------------------------- the same from the command line
+def test_cli_statics_with_an_overflowing_payload_is_invalid(capsys):
+    import json
+
+    from wrenchset.cli import main
+
+    config = str(CONFIGS / "robocrane_6x6.yaml")
+    assert main(["statics", config, "--model", "parabolic", "--position", "0", "0", "2", "--payload", "1e308",
+                 "--json"]) == 0
+    pose = json.loads(capsys.readouterr().out)["poses"][0]
+    assert pose["status"] == "invalid" and pose["reason"] == NON_FINITE_WRENCH and pose["residual"] is None
+    assert all(v is None for cable in pose["cables"] for v in cable.values())
+
+
+@pytest.mark.parametrize("command", [["distribute"], ["aws"]])
+def test_cli_refuses_off_plane_poses_alike(capsys, command):
+    from wrenchset.cli import main
+
+    config = str(CONFIGS / "planar_4x3.yaml")
+    assert main([command[0], config, *command[1:], "--position", "0", "0.5", "4"]) == 2
+    err = capsys.readouterr().err
+    assert "poses[0]: planar-4x3 is planar (x-z plane): y, roll and yaw must be 0" in err
+
+
+@pytest.mark.parametrize("option, value", [("weights", "abc"), ("reference", [1j] * 8), ("external", "x")])
+def test_distribution_options_that_are_not_real_numbers_raise_a_distribution_error(suspended, option, value):
+    with pytest.raises(DistributionError, match=f"{option}: expected"):
+        ws.distribute(suspended, [0, 0, 10], **{option: value})
