@@ -106,9 +106,10 @@ def test_excluded_poses_are_left_out(tmp_path, robocrane):
     statuses = [[r[k] for k in ("status_massless", "status_parabolic", "status_elastic_catenary")] for r in rows]
     assert [any(s != "ok" for s in st) for st in statuses] == excluded.tolist()
     check_summary_against_csv(summary, rows)
-    # Counting the excluded poses would change the maxima: the check above can tell.
+    # An excluded pose has no error: the catenary that failed there gives no values (empty cells).
     everything = column(rows, "error_parabolic")
-    assert np.nanmax(everything) > 10 * summary["max_error_parabolic"]
+    assert np.isnan(everything[excluded]).all() and np.isfinite(everything[~excluded]).all()
+    assert np.nanmax(everything) == pytest.approx(summary["max_error_parabolic"], rel=1e-12)
     assert summary["excluded_by_model"]["parabolic"]["slack"] > 0
 
 

@@ -27,6 +27,7 @@ from wrenchset.bounds import BoundCode, tension_bounds
 from wrenchset.cables.parabolic import parabolic_state
 from wrenchset.distribution.solution import unstrained_length
 from wrenchset.distribution import _kernels as K
+from wrenchset.bounds import sag_factor
 from wrenchset.distribution.native import NativeStatus, PoseSolver, solve_native
 from wrenchset.exceptions import DistributionError
 
@@ -37,6 +38,9 @@ OPTIMAL = NativeStatus.OPTIMAL
 def suspended() -> ws.Robot:
     return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
 
+
+#: a distribution found: optimal, or optimal with a cable at the sag limit of the model (tension.min 0)
+FOUND = (NativeStatus.OPTIMAL, NativeStatus.SAG_LIMIT)
 
 # ------------------------------------------------------------------ independent problem data and checks
 def pose_data(robot, poses, fe, validity=0.0):
@@ -118,7 +122,13 @@ def check_against_references(robot, poses, fe, validity=0.0):
                 assert sol.cable[p] == np.flatnonzero(code[p])[0] and sol.code[p] == code[p][sol.cable[p]]
                 continue
             feasible, best = highs(W[p], rhs[p], lo[p], hi[p], c[p])
-            assert (sol.status[p] == OPTIMAL) == feasible, f"pose {p}: {NativeStatus(sol.status[p])!r}, HiGHS {feasible}"
+            found = sol.status[p] in FOUND
+            assert found == feasible, f"pose {p}: {NativeStatus(sol.status[p])!r}, HiGHS {feasible}"
+            if sol.status[p] == NativeStatus.SAG_LIMIT:  # these robots have tension.min 0: the sag limit is the bound
+                i = sol.cable[p]
+                assert sol.active[p, i] == -1 and "sag limit" in sol.reason(p)
+                assert lo[p, i] == sag_factor(robot.max_sag_ratio) * robot.weight_per_length[i] * \
+                    ws.chord_geometry(robot, poses[p]).length[0, i]
             if not feasible:
                 assert sol.status[p] == NativeStatus.INFEASIBLE and np.isnan(sol.tau_x[p]).all()
                 continue
@@ -266,7 +276,7 @@ def test_vertical_cable():
     assert (c[:, 0] == 0).all()
     for objective in ("min-norm", "min-sum"):
         sol = solve_native(robot, poses, fe, objective=objective)
-        assert sol.optimal.all() and (sol.tau_x[:, 0] == 0).all() and (sol.chord_force[:, 0] > 0).all()
+        assert np.isin(sol.status, FOUND).all() and (sol.tau_x[:, 0] == 0).all() and (sol.chord_force[:, 0] > 0).all()
         for p in range(2):
             ref = middle(lo[p], hi[p], c[p])
             assert_kkt(sol, p, W[p], rhs[p], lo[p], hi[p], c[p], np.ones(4), ref)
@@ -287,7 +297,7 @@ def test_identical_vertical_cables_are_singular_for_min_norm():
     assert "vertical" in sol.reason(0)
     lp = solve_native(robot, poses, objective="min-sum")  # the LP has a (non-unique) optimum
     W, rhs, lo, hi, c, _ = pose_data(robot, poses, ws.external_wrench(robot, poses))
-    assert lp.status[0] == OPTIMAL
+    assert lp.status[0] in FOUND
     assert c[0] @ lp.chord_force[0] == pytest.approx(highs(W[0], rhs[0], lo[0], hi[0], c[0])[1], rel=1e-9)
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from ._jit import njit
 
-from .exceptions import PoseError
+from .exceptions import PoseError, WrenchsetError
 from .pose_core import rotation_into
 
 __all__ = ["Poses", "as_poses", "read_poses_csv", "real_array", "rotation_matrices"]
@@ -123,6 +123,8 @@ def _rows(value, name: str, one: bool) -> np.ndarray:
     """
     shapes = "(3,) or (P, 3)" if one else "(P, 3)"
     a = real_array(value, name)
+    if one and a is value:  # as_poses keeps its own copy; Poses keeps the float64 arrays it is given
+        a = a.copy()
     if one and a.ndim == 1:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != 3:
@@ -130,17 +132,19 @@ def _rows(value, name: str, one: bool) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def real_array(value, name: str) -> np.ndarray:
-    """``value`` as a new float64 array, or a :class:`PoseError` naming ``name`` when it is not
-    real numbers (text, complex values, ragged rows, None)."""
+def real_array(value, name: str, error: type[WrenchsetError] = PoseError) -> np.ndarray:
+    """``value`` as a float64 array (``value`` itself when it is one), or an ``error`` naming
+    ``name`` when it is not real numbers (text, complex values, ragged rows, None)."""
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        return value
     try:
         raw = np.asarray(value)
         complex_ = raw.dtype.kind == "c" or (raw.dtype.kind == "O" and any(isinstance(v, complex) for v in raw.flat))
         if not complex_:
             return np.array(raw, dtype=float)
     except (TypeError, ValueError):
-        raise PoseError(f"{name}: expected numbers, got {_short(value)}") from None
-    raise PoseError(f"{name}: expected real numbers, got complex values ({_short(value)})")
+        raise error(f"{name}: expected numbers, got {_short(value)}") from None
+    raise error(f"{name}: expected real numbers, got complex values ({_short(value)})")
 
 
 def _short(value) -> str:

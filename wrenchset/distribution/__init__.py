@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from .check import CHECK_MODELS, ModelCheck, check_distribution
     from .planner import TensionSolver
     from .problem import DistributionProblem, distribution_problem
-    from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
+    from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus, mark_sag_limit
 
 __all__ = [
     "BACKENDS",
@@ -72,8 +72,10 @@ def solve_problem(problem: DistributionProblem, solver: str = "native", check: s
 
     Every backend's result is finished the same way: a pose or external
     wrench with a non-finite value is not solved and gets status
-    ``invalid``; an optimal pose with a cable at the sag limit of the model
-    as its lower bound gets ``sag-limit`` (:func:`mark_sag_limit`).
+    ``invalid`` (:func:`solve_valid`); an optimal pose with a cable at the
+    sag limit of the model as its lower bound gets ``sag-limit`` (the native
+    kernel tells it, the other backends call
+    :func:`~wrenchset.distribution.solution.mark_sag_limit`).
 
     Raises
     ------
@@ -116,14 +118,17 @@ def distribute(robot, position, rpy=None, *, payload=None, wrench=None, external
 
 
 def solve_valid(problem: DistributionProblem, solve, solver: str) -> DistributionResult:
-    """``solve(sub)`` on the poses of ``problem`` whose pose and external wrench are finite, then
-    :func:`mark_sag_limit`; the other poses get status ``invalid`` and their reason."""
+    """``solve(sub)`` on the poses of ``problem`` whose pose and external wrench are finite; the
+    other poses get status ``invalid`` and their reason."""
     from .solution import NON_FINITE_POSE, NON_FINITE_WRENCH, DistributionResult, DistributionStatus
 
-    finite_pose = problem.poses.finite
+    poses = problem.poses
+    if np.isfinite(poses.position).all() and np.isfinite(poses.rpy).all() and np.isfinite(problem.wrench).all():
+        return solve(problem)  # one reduction each for the usual case
+    finite_pose = poses.finite
     valid = finite_pose & np.isfinite(problem.wrench).all(axis=1)
     if valid.all():
-        return mark_sag_limit(problem, solve(problem))
+        return solve(problem)
     reason = np.where(finite_pose, NON_FINITE_WRENCH, NON_FINITE_POSE).astype(object)
     if not valid.any():
         P, m = len(problem), problem.robot.m
@@ -132,52 +137,13 @@ def solve_valid(problem: DistributionProblem, solve, solver: str) -> Distributio
                                                         np.full(P, DistributionStatus.INVALID), reason, 0.0,
                                                         solver=solver)
     sub = problem.take(np.flatnonzero(valid))
-    return mark_sag_limit(sub, solve(sub)).expanded(valid, reason)
-
-
-def mark_sag_limit(problem: DistributionProblem, result: DistributionResult) -> DistributionResult:
-    """``result`` with status ``sag-limit`` where an optimal pose has a cable at its lower bound
-    and that bound is the sag limit of the model (t = rho g L / (8 max_sag_ratio), the robot
-    file's ``cable.max_sag_ratio``): the distribution then depends on where the model is cut off.
-
-    The forces stay as they are; the reason names the first such cable.
-    """
-    from ..bounds import sag_factor, tension_bounds
-    from ..geometry import chord_geometry
-    from .solution import AT_SAG_LIMIT, DistributionStatus
-
-    robot = problem.robot
-    q = sag_factor(robot.max_sag_ratio)
-    w = robot.weight_per_length
-    candidates = result.optimal & (result.active[:, w > 0] == -1).any(axis=1) if q > 0 else np.zeros(0, bool)
-    rows = np.flatnonzero(candidates)
-    if rows.size == 0:
-        return result
-    geometry = chord_geometry(robot, problem.poses[rows])
-    t = result.chord_force[rows]
-    limit = q * w * geometry.length
-    # "at the bound" as the reported active set has it (tol.distribution_active of the upper bound)
-    upper = tension_bounds(robot, geometry).t_max
-    slack = tol.distribution_active * np.maximum(np.abs(np.where(np.isfinite(upper), upper, 1.0)), 1.0)
-    with np.errstate(invalid="ignore"):
-        at = (result.active[rows] == -1) & (w > 0) & (t <= limit + slack)
-    hit = at.any(axis=1)
-    if not hit.any():
-        return result
-    status, reason = result.status.copy(), result.reason.copy()
-    for p, row in zip(rows[hit], at[hit]):
-        i = int(np.flatnonzero(row)[0])
-        status[p] = DistributionStatus.SAG_LIMIT
-        reason[p] = AT_SAG_LIMIT.format(i, robot.max_sag_ratio)
-    fields = {k: getattr(result, k) for k in result.__dataclass_fields__}
-    fields.update(status=status, reason=reason)
-    return type(result)(**fields)
+    return solve(sub).expanded(valid, reason)
 
 
 def _square(problem: DistributionProblem, solver: str) -> DistributionResult:
     """m = n: the unique solution of Eq 26, then the bound check."""
     from ..statics import linear_square_solve
-    from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
+    from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus, mark_sag_limit
 
     start = time.perf_counter()
     robot = problem.robot
@@ -197,8 +163,9 @@ def _square(problem: DistributionProblem, solver: str) -> DistributionResult:
     singular = code == 2
     status[singular] = DistributionStatus.SINGULAR
     reason[singular] = "the wrench matrix is singular at this pose"
-    return DistributionResult.from_chord_forces(problem, t, status, reason, elapsed, solver=f"{solver} (square)",
-                                                chords=(L, c, s))
+    return mark_sag_limit(problem, DistributionResult.from_chord_forces(problem, t, status, reason, elapsed,
+                                                                        solver=f"{solver} (square)",
+                                                                        chords=(L, c, s)))
 
 
 # The problem, its bounds and the results need compiled kernels: they are imported on first use, so
@@ -215,4 +182,5 @@ __getattr__, __dir__ = attach(__name__, {
     "OUTSIDE_AWS": ".solution",
     "DistributionResult": ".solution",
     "DistributionStatus": ".solution",
+    "mark_sag_limit": ".solution",
 })

@@ -53,13 +53,13 @@ from ..cables.base import CableState
 from ..cables.parabolic import _state_from, _store_state
 from ..exceptions import DistributionError
 from ..parallel import chunk_size, run_chunks
-from ..poses import Poses, as_poses
+from ..poses import Poses, as_poses, real_array
 from ..robot import Robot
 from ..pose_core import balance_residual, columns_into, pose_chords
 from ..statics import external_wrench
 from ..tolerances import tol
 from . import _kernels as K
-from .solution import NON_FINITE_POSE, NON_FINITE_WRENCH, unstrained_one
+from .solution import AT_SAG_LIMIT, NON_FINITE_POSE, NON_FINITE_WRENCH, unstrained_one
 
 __all__ = ["NATIVE_OBJECTIVES", "SPECIALIZE_BATCH", "NativeStatus", "NativeSolution", "PoseSolver", "solve_native"]
 
@@ -95,6 +95,9 @@ class NativeStatus(IntEnum):
     SOLVER_ERROR = K.SOLVER_ERROR
     #: the pose (code 1) or its external wrench (code 2) has a non-finite value.
     INVALID = K.SOLVER_ERROR + 1
+    #: a distribution, with a cable (``cable``) at its lower bound where that bound is the sag
+    #: limit of the model (:mod:`wrenchset.bounds`): the forces are written, as at an optimum.
+    SAG_LIMIT = K.SOLVER_ERROR + 2
 
     @property
     def label(self) -> str:
@@ -110,6 +113,7 @@ _UNBOUNDED = 2
 _UNSOUND = 3
 _BAD_POSE = 1
 _BAD_WRENCH = 2
+_SAG_LIMIT = K.SOLVER_ERROR + 2
 
 
 # --------------------------------------------------------------------------- kernel
@@ -191,7 +195,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, limits, ro
     (:func:`wrenchset.bounds.model_limits`).
 
     ``cables`` = (anchors, attachments, rho g, tension_min, tension_max, EA),
-    ``tols`` = (feasibility, pivot, singular, iteration cap), ``outputs`` =
+    ``tols`` = (feasibility, pivot, singular, iteration cap, accepted residual), ``outputs`` =
     (t, tau_x, status, code, cable, active, iterations, residual) and
     ``extras`` = (length, cos_beta, sin_beta, state, slack): grouped so that
     the call has few enough arguments to be inlined (a call of more than 30
@@ -257,7 +261,8 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, limits, ro
     w_f, tmin_f, tmax_f = (cable_l[0].reshape(cables_of_group), cable_l[1].reshape(cables_of_group),
                            cable_l[2].reshape(cables_of_group))
     bcode_f = bcode_l.reshape(cables_of_group)
-    feas_rtol, pivot_rtol, singular_tol, max_iter = tols
+    feas_rtol, pivot_rtol, singular_tol, max_iter, accept = tols
+    sag_q = limits[1]
     t_out, tau_out, status, code, cable, active_out, iterations, residual = outputs
     length, cos_beta, sin_beta, state, slack = extras
     geometry = length.shape[0] > 0
@@ -382,15 +387,25 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, limits, ro
                 _fail(p, st, cd, -1, iters, status, code, cable, iterations, residual, t_out, tau_out, active_out,
                       state, slack)
                 continue
-            status[p] = K.OPTIMAL
+            # the first cable at its lower bound where that bound is the sag limit of the model: the
+            # bound's own expression (bounds.cable_bounds_into), so that equality is exact
+            at_limit = -1
+            for k in range(q):
+                j = active[k] >> 1
+                if ((active[k] & 1) == 0 and at_limit < 0 and sag_q > 0.0 and w[j] > 0.0
+                        and lo[j] <= sag_q * w[j] * bounds_l[4, j, lane]):
+                    at_limit = j
+            status[p] = K.OPTIMAL if at_limit < 0 else _SAG_LIMIT
             code[p] = 0
-            cable[p] = -1
+            cable[p] = at_limit
             iterations[p] = iters
+            sound = True
             for i in range(m):
                 t_out[p, i] = t[i]
                 tau_out[p, i] = t[i] * c[i]
                 active_out[p, i] = 0
                 t_l[i, lane] = t[i]
+                sound &= abs(t[i]) < np.inf
             for k in range(q):
                 active_out[p, active[k] >> 1] = -1 if (active[k] & 1) == 0 else 1
             if state.shape[1] > 0:
@@ -398,10 +413,20 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, limits, ro
                     _store_state(state, p, i, t[i], c[i], bounds_l[3, i, lane], bounds_l[4, i, lane], w[i], w[i])
                     slack[p, i] = (unstrained_one(state[2, p, i], state[0, p, i], state[1, p, i], w[i], ea[i])
                                    if ea[i] < np.inf else np.nan)
+                    for f in range(6):  # tau_x, tau_z, length, T_A, T_B, T_max
+                        sound &= abs(state[f, p, i]) < np.inf
+            if not sound:
+                _fail(p, K.SOLVER_ERROR, _UNSOUND, -1, iters, status, code, cable, iterations, residual, t_out,
+                      tau_out, active_out, state, slack)
         _residual(W_l, t_l, rhs_l, fe_l, lane_res, lanes)
         for lane in range(count):
-            if status[group + lane] == K.OPTIMAL:
-                residual[group + lane] = lane_res[0, lane]
+            p = group + lane
+            if status[p] == K.OPTIMAL or status[p] == _SAG_LIMIT:
+                if lane_res[0, lane] <= accept:
+                    residual[p] = lane_res[0, lane]
+                else:  # a solution that does not balance the platform is none
+                    _fail(p, K.SOLVER_ERROR, _UNSOUND, -1, iterations[p], status, code, cable, iterations, residual,
+                          t_out, tau_out, active_out, state, slack)
 
 
 #: the same code inlined into the one-pose entry point, where a call with its work arrays costs about
@@ -438,7 +463,7 @@ def _far_point(a, radius, J, y) -> None:
             J[k, l] = 1.0 if k == l else 0.0
 
 
-_WEIGHT = -8  # index in the packed model of the weight [N], the one entry that changes after packing
+_WEIGHT = -9  # index in the packed model of the weight [N], the one entry that changes after packing
 
 
 def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.ndarray, validity_k: float,
@@ -449,14 +474,15 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
     tension_max (m), min-norm weights (m) and reference (m) [N, NaN: middle
     of the bounds], centre of mass (3), then weight [N], validity k,
     objective code, the tolerances feasibility, pivot, singular, iteration
-    cap, and the sag factor q (:func:`wrenchset.bounds.model_limits`).
+    cap, the sag factor q (:func:`wrenchset.bounds.model_limits`) and the
+    accepted residual.
     """
     anchors, attachments, w, tmin, tmax = _robot_arrays(robot)
-    feas, pivot, singular, max_iter = _tolerances()
+    feas, pivot, singular, max_iter, accept = _tolerances()
     k, q = model_limits(robot, validity_k)
     return np.concatenate([anchors.ravel(), attachments.ravel(), w, tmin, tmax, weights, reference,
                            np.asarray(robot.center_of_mass, dtype=float),
-                           [weight, k, objective, feas, pivot, singular, max_iter, q]])
+                           [weight, k, objective, feas, pivot, singular, max_iter, q, accept]])
 
 
 @njit(inline="always")
@@ -563,7 +589,7 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     wrench : float64 (n,)
         [N, N m] wrench applied at O_B besides gravity, the robot's rows of
         [F; M] (:attr:`~wrenchset.robot.Robot.wrench_rows`).
-    model : float64 (11 m + 11,)
+    model : float64 (11 m + 12,)
         The robot, objective and tolerances, from :func:`pack_model`; the
         gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, is
         added to ``wrench``.
@@ -613,7 +639,8 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     no_geometry, no_state = residual[:0].reshape((0, m)), residual[:0].reshape((9, 0, m))
     _solve_one_block(0, 1, pose[:3].reshape((1, 3)), pose[3:].reshape((1, 3)), wrench.reshape((1, n)), weight, com,
                      (anchors, attachments, w, tmin, tmax, w), limits, rows,
-                     int(objective), weights, ref.reshape((1, m)), (feas, pivot, singular, int(max_iter)),
+                     int(objective), weights, ref.reshape((1, m)),
+                     (feas, pivot, singular, int(max_iter), model[o + 8]),
                      S,
                      (out[0].reshape((1, m)), out[1].reshape((1, m)), status, code, cable, active.reshape((1, m)),
                       iterations, residual), (no_geometry, no_geometry, no_geometry, no_state, no_geometry),
@@ -717,6 +744,8 @@ def _reason_of(status: int, code: int, cable: int) -> str:
         return "active-set iteration cap reached" if code == _ITERATION_CAP else "unbounded LP direction"
     if st == NativeStatus.INVALID:
         return NON_FINITE_POSE if code == _BAD_POSE else NON_FINITE_WRENCH
+    if st == NativeStatus.SAG_LIMIT:
+        return AT_SAG_LIMIT.format(cable)
     return ""
 
 
@@ -775,7 +804,7 @@ def _robot_arrays(robot: Robot):
 
 def _tolerances():
     return float(tol.distribution_feasibility), float(tol.distribution_pivot), float(tol.singular), \
-        int(tol.distribution_max_iter)
+        int(tol.distribution_max_iter), float(tol.residual_accept)
 
 
 def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]:
@@ -838,8 +867,9 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
         Per pose, never raising for a bad pose: chord forces, tau_x, status,
         active bounds, iterations and residual.  A pose or external wrench
         with a non-finite value gets status ``INVALID``; a pose is
-        ``OPTIMAL`` only with finite forces (and states) whose relative
-        residual is at most ``tol.residual_accept``, else ``SOLVER_ERROR``.
+        ``OPTIMAL`` (or ``SAG_LIMIT``) only with finite forces (and states)
+        whose relative residual is at most ``tol.residual_accept``, else
+        ``SOLVER_ERROR`` (code 3), all checked in the kernel.
 
     Raises
     ------
@@ -851,17 +881,16 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     code = _objective_code(objective)
     poses = as_poses(poses)
     P, m, n = len(poses), robot.m, robot.n
-    fe = external_wrench(robot, poses) if external is None else np.asarray(external, dtype=float)
+    fe = external_wrench(robot, poses) if external is None else real_array(external, "external", DistributionError)
     if fe.shape == (n,):
         fe = np.broadcast_to(fe, (P, n))
     if fe.shape != (P, n):
         raise DistributionError(f"external: expected shape ({P}, {n}) or ({n},), got {np.shape(external)}")
-    finite_pose = poses.finite
-    finite_fe = np.isfinite(fe).all(axis=1)
-    valid = finite_pose & finite_fe
-    all_valid = bool(valid.all())
+    # one reduction each for the usual case; rows only when some value is not finite
+    all_valid = bool(np.isfinite(poses.position).all() and np.isfinite(poses.rpy).all() and np.isfinite(fe).all())
     if not all_valid:  # the kernel computes the others; these get their status after it
-        fe = np.where(valid[:, None], fe, 0.0)
+        finite_pose, finite_fe = poses.finite, np.isfinite(fe).all(axis=1)
+        fe = np.where((finite_pose & finite_fe)[:, None], fe, 0.0)
     if block is not None and (isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1):
         raise DistributionError(f"block: expected a whole number of poses >= 1, got {block!r}")
     geo = (P, m) if geometry else (0, m)
@@ -886,27 +915,20 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
                      outputs, extras, sizes)
 
     run_chunks(solve_span, P, chunk_size(P) if block is None else int(block))
-    _certify(out, state, slack, None if all_valid else (finite_pose, finite_fe))
+    if not all_valid:
+        _invalid(out, state, slack, finite_pose, finite_fe)
     return NativeSolution(objective, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active,
                           out.iterations, out.residual, *((out.length, out.cos_beta, out.sin_beta) if geometry else
                                                          (None, None, None)),
                           _state_from(state) if states else None, slack if states else None)
 
 
-def _certify(out: NativeSolution, state: np.ndarray, slack: np.ndarray, inputs) -> None:
-    """Keep ``OPTIMAL`` only where the forces (and states) are finite and the residual is at most
-    ``tol.residual_accept`` (else ``SOLVER_ERROR``, code 3); ``inputs`` = (finite pose, finite wrench)
-    (P,) bool, or None when every pose has both: the others get ``INVALID``."""
-    ok = out.status == NativeStatus.OPTIMAL
-    with np.errstate(invalid="ignore"):
-        sound = np.isfinite(out.chord_force).all(axis=1) & (out.residual <= tol.residual_accept)
-    if state.shape[1]:
-        sound &= np.isfinite(state[:6]).all(axis=(0, 2))
-    failed = [(ok & ~sound, NativeStatus.SOLVER_ERROR, _UNSOUND)]
-    if inputs is not None:
-        finite_pose, finite_fe = inputs
-        failed += [(~finite_pose, NativeStatus.INVALID, _BAD_POSE),
-                   (finite_pose & ~finite_fe, NativeStatus.INVALID, _BAD_WRENCH)]
+def _invalid(out: NativeSolution, state: np.ndarray, slack: np.ndarray, finite_pose: np.ndarray,
+             finite_fe: np.ndarray) -> None:
+    """Status ``INVALID`` (code 1: the pose, 2: its wrench) and NaN values where the pose or its
+    external wrench (P,) bool is not finite (the kernel ran them on a zero wrench)."""
+    failed = [(~finite_pose, NativeStatus.INVALID, _BAD_POSE),
+              (finite_pose & ~finite_fe, NativeStatus.INVALID, _BAD_WRENCH)]
     for rows, status, code in failed:
         if not rows.any():
             continue
@@ -978,7 +1000,7 @@ class PoseSolver:
 
     def set_payload(self, payload: float) -> None:
         """[kg] the payload carried from the next :meth:`solve` on."""
-        mp = float(payload)
+        mp = float(real_array(payload, "payload", DistributionError)) if np.ndim(payload) == 0 else np.nan
         if not (np.isfinite(mp) and mp >= 0):
             raise DistributionError(f"payload: expected a mass >= 0 [kg], got {payload!r}")
         self._model[_WEIGHT] = (self.robot.mass + mp) * self.robot.gravity

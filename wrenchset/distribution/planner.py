@@ -140,8 +140,6 @@ class TensionSolver:
         if self._native is not None:
             from .native import NativeStatus, _reason_of
 
-            if self._status == DistributionStatus.SAG_LIMIT:
-                return self._message
             info = self._native.info
             if int(info[0]) == NativeStatus.INFEASIBLE:
                 return OUTSIDE_AWS
@@ -177,9 +175,7 @@ class TensionSolver:
             p = np.asarray(pose, dtype=float).ravel()
             require_in_plane(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None))
         if self._native is not None:
-            self._status = self._status_of[self._native.solve(pose, wrench)]
-            if self._status == _OPTIMAL and self._sag_q > 0.0 and (self.active[self._heavy] == -1).any():
-                self._check_sag_limit(pose)
+            self._status = self._status_of[self._native.solve(pose, wrench)]  # the kernel tells sag-limit
             return self._status
         data = self._data
         status = data.build(pose, wrench)
@@ -192,7 +188,8 @@ class TensionSolver:
                     self._backend.last = u
                     self._status = _OPTIMAL
                     self._message = ""
-                    if self._sag_q > 0.0 and (self.active[self._heavy] == -1).any():
+                    # some cable at its lower bound (-1 is the byte 0xff of the int8 buffer): a quick test
+                    if self._sag_q > 0.0 and b"\xff" in self.active.tobytes():
                         self._check_sag_limit(pose)
                     return self._status
                 status, message = _SOLVER_ERROR, UNBALANCED.format(residual)
@@ -212,7 +209,7 @@ class TensionSolver:
 
     def _check_sag_limit(self, pose) -> None:
         """Status ``sag-limit`` when a cable at its lower bound is at the sag limit of the model
-        (the batch's :func:`~wrenchset.distribution.mark_sag_limit`, on this one pose)."""
+        (the batch's :func:`~wrenchset.distribution.solution.mark_sag_limit`, on this one pose)."""
         from ..geometry import chord_geometry
 
         p = np.asarray(pose, dtype=float).ravel()
@@ -221,7 +218,7 @@ class TensionSolver:
         at = (self.active == -1) & self._heavy & (self.chord_force <= limit * (1.0 + tol.distribution_active))
         if at.any():
             self._status = int(DistributionStatus.SAG_LIMIT)
-            self._message = AT_SAG_LIMIT.format(int(np.flatnonzero(at)[0]), self.robot.max_sag_ratio)
+            self._message = AT_SAG_LIMIT.format(int(np.flatnonzero(at)[0]))
 
     def solve_trajectory(self, poses, wrenches=None, rpy=None, payload=None) -> DistributionResult:
         """Distributions along a trajectory of P poses, in order.

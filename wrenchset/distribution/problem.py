@@ -32,7 +32,7 @@ from functools import cached_property
 import numpy as np
 
 from ..bounds import Bounds, tension_bounds
-from ..exceptions import DistributionError, PoseError
+from ..exceptions import DistributionError
 from ..geometry import ChordGeometry, chord_geometry
 from ..poses import Poses, as_poses, real_array
 from ..robot import Robot
@@ -225,16 +225,8 @@ def _check_robot(robot: Robot) -> None:
                                 "needs at least as many cables as degrees of freedom")
 
 
-def _floats(value, name: str) -> np.ndarray:
-    """``value`` as a float64 array, or a DistributionError when it is not real numbers."""
-    try:
-        return real_array(value, name)
-    except PoseError as exc:
-        raise DistributionError(str(exc)) from None
-
-
 def _vector(value, name: str, m: int) -> np.ndarray:
-    v = _floats(value, name)
+    v = real_array(value, name, DistributionError)
     v = np.full(m, float(v)) if v.ndim == 0 else v
     if v.shape != (m,) or not np.all(np.isfinite(v)):
         raise DistributionError(f"{name}: expected a number or {m} finite values (one per cable), got shape "
@@ -243,7 +235,7 @@ def _vector(value, name: str, m: int) -> np.ndarray:
 
 
 def _matrix(value, name: str, shape: tuple[int, int], broadcast: bool) -> np.ndarray:
-    a = _floats(value, name)
+    a = real_array(value, name, DistributionError)
     if broadcast and a.ndim == 1 and a.shape[0] == shape[1]:
         a = np.broadcast_to(a, shape)
     if a.shape != shape:
@@ -258,7 +250,7 @@ def _constraints(M, v, mname: str, vname: str, P: int, m: int):
         return np.zeros((0, m)), np.zeros((P, 0))
     if M is None or v is None:
         raise DistributionError(f"{mname} and {vname} go together: give both or neither")
-    Ma = np.atleast_2d(_floats(M, mname))
+    Ma = np.atleast_2d(real_array(M, mname, DistributionError))
     if Ma.ndim != 2 or Ma.shape[1] != m or not np.all(np.isfinite(Ma)):
         raise DistributionError(f"{mname}: expected a finite matrix (k, {m}) acting on tau_x, got shape {np.shape(M)}")
     return Ma, _matrix(v, vname, (P, Ma.shape[0]), broadcast=True)

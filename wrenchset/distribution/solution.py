@@ -15,7 +15,7 @@ from ..statics import equilibrium_residual
 from ..status import PoseStatus
 from ..tolerances import tol
 
-__all__ = ["DistributionResult", "DistributionStatus", "unstrained_length", "unstrained_one"]
+__all__ = ["DistributionResult", "DistributionStatus", "mark_sag_limit", "unstrained_length", "unstrained_one"]
 
 
 class DistributionStatus(PoseStatus):
@@ -45,8 +45,8 @@ OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraint
 NON_FINITE_POSE = "the pose has a non-finite value"
 NON_FINITE_WRENCH = "the external wrench has a non-finite value (a payload or wrench too large for float64?)"
 #: the reason of a pose at the sag limit, formatted with the cable and the ratio.
-AT_SAG_LIMIT = ("cable {}: at the sag limit of the parabolic model (sag {:.3g} of the chord, cable.max_sag_ratio) "
-                "as its lower bound: raise tension.min to keep the cables taut, or lower cable.max_sag_ratio")
+AT_SAG_LIMIT = ("cable {}: at the sag limit of the parabolic model (cable.max_sag_ratio) as its lower bound: the "
+                "forces depend on where the model is cut off; raise tension.min to keep the cables taut")
 
 
 @njit
@@ -252,6 +252,44 @@ class DistributionResult:
                 rec["check"] = self.check.record(p)
             out.append(rec)
         return out
+
+
+def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult":
+    """``result`` with status ``sag-limit`` where an optimal pose has a cable at its lower bound
+    and that bound is the sag limit of the model (t = rho g L / (8 max_sag_ratio), the robot
+    file's ``cable.max_sag_ratio``): the distribution then depends on where the model is cut off.
+
+    The forces stay as they are; the reason names the first such cable.
+    """
+    from ..bounds import sag_factor, tension_bounds
+    from ..geometry import chord_geometry
+
+    robot = problem.robot
+    q = sag_factor(robot.max_sag_ratio)
+    w = robot.weight_per_length
+    candidates = result.optimal & (result.active[:, w > 0] == -1).any(axis=1) if q > 0 else np.zeros(0, bool)
+    rows = np.flatnonzero(candidates)
+    if rows.size == 0:
+        return result
+    geometry = chord_geometry(robot, problem.poses[rows])
+    t = result.chord_force[rows]
+    limit = q * w * geometry.length
+    # "at the bound" as the reported active set has it (tol.distribution_active of the upper bound)
+    upper = tension_bounds(robot, geometry).t_max
+    slack = tol.distribution_active * np.maximum(np.abs(np.where(np.isfinite(upper), upper, 1.0)), 1.0)
+    with np.errstate(invalid="ignore"):
+        at = (result.active[rows] == -1) & (w > 0) & (t <= limit + slack)
+    hit = at.any(axis=1)
+    if not hit.any():
+        return result
+    status, reason = result.status.copy(), result.reason.copy()
+    for p, row in zip(rows[hit], at[hit]):
+        i = int(np.flatnonzero(row)[0])
+        status[p] = DistributionStatus.SAG_LIMIT
+        reason[p] = AT_SAG_LIMIT.format(i)
+    fields = {k: getattr(result, k) for k in result.__dataclass_fields__}
+    fields.update(status=status, reason=reason)
+    return type(result)(**fields)
 
 
 def _json(value):

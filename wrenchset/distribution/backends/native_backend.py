@@ -33,6 +33,7 @@ STATUS_OF_NATIVE[NativeStatus.INFEASIBLE] = DistributionStatus.INFEASIBLE
 STATUS_OF_NATIVE[NativeStatus.SINGULAR] = DistributionStatus.SINGULAR
 STATUS_OF_NATIVE[NativeStatus.SOLVER_ERROR] = DistributionStatus.SOLVER_ERROR
 STATUS_OF_NATIVE[NativeStatus.INVALID] = DistributionStatus.INVALID
+STATUS_OF_NATIVE[NativeStatus.SAG_LIMIT] = DistributionStatus.SAG_LIMIT
 
 
 #: solver="native[:option]" -> specialize= of solve_native

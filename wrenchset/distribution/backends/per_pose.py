@@ -19,7 +19,7 @@ import numpy as np
 from ...statics import equilibrium_residual
 from ...tolerances import tol
 from ..objectives import PoseProgram
-from ..solution import OUTSIDE_AWS, OUTSIDE_CONSTRAINED, DistributionResult, DistributionStatus
+from ..solution import OUTSIDE_AWS, OUTSIDE_CONSTRAINED, DistributionResult, DistributionStatus, mark_sag_limit
 
 __all__ = ["PoseBackend", "RESIDUAL_ACCEPT", "prepared_solve", "solve_each_pose", "rank_ratio"]
 
@@ -106,5 +106,5 @@ def solve_each_pose(problem, backend: PoseBackend, solver: str, warm_start: bool
             backend.last = u
         else:
             reason[p] = infeasible_reason if st == DistributionStatus.INFEASIBLE else msg
-    return DistributionResult.from_chord_forces(problem, t, status, reason, elapsed, solver=solver,
-                                                iterations=iterations)
+    return mark_sag_limit(problem, DistributionResult.from_chord_forces(problem, t, status, reason, elapsed,
+                                                                        solver=solver, iterations=iterations))
