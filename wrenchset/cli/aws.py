@@ -17,7 +17,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._files import output_file
 from ..exceptions import EmptySetError, FlatSetError, ModelError
+from ._output import stdout_errors
 from .statics import payload_kg
 
 if TYPE_CHECKING:
@@ -80,17 +82,20 @@ def run(args: argparse.Namespace) -> int:
         raise ModelError(f"{args.config}: {robot.name} has {robot.n} DOF ({robot.motion}): its available wrench "
                          f"set is 3-D and is meshed as it is; drop {flag}")
     if args.export is not None:
-        file_format(args.export)  # refuse a bad extension before computing
+        # refuse a bad extension, a missing or unwritable folder before computing
+        file_format(args.export)
+        output_file(args.export)
     aws = available_wrench_set(robot, args.position, args.rpy)
     required = required_wrench_set(robot, payload=args.payload)
     mesh, note = _view(aws, args)
     if args.export is not None:
         _export(args.export, aws, required, mesh, note)
-    if args.json:
-        json.dump(aws_json(aws, required, mesh, note, args.export), sys.stdout, indent=2, allow_nan=False)
-        sys.stdout.write("\n")
-    else:
-        print(aws_text(aws, required, mesh, note, args.export))
+    with stdout_errors():
+        if args.json:
+            json.dump(aws_json(aws, required, mesh, note, args.export), sys.stdout, indent=2, allow_nan=False)
+            sys.stdout.write("\n")
+        else:
+            print(aws_text(aws, required, mesh, note, args.export))
     return 0
 
 
