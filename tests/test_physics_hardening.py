@@ -353,3 +353,26 @@ def test_cli_refuses_off_plane_poses_alike(capsys, command):
 def test_distribution_options_that_are_not_real_numbers_raise_a_distribution_error(suspended, option, value):
     with pytest.raises(DistributionError, match=f"{option}: expected"):
         ws.distribute(suspended, [0, 0, 10], **{option: value})
+
+
+def test_per_pose_backends_mark_the_sag_limit_too(suspended):
+    slack = suspended.with_changes(tension_min=np.zeros(8))
+    res = ws.distribute(slack, [[0, 0, 10]], objective="min-sum", solver="qpsolvers:clarabel")
+    assert res.status.tolist() == [DistributionStatus.SAG_LIMIT] and "sag limit" in res.reason[0]
+    native = ws.distribute(slack, [[0, 0, 10]], objective="min-sum")
+    np.testing.assert_allclose(res.tau_x, native.tau_x, rtol=1e-6, atol=1e-6 * native.tau_x.max())
+
+
+def test_an_optimum_that_does_not_balance_is_refused(suspended, robocrane, monkeypatch):
+    """The acceptance test itself: with tol.residual_accept below rounding every pose fails it."""
+    from wrenchset.distribution.native import NativeStatus, solve_native
+
+    monkeypatch.setattr(ws.tol, "residual_accept", 1e-30)
+    sol = solve_native(suspended, ws.as_poses([[0, 0, 10], [5, -3, 15]]), states=True)
+    assert (sol.status == NativeStatus.SOLVER_ERROR).all() and np.isnan(sol.state.tension_max).all()
+    assert "does not balance the platform" in sol.reason(0)
+    res = ws.distribute(suspended, [[0, 0, 10]])
+    assert res.status.tolist() == [DistributionStatus.SOLVER_ERROR]
+    statics = ws.solve_statics(robocrane, [[0, 0, 2]], model="parabolic")
+    assert statics.status_labels() == ["invalid"] and "does not satisfy the equations" in statics.reason[0]
+    assert np.isnan(statics.cables.tension_max).all()

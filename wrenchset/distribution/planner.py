@@ -14,7 +14,7 @@ from ..tolerances import tol
 from .backends.per_pose import UNBALANCED
 from .objectives import check_objective
 from .problem import distribution_problem, objective_terms
-from .solution import AT_SAG_LIMIT, OUTSIDE_AWS, DistributionResult, DistributionStatus
+from .solution import AT_SAG_LIMIT, OUTSIDE_AWS, DistributionResult, DistributionStatus, sag_limited
 
 __all__ = ["TensionSolver"]
 
@@ -92,7 +92,6 @@ class TensionSolver:
         self._message = ""
         self._planar = robot.motion == "planar"
         self._sag_q = sag_factor(robot.max_sag_ratio)
-        self._heavy = robot.weight_per_length > 0
         if name == "native":
             from .backends.native_backend import STATUS_OF_NATIVE, check_native
             from .native import PoseSolver
@@ -209,13 +208,10 @@ class TensionSolver:
 
     def _check_sag_limit(self, pose) -> None:
         """Status ``sag-limit`` when a cable at its lower bound is at the sag limit of the model
-        (the batch's :func:`~wrenchset.distribution.solution.mark_sag_limit`, on this one pose)."""
-        from ..geometry import chord_geometry
-
+        (:func:`~wrenchset.distribution.solution.sag_limited`, as the batch)."""
         p = np.asarray(pose, dtype=float).ravel()
-        length = chord_geometry(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None)).length[0]
-        limit = self._sag_q * self.robot.weight_per_length * length
-        at = (self.active == -1) & self._heavy & (self.chord_force <= limit * (1.0 + tol.distribution_active))
+        at = sag_limited(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None), self.chord_force[None],
+                         self.active[None])[0]
         if at.any():
             self._status = int(DistributionStatus.SAG_LIMIT)
             self._message = AT_SAG_LIMIT.format(int(np.flatnonzero(at)[0]))

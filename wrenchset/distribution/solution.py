@@ -15,7 +15,8 @@ from ..statics import equilibrium_residual
 from ..status import PoseStatus
 from ..tolerances import tol
 
-__all__ = ["DistributionResult", "DistributionStatus", "mark_sag_limit", "unstrained_length", "unstrained_one"]
+__all__ = ["DistributionResult", "DistributionStatus", "mark_sag_limit", "sag_limited", "unstrained_length",
+           "unstrained_one"]
 
 
 class DistributionStatus(PoseStatus):
@@ -254,6 +255,22 @@ class DistributionResult:
         return out
 
 
+def sag_limited(robot, poses, chord_force: np.ndarray, active: np.ndarray) -> np.ndarray:
+    """(P, m) bool: the cables at their lower bound (``active`` -1) whose chord force (P, m) [N]
+    is the sag limit of the model, t = rho g L / (8 max_sag_ratio), to the tolerance of the
+    reported active set (``tol.distribution_active`` of the upper bound)."""
+    from ..bounds import sag_factor, tension_bounds
+    from ..geometry import chord_geometry
+
+    w = robot.weight_per_length
+    geometry = chord_geometry(robot, poses)
+    limit = sag_factor(robot.max_sag_ratio) * w * geometry.length
+    upper = tension_bounds(robot, geometry).t_max
+    slack = tol.distribution_active * np.maximum(np.abs(np.where(np.isfinite(upper), upper, 1.0)), 1.0)
+    with np.errstate(invalid="ignore"):
+        return (active == -1) & (w > 0) & (limit > 0) & (chord_force <= limit + slack)
+
+
 def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult":
     """``result`` with status ``sag-limit`` where an optimal pose has a cable at its lower bound
     and that bound is the sag limit of the model (t = rho g L / (8 max_sag_ratio), the robot
@@ -261,24 +278,15 @@ def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult
 
     The forces stay as they are; the reason names the first such cable.
     """
-    from ..bounds import sag_factor, tension_bounds
-    from ..geometry import chord_geometry
+    from ..bounds import sag_factor
 
     robot = problem.robot
-    q = sag_factor(robot.max_sag_ratio)
     w = robot.weight_per_length
-    candidates = result.optimal & (result.active[:, w > 0] == -1).any(axis=1) if q > 0 else np.zeros(0, bool)
-    rows = np.flatnonzero(candidates)
+    candidates = result.optimal & (result.active[:, w > 0] == -1).any(axis=1)
+    rows = np.flatnonzero(candidates) if sag_factor(robot.max_sag_ratio) > 0 else np.zeros(0, dtype=int)
     if rows.size == 0:
         return result
-    geometry = chord_geometry(robot, problem.poses[rows])
-    t = result.chord_force[rows]
-    limit = q * w * geometry.length
-    # "at the bound" as the reported active set has it (tol.distribution_active of the upper bound)
-    upper = tension_bounds(robot, geometry).t_max
-    slack = tol.distribution_active * np.maximum(np.abs(np.where(np.isfinite(upper), upper, 1.0)), 1.0)
-    with np.errstate(invalid="ignore"):
-        at = (result.active[rows] == -1) & (w > 0) & (t <= limit + slack)
+    at = sag_limited(robot, problem.poses[rows], result.chord_force[rows], result.active[rows])
     hit = at.any(axis=1)
     if not hit.any():
         return result
