@@ -376,3 +376,10 @@ def test_an_optimum_that_does_not_balance_is_refused(suspended, robocrane, monke
     statics = ws.solve_statics(robocrane, [[0, 0, 2]], model="parabolic")
     assert statics.status_labels() == ["invalid"] and "does not satisfy the equations" in statics.reason[0]
     assert np.isnan(statics.cables.tension_max).all()
+
+
+def test_poses_from_read_only_arrays_are_writable_copies():
+    position = np.zeros((2, 3))
+    position.flags.writeable = False
+    p = ws.Poses(position, np.zeros((2, 3)))
+    assert p.position.flags.writeable and p.position is not position

@@ -129,7 +129,9 @@ def _rows(value, name: str, one: bool) -> np.ndarray:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != 3:
         raise PoseError(f"{name}: expected shape {shapes}, got {np.shape(value)}")
-    return np.ascontiguousarray(a)
+    a = np.ascontiguousarray(a)
+    # a read-only array would make the compiled kernels compile again for its type: a copy is cheaper
+    return a if a.flags.writeable else a.copy()
 
 
 def real_array(value, name: str, error: type[WrenchsetError] = PoseError) -> np.ndarray:
