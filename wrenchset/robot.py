@@ -134,6 +134,11 @@ Positive = Annotated[float, BeforeValidator(_positive)]
 NonNegative = Annotated[float, BeforeValidator(_non_negative)]
 
 
+#: The default ``cable.max_sag_ratio``: a mid-span sag at most as deep as the chord is long
+#: (a validity ratio, Eq 13, of 1/8 for a level chord; see wrenchset.bounds).
+DEFAULT_MAX_SAG_RATIO = 1.0
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -147,6 +152,7 @@ class _CableDefaults(_Strict):
     linear_density: Positive
     axial_stiffness: Positive | None = None
     tension: _TensionSpec
+    max_sag_ratio: Positive = DEFAULT_MAX_SAG_RATIO
 
 
 class _CableSpec(_Strict):
@@ -354,6 +360,10 @@ class Robot:
         [N] E*A of each cable; NaN where the file gives none.
     tension_min, tension_max : ndarray (m,)
         [N] allowed tension anywhere along each cable.
+    max_sag_ratio : float
+        Largest mid-span sag of a cable over its chord that the bounds admit
+        (``cable.max_sag_ratio``, default :data:`DEFAULT_MAX_SAG_RATIO`; see
+        :mod:`wrenchset.bounds`).
     cable_names : tuple of str
     workspace : CylinderRegion or BoxRegion or None
         The default region of sweeps and reports.
@@ -391,6 +401,7 @@ class Robot:
     description: str | None = None
     source: str = "<mapping>"
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False)
+    max_sag_ratio: float = DEFAULT_MAX_SAG_RATIO
 
     @property
     def m(self) -> int:
@@ -568,6 +579,7 @@ def _robot_fields(r: "Robot", problems: list[tuple[str, str]]) -> dict[str, Any]
     v["mass"] = _scalar(r.mass, "mass", _positive, problems)
     v["payload_min"] = _scalar(r.payload_min, "payload_min", _non_negative, problems)
     v["payload_max"] = _scalar(r.payload_max, "payload_max", _non_negative, problems)
+    v["max_sag_ratio"] = _scalar(r.max_sag_ratio, "max_sag_ratio", _positive, problems)
     v["center_of_mass"] = _array(r.center_of_mass, (3,), "center_of_mass", _finite, problems)
     anchors = _float_array(r.anchors, "anchors", problems)
     if anchors is not None and (anchors.ndim != 2 or anchors.shape[1] != 3):
@@ -854,6 +866,7 @@ def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
         disturbance_min=disturbance_min,
         disturbance_max=disturbance_max,
         required_wrenches=required,
+        max_sag_ratio=float(dflt.max_sag_ratio),
     )
     problems += _consistency_problems(values, _FileKeys(where, overrides))
     _raise_if(source, problems)

@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from .check import CHECK_MODELS, ModelCheck, check_distribution
     from .planner import TensionSolver
     from .problem import DistributionProblem, distribution_problem
-    from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
+    from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus, mark_sag_limit
 
 __all__ = [
     "BACKENDS",
@@ -48,7 +48,9 @@ __all__ = [
     "distribution_problem",
     "load_backends",
     "register_backend",
+    "mark_sag_limit",
     "solve_problem",
+    "solve_valid",
     "tension_bounds",
 ]
 
@@ -68,6 +70,13 @@ def solve_problem(problem: DistributionProblem, solver: str = "native", check: s
     check : {"elastic-catenary", "catenary"}, optional
         Also check the distribution with that model (``result.check``).
 
+    Every backend's result is finished the same way: a pose or external
+    wrench with a non-finite value is not solved and gets status
+    ``invalid`` (:func:`solve_valid`); an optimal pose with a cable at the
+    sag limit of the model as its lower bound gets ``sag-limit`` (the native
+    kernel tells it, the other backends call
+    :func:`~wrenchset.distribution.solution.mark_sag_limit`).
+
     Raises
     ------
     DistributionError
@@ -77,9 +86,9 @@ def solve_problem(problem: DistributionProblem, solver: str = "native", check: s
     """
     solve, option = get_backend(solver)
     if problem.robot.m == problem.robot.n and not problem.has_constraints:
-        result = _square(problem, solver)
+        result = solve_valid(problem, lambda sub: _square(sub, solver), f"{solver} (square)")
     else:
-        result = solve(problem, option)
+        result = solve_valid(problem, lambda sub: solve(sub, option), solver)
     if check is not None:
         from .check import check_distribution
 
@@ -108,10 +117,33 @@ def distribute(robot, position, rpy=None, *, payload=None, wrench=None, external
     return solve_problem(problem, solver, check)
 
 
+def solve_valid(problem: DistributionProblem, solve, solver: str) -> DistributionResult:
+    """``solve(sub)`` on the poses of ``problem`` whose pose and external wrench are finite; the
+    other poses get status ``invalid`` and their reason."""
+    from .solution import NON_FINITE_POSE, NON_FINITE_WRENCH, DistributionResult, DistributionStatus
+
+    poses = problem.poses
+    if np.isfinite(poses.position).all() and np.isfinite(poses.rpy).all() and np.isfinite(problem.wrench).all():
+        return solve(problem)  # one reduction each for the usual case
+    finite_pose = poses.finite
+    valid = finite_pose & np.isfinite(problem.wrench).all(axis=1)
+    if valid.all():
+        return solve(problem)
+    reason = np.where(finite_pose, NON_FINITE_WRENCH, NON_FINITE_POSE).astype(object)
+    if not valid.any():
+        P, m = len(problem), problem.robot.m
+        with np.errstate(invalid="ignore", divide="ignore"):  # the geometry of non-finite poses
+            return DistributionResult.from_chord_forces(problem, np.full((P, m), np.nan),
+                                                        np.full(P, DistributionStatus.INVALID), reason, 0.0,
+                                                        solver=solver)
+    sub = problem.take(np.flatnonzero(valid))
+    return solve(sub).expanded(valid, reason)
+
+
 def _square(problem: DistributionProblem, solver: str) -> DistributionResult:
     """m = n: the unique solution of Eq 26, then the bound check."""
     from ..statics import linear_square_solve
-    from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
+    from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus, mark_sag_limit
 
     start = time.perf_counter()
     robot = problem.robot
@@ -131,8 +163,9 @@ def _square(problem: DistributionProblem, solver: str) -> DistributionResult:
     singular = code == 2
     status[singular] = DistributionStatus.SINGULAR
     reason[singular] = "the wrench matrix is singular at this pose"
-    return DistributionResult.from_chord_forces(problem, t, status, reason, elapsed, solver=f"{solver} (square)",
-                                                chords=(L, c, s))
+    return mark_sag_limit(problem, DistributionResult.from_chord_forces(problem, t, status, reason, elapsed,
+                                                                        solver=f"{solver} (square)",
+                                                                        chords=(L, c, s)))
 
 
 # The problem, its bounds and the results need compiled kernels: they are imported on first use, so
@@ -149,4 +182,5 @@ __getattr__, __dir__ = attach(__name__, {
     "OUTSIDE_AWS": ".solution",
     "DistributionResult": ".solution",
     "DistributionStatus": ".solution",
+    "mark_sag_limit": ".solution",
 })

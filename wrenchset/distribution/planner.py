@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bounds import BoundCode
+from ..bounds import BoundCode, sag_factor
 from ..exceptions import DistributionError
+from ..poses import as_poses
 from ..robot import Robot
+from ..statics import require_in_plane
 from .backends import POSE_BACKENDS, get_backend
-from .backends.per_pose import RESIDUAL_ACCEPT, UNBALANCED
+from ..tolerances import tol
+from .backends.per_pose import UNBALANCED
 from .objectives import check_objective
 from .problem import distribution_problem, objective_terms
-from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
+from .solution import AT_SAG_LIMIT, OUTSIDE_AWS, DistributionResult, DistributionStatus, sag_limited
 
 __all__ = ["TensionSolver"]
 
@@ -87,6 +90,8 @@ class TensionSolver:
         name, _, option = solver.partition(":")
         self._native = None
         self._message = ""
+        self._planar = robot.motion == "planar"
+        self._sag_q = sag_factor(robot.max_sag_ratio)
         if name == "native":
             from .backends.native_backend import STATUS_OF_NATIVE, check_native
             from .native import PoseSolver
@@ -157,13 +162,19 @@ class TensionSolver:
         ------
         PoseError, DistributionError
             A pose or a wrench of the wrong size or with a non-finite value,
-            a negative payload.  A pose without a distribution does not
-            raise: it gets its status and :attr:`reason`.
+            a negative payload, a pose of a planar robot off its plane
+            (:func:`~wrenchset.statics.require_in_plane`).  A pose without a
+            distribution does not raise: it gets its status and
+            :attr:`reason`; one with a cable at the sag limit of the model
+            gets ``sag-limit``, as in the batch.
         """
         if payload is not None and payload != self._payload:
             self._set_payload(payload)
+        if self._planar:
+            p = np.asarray(pose, dtype=float).ravel()
+            require_in_plane(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None))
         if self._native is not None:
-            self._status = self._status_of[self._native.solve(pose, wrench)]
+            self._status = self._status_of[self._native.solve(pose, wrench)]  # the kernel tells sag-limit
             return self._status
         data = self._data
         status = data.build(pose, wrench)
@@ -172,11 +183,14 @@ class TensionSolver:
             status, u, _, message = self._solve_program(self._backend.last)
             if status == _OPTIMAL:
                 residual = self._residual = data.finish(u, self._out, self.active)
-                if residual <= RESIDUAL_ACCEPT:
+                if residual <= tol.residual_accept and np.isfinite(self._out).all():
                     self._backend.last = u
                     self._status = _OPTIMAL
                     self._message = ""
-                    return _OPTIMAL
+                    # some cable at its lower bound (-1 is the byte 0xff of the int8 buffer): a quick test
+                    if self._sag_q > 0.0 and b"\xff" in self.active.tobytes():
+                        self._check_sag_limit(pose)
+                    return self._status
                 status, message = _SOLVER_ERROR, UNBALANCED.format(residual)
             elif status == _INFEASIBLE:
                 message = OUTSIDE_AWS
@@ -191,6 +205,16 @@ class TensionSolver:
         self._status = int(status)
         self._message = message
         return self._status
+
+    def _check_sag_limit(self, pose) -> None:
+        """Status ``sag-limit`` when a cable at its lower bound is at the sag limit of the model
+        (:func:`~wrenchset.distribution.solution.sag_limited`, as the batch)."""
+        p = np.asarray(pose, dtype=float).ravel()
+        at = sag_limited(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None), self.chord_force[None],
+                         self.active[None])[0]
+        if at.any():
+            self._status = int(DistributionStatus.SAG_LIMIT)
+            self._message = AT_SAG_LIMIT.format(int(np.flatnonzero(at)[0]))
 
     def solve_trajectory(self, poses, wrenches=None, rpy=None, payload=None) -> DistributionResult:
         """Distributions along a trajectory of P poses, in order.
@@ -218,11 +242,14 @@ class TensionSolver:
         return self._solve_each(poses, rpy, wrenches, mp)
 
     def _solve_each(self, position, rpy, wrench, payload=None) -> DistributionResult:
+        from . import solve_valid
         from .backends.per_pose import solve_each_pose
 
         problem = distribution_problem(self.robot, position, rpy, payload=self._payload if payload is None else payload,
                                        wrench=wrench, **self._options)
-        return solve_each_pose(problem, self._backend, self._backend.name, initvals=self._backend.last)
+        name = self._backend.name
+        return solve_valid(problem, lambda sub: solve_each_pose(sub, self._backend, name,
+                                                                initvals=self._backend.last), name)
 
     def _set_payload(self, payload: float) -> None:
         mp = _checked_payload(payload)

@@ -34,9 +34,9 @@ import numpy as np
 from ..bounds import Bounds, tension_bounds
 from ..exceptions import DistributionError
 from ..geometry import ChordGeometry, chord_geometry
-from ..poses import Poses, as_poses
+from ..poses import Poses, as_poses, real_array
 from ..robot import Robot
-from ..statics import cable_weight_wrench, external_wrench, wrench_matrix
+from ..statics import cable_weight_wrench, external_wrench, require_in_plane, wrench_matrix
 from .objectives import PoseProgram, check_objective
 
 __all__ = ["DistributionProblem", "distribution_problem", "objective_terms"]
@@ -166,10 +166,15 @@ def distribution_problem(robot: Robot, position, rpy=None, *, payload=None, wren
     DistributionError
         Unknown objective, fewer cables than DOF, or an argument of the wrong
         shape (the message gives the expected one).
+    PoseError
+        Bad poses or payload; a pose of a planar robot off its plane
+        (:func:`~wrenchset.statics.require_in_plane`).  A pose with a
+        non-finite value does not raise: it gets status ``invalid``.
     """
     check_objective(objective)
     _check_robot(robot)
     poses = as_poses(position, rpy)
+    require_in_plane(robot, poses)
     P, m, n = len(poses), robot.m, robot.n
     if external is not None:
         fe = _matrix(external, "external", (P, n), broadcast=True)
@@ -221,7 +226,7 @@ def _check_robot(robot: Robot) -> None:
 
 
 def _vector(value, name: str, m: int) -> np.ndarray:
-    v = np.asarray(value, dtype=float)
+    v = real_array(value, name, DistributionError)
     v = np.full(m, float(v)) if v.ndim == 0 else v
     if v.shape != (m,) or not np.all(np.isfinite(v)):
         raise DistributionError(f"{name}: expected a number or {m} finite values (one per cable), got shape "
@@ -230,7 +235,7 @@ def _vector(value, name: str, m: int) -> np.ndarray:
 
 
 def _matrix(value, name: str, shape: tuple[int, int], broadcast: bool) -> np.ndarray:
-    a = np.asarray(value, dtype=float)
+    a = real_array(value, name, DistributionError)
     if broadcast and a.ndim == 1 and a.shape[0] == shape[1]:
         a = np.broadcast_to(a, shape)
     if a.shape != shape:
@@ -245,7 +250,7 @@ def _constraints(M, v, mname: str, vname: str, P: int, m: int):
         return np.zeros((0, m)), np.zeros((P, 0))
     if M is None or v is None:
         raise DistributionError(f"{mname} and {vname} go together: give both or neither")
-    Ma = np.atleast_2d(np.asarray(M, dtype=float))
+    Ma = np.atleast_2d(real_array(M, mname, DistributionError))
     if Ma.ndim != 2 or Ma.shape[1] != m or not np.all(np.isfinite(Ma)):
         raise DistributionError(f"{mname}: expected a finite matrix (k, {m}) acting on tau_x, got shape {np.shape(M)}")
     return Ma, _matrix(v, vname, (P, Ma.shape[0]), broadcast=True)

@@ -15,7 +15,8 @@ from ..statics import equilibrium_residual
 from ..status import PoseStatus
 from ..tolerances import tol
 
-__all__ = ["DistributionResult", "DistributionStatus", "unstrained_length", "unstrained_one"]
+__all__ = ["DistributionResult", "DistributionStatus", "mark_sag_limit", "sag_limited", "unstrained_length",
+           "unstrained_one"]
 
 
 class DistributionStatus(PoseStatus):
@@ -26,14 +27,27 @@ class DistributionStatus(PoseStatus):
     INFEASIBLE = 1
     #: the wrench matrix is rank-deficient, or the objective does not determine the forces.
     SINGULAR = 2
-    #: the solver failed (iteration cap, numerical trouble); see the reason.
+    #: the solver failed (iteration cap, numerical trouble, a solution that is not finite or does
+    #: not balance the platform to ``tol.residual_accept``); see the reason.
     SOLVER_ERROR = 3
+    #: the pose or its external wrench has a non-finite value: nothing was solved.
+    INVALID = 4
+    #: a distribution was found, but some cable is at the sag limit of the model
+    #: (``cable.max_sag_ratio``, :mod:`wrenchset.bounds`) as its lower bound: the forces depend on
+    #: where the model is cut off, not on the robot.  The forces are reported; the reason names the cable.
+    SAG_LIMIT = 5
 
 
 
 #: the reason of an infeasible pose whose bounds are not empty and that has no user constraints.
 OUTSIDE_AWS = "wrench outside the available set"
 OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraints balance the wrench"
+#: the reasons of an invalid pose.
+NON_FINITE_POSE = "the pose has a non-finite value"
+NON_FINITE_WRENCH = "the external wrench has a non-finite value (a payload or wrench too large for float64?)"
+#: the reason of a pose at the sag limit, formatted with the cable and the ratio.
+AT_SAG_LIMIT = ("cable {}: at the sag limit of the parabolic model (cable.max_sag_ratio) as its lower bound: the "
+                "forces depend on where the model is cut off; raise tension.min to keep the cables taut")
 
 
 @njit
@@ -199,6 +213,24 @@ class DistributionResult:
                    state.length, unstrained, np.asarray(active, dtype=np.int8), residual,
                    np.full(P, float(solve_time)), np.asarray(iterations, dtype=np.int64), state.validity_ratio)
 
+    def expanded(self, rows: np.ndarray, reason: np.ndarray) -> "DistributionResult":
+        """This result of the poses ``rows`` (P,) bool spread over all P poses: the others get
+        status ``invalid``, their ``reason`` (P,), NaN values and no active bound."""
+        P = rows.shape[0]
+        fields = {}
+        for key in self.__dataclass_fields__:
+            value = getattr(self, key)
+            if isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == len(self):
+                fill = {"f": np.nan, "O": ""}.get(value.dtype.kind, -1 if key == "iterations" else 0)
+                full = np.full((P,) + value.shape[1:], fill, dtype=value.dtype)
+                full[rows] = value
+                value = full
+            fields[key] = value
+        fields["status"][~rows] = DistributionStatus.INVALID
+        fields["reason"][~rows] = reason[~rows]
+        fields["solve_time"][~rows] = 0.0
+        return DistributionResult(**fields)
+
     def with_check(self, check) -> "DistributionResult":
         """The same result carrying an a-posteriori model check."""
         fields = {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -221,6 +253,51 @@ class DistributionResult:
                 rec["check"] = self.check.record(p)
             out.append(rec)
         return out
+
+
+def sag_limited(robot, poses, chord_force: np.ndarray, active: np.ndarray) -> np.ndarray:
+    """(P, m) bool: the cables at their lower bound (``active`` -1) whose chord force (P, m) [N]
+    is the sag limit of the model, t = rho g L / (8 max_sag_ratio), to the tolerance of the
+    reported active set (``tol.distribution_active`` of the upper bound)."""
+    from ..bounds import sag_factor, tension_bounds
+    from ..geometry import chord_geometry
+
+    w = robot.weight_per_length
+    geometry = chord_geometry(robot, poses)
+    limit = sag_factor(robot.max_sag_ratio) * w * geometry.length
+    upper = tension_bounds(robot, geometry).t_max
+    slack = tol.distribution_active * np.maximum(np.abs(np.where(np.isfinite(upper), upper, 1.0)), 1.0)
+    with np.errstate(invalid="ignore"):
+        return (active == -1) & (w > 0) & (limit > 0) & (chord_force <= limit + slack)
+
+
+def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult":
+    """``result`` with status ``sag-limit`` where an optimal pose has a cable at its lower bound
+    and that bound is the sag limit of the model (t = rho g L / (8 max_sag_ratio), the robot
+    file's ``cable.max_sag_ratio``): the distribution then depends on where the model is cut off.
+
+    The forces stay as they are; the reason names the first such cable.
+    """
+    from ..bounds import sag_factor
+
+    robot = problem.robot
+    w = robot.weight_per_length
+    candidates = result.optimal & (result.active[:, w > 0] == -1).any(axis=1)
+    rows = np.flatnonzero(candidates) if sag_factor(robot.max_sag_ratio) > 0 else np.zeros(0, dtype=int)
+    if rows.size == 0:
+        return result
+    at = sag_limited(robot, problem.poses[rows], result.chord_force[rows], result.active[rows])
+    hit = at.any(axis=1)
+    if not hit.any():
+        return result
+    status, reason = result.status.copy(), result.reason.copy()
+    for p, row in zip(rows[hit], at[hit]):
+        i = int(np.flatnonzero(row)[0])
+        status[p] = DistributionStatus.SAG_LIMIT
+        reason[p] = AT_SAG_LIMIT.format(i)
+    fields = {k: getattr(result, k) for k in result.__dataclass_fields__}
+    fields.update(status=status, reason=reason)
+    return type(result)(**fields)
 
 
 def _json(value):

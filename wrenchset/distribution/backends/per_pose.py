@@ -6,7 +6,7 @@ each warm-started from the previous pose's solution where the solver can use
 it.  A pose the solver fails on gets ``solver-error`` with the solver's
 message; it never stops the batch.  So does a pose whose solution, although
 the solver calls it optimal, leaves a relative equilibrium residual above
-:data:`RESIDUAL_ACCEPT` (the solvers are asked for 1e-10).
+:data:`RESIDUAL_ACCEPT` (``tol.residual_accept``; the solvers are asked for 1e-10).
 """
 
 from __future__ import annotations
@@ -19,14 +19,15 @@ import numpy as np
 from ...statics import equilibrium_residual
 from ...tolerances import tol
 from ..objectives import PoseProgram
-from ..solution import OUTSIDE_AWS, OUTSIDE_CONSTRAINED, DistributionResult, DistributionStatus
+from ..solution import OUTSIDE_AWS, OUTSIDE_CONSTRAINED, DistributionResult, DistributionStatus, mark_sag_limit
 
 __all__ = ["PoseBackend", "RESIDUAL_ACCEPT", "prepared_solve", "solve_each_pose", "rank_ratio"]
 
-#: the largest relative equilibrium residual (:func:`~wrenchset.statics.equilibrium_residual`) of a
-#: solution reported optimal; far above the solvers' accuracy (``tol.solver_accuracy`` on forces of order
-#: one), so that only a solution that does not balance the platform is refused.
-RESIDUAL_ACCEPT = 1e-6
+#: the default largest relative equilibrium residual (:func:`~wrenchset.statics.equilibrium_residual`)
+#: of a solution reported optimal, ``tol.residual_accept`` (read at each solve); far above the solvers'
+#: accuracy (``tol.solver_accuracy`` on forces of order one), so that only a solution that does not
+#: balance the platform is refused.
+RESIDUAL_ACCEPT = tol.residual_accept
 #: the reason of an optimal-looking solution refused for its residual.
 UNBALANCED = "the solver's solution does not balance the platform (relative residual {:.1e})"
 
@@ -97,7 +98,7 @@ def solve_each_pose(problem, backend: PoseBackend, solver: str, warm_start: bool
             t[p] = u[:m] * program.scale
             res = equilibrium_residual(problem.chord_matrix[p:p + 1], t[p:p + 1], problem.cable_wrench[p:p + 1],
                                        problem.wrench[p:p + 1])[0]
-            if not res <= RESIDUAL_ACCEPT:
+            if not (res <= tol.residual_accept and np.isfinite(t[p]).all()):
                 status[p] = DistributionStatus.SOLVER_ERROR
                 reason[p] = UNBALANCED.format(res)
                 continue
@@ -105,5 +106,5 @@ def solve_each_pose(problem, backend: PoseBackend, solver: str, warm_start: bool
             backend.last = u
         else:
             reason[p] = infeasible_reason if st == DistributionStatus.INFEASIBLE else msg
-    return DistributionResult.from_chord_forces(problem, t, status, reason, elapsed, solver=solver,
-                                                iterations=iterations)
+    return mark_sag_limit(problem, DistributionResult.from_chord_forces(problem, t, status, reason, elapsed,
+                                                                        solver=solver, iterations=iterations))
