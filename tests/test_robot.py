@@ -100,6 +100,9 @@ SCHEMA_ERRORS = [
     ("zero-stiffness", _set("cable", "axial_stiffness", 0.0), "cable.axial_stiffness", "must be > 0, got 0.0"),
     ("negative-override-stiffness", _set("cables", 4, "axial_stiffness", -5.0), "cables[4].axial_stiffness",
      "must be > 0, got -5.0"),
+    ("zero-sag-ratio", _set("cable", "max_sag_ratio", 0.0), "cable.max_sag_ratio", "must be > 0, got 0.0"),
+    ("nan-sag-ratio", _set("cable", "max_sag_ratio", float("nan")), "cable.max_sag_ratio",
+     "expected a finite number, got nan"),
     ("zero-mass", _set("platform", "mass", 0), "platform.mass", "must be > 0, got 0"),
     ("negative-mass", _set("platform", "mass", -50.0), "platform.mass", "must be > 0, got -50.0"),
     ("negative-payload", _set("platform", "payload", {"min": -1.0, "max": 5.0}), "platform.payload.min",
@@ -144,6 +147,16 @@ def test_each_mistake_is_one_error_with_file_key_path_and_message(tmp_path, edit
     data = _robocrane_data()
     edit(data)
     assert _single_problem(_write(tmp_path, data)) == (key, message)
+
+
+def test_an_infinite_sag_ratio_turns_the_limit_off(tmp_path):
+    data = _robocrane_data()
+    data["cable"]["max_sag_ratio"] = float("inf")
+    robot = ws.load_robot(_write(tmp_path, data))
+    assert robot.max_sag_ratio == np.inf
+    assert robot.with_changes(max_sag_ratio=2.5).max_sag_ratio == 2.5
+    with pytest.raises(ws.ConfigError, match=r"max_sag_ratio: must be > 0, got -1"):
+        robot.with_changes(max_sag_ratio=-1.0)
 
 
 def test_fewer_cables_than_dof(tmp_path):

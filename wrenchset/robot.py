@@ -87,6 +87,13 @@ def _positive_or_unset(v: Any) -> float:
     return _positive(v)
 
 
+def _positive_or_infinite(v: Any) -> float:
+    """A positive number, or +inf for "no limit" (the sag ratio of the bounds)."""
+    if isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and v == math.inf:
+        return math.inf
+    return _positive(v)
+
+
 def _numbers(count: int):
     """A validator of a list of exactly ``count`` finite numbers."""
 
@@ -132,6 +139,7 @@ Vec3 = Annotated[list[float], BeforeValidator(_numbers(3))]
 Vec6 = Annotated[list[float], BeforeValidator(_numbers(6))]
 Positive = Annotated[float, BeforeValidator(_positive)]
 NonNegative = Annotated[float, BeforeValidator(_non_negative)]
+PositiveOrInfinite = Annotated[float, BeforeValidator(_positive_or_infinite)]
 
 
 #: The default ``cable.max_sag_ratio``: a mid-span sag at most as deep as the chord is long
@@ -152,7 +160,7 @@ class _CableDefaults(_Strict):
     linear_density: Positive
     axial_stiffness: Positive | None = None
     tension: _TensionSpec
-    max_sag_ratio: Positive = DEFAULT_MAX_SAG_RATIO
+    max_sag_ratio: PositiveOrInfinite = DEFAULT_MAX_SAG_RATIO
 
 
 class _CableSpec(_Strict):
@@ -579,7 +587,7 @@ def _robot_fields(r: "Robot", problems: list[tuple[str, str]]) -> dict[str, Any]
     v["mass"] = _scalar(r.mass, "mass", _positive, problems)
     v["payload_min"] = _scalar(r.payload_min, "payload_min", _non_negative, problems)
     v["payload_max"] = _scalar(r.payload_max, "payload_max", _non_negative, problems)
-    v["max_sag_ratio"] = _scalar(r.max_sag_ratio, "max_sag_ratio", _positive, problems)
+    v["max_sag_ratio"] = _scalar(r.max_sag_ratio, "max_sag_ratio", _positive_or_infinite, problems)
     v["center_of_mass"] = _array(r.center_of_mass, (3,), "center_of_mass", _finite, problems)
     anchors = _float_array(r.anchors, "anchors", problems)
     if anchors is not None and (anchors.ndim != 2 or anchors.shape[1] != 3):
