@@ -134,6 +134,10 @@ def test_tension_min_zero_min_sum_stops_at_the_sag_limit(suspended):
                                rtol=1e-12)
     assert (res.length <= 2.5 * chord).all()
     assert (res.residual <= 1e-9).all() and np.isfinite(res.tension_max).all()
+    # the check runs at these poses (where it matters most) and tells how far the model is off there
+    assert res.has_forces.all() and not res.optimal.any()
+    assert res.check.converged.all() and np.isfinite(res.check.max_tension_error).all()
+    assert (res.check.residual > 1e-4).all()  # a sag as deep as the chord: the parabola is far from the catenary
     # without the limit the old, unphysical state comes back: many chords of cable
     off = ws.distribute(slack.with_changes(max_sag_ratio=1e9), poses, objective="min-sum")
     assert (off.length / chord).max() > 100.0
@@ -337,6 +341,8 @@ def test_cli_statics_with_an_overflowing_payload_is_invalid(capsys):
     pose = json.loads(capsys.readouterr().out)["poses"][0]
     assert pose["status"] == "invalid" and pose["reason"] == NON_FINITE_WRENCH and pose["residual"] is None
     assert all(v is None for cable in pose["cables"] for v in cable.values())
+    assert main(["statics", config, "--model", "parabolic", "--position", "0", "0", "2", "--payload", "1e308"]) == 0
+    assert f"rad: invalid ({NON_FINITE_WRENCH})" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("command", [["distribute"], ["aws"]])
@@ -383,3 +389,15 @@ def test_poses_from_read_only_arrays_are_writable_copies():
     position.flags.writeable = False
     p = ws.Poses(position, np.zeros((2, 3)))
     assert p.position.flags.writeable and p.position is not position
+
+
+def test_the_command_line_shows_the_forces_of_a_sag_limit_pose(tmp_path, capsys):
+    from wrenchset.cli import main
+
+    text = (CONFIGS / "suspended_8x6.yaml").read_text().replace("{min: 100.0, max: 18000.0}", "{min: 0.0, max: 18000.0}")
+    path = tmp_path / "slack.yaml"
+    path.write_text(text)
+    assert main(["distribute", str(path), "--position", "3", "2", "10", "--objective", "min-sum", "--check"]) == 0
+    out = capsys.readouterr().out
+    assert ": sag-limit (cable " in out and "tau_x [N]" in out and "T_max cat [N]" in out
+    assert out.count(" lower") >= 1 and "residual wrench nan" not in out

@@ -11,9 +11,15 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 from typing import Any, Iterable, Iterator, TextIO
 
-__all__ = ["JsonStream", "stdout_errors"]
+__all__ = ["JsonStream", "cell", "stdout_errors"]
+
+def cell(x: float) -> str:
+    """A number in a 15-character column of a text table; ``-`` where it is NaN or infinite."""
+    return f"{x:>15.6g}" if math.isfinite(x) else f"{'-':>15}"
+
 
 #: records encoded into one string before it is written.
 _BATCH = 1024

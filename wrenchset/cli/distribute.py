@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..distribution.objectives import OBJECTIVES
-from ._output import JsonStream, stdout_errors
+from ._output import JsonStream, cell, stdout_errors
 from ._poses_args import add_pose_arguments, pose_chunks_from_args
 from .statics import payload_kg
 
@@ -137,13 +137,13 @@ def distribution_table(result: DistributionResult, robot: Robot, payload: float,
         if result.status[p] != DistributionStatus.OPTIMAL:
             label += f" ({result.reason[p]})"
         lines += ["", f"pose {start + p + 1}: position [{pos}] m, rpy [{rpy}] rad: {label}"]
-        if result.status[p] != DistributionStatus.OPTIMAL:
-            continue
+        if not result.has_forces[p]:
+            continue  # nothing to show: the forces of a pose that failed are NaN
         lines.append(head)
         for i, name in enumerate(names):
-            cells = "".join(_fmt(getattr(result, key)[p, i]) for key, _ in _COLUMNS)
+            cells = "".join(cell(getattr(result, key)[p, i]) for key, _ in _COLUMNS)
             if result.check is not None:
-                cells += _fmt(result.check.tension_max[p, i])
+                cells += cell(result.check.tension_max[p, i])
             cells += f"{ {-1: 'lower', 0: '', 1: 'upper'}[int(result.active[p, i])]:>15}"
             lines.append(f"{name:<{width}}{cells}")
         lines.append(f"equilibrium residual {result.residual[p]:.3g}")
@@ -153,6 +153,3 @@ def distribution_table(result: DistributionResult, robot: Robot, payload: float,
                          f"error {ck.max_tension_error[p]:.3g} (relative)")
     return "\n".join(lines)
 
-
-def _fmt(x: float) -> str:
-    return f"{x:>15.6g}" if np.isfinite(x) else f"{'-':>15}"

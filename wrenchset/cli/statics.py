@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..exceptions import ModelError
-from ._output import JsonStream, stdout_errors
+from ._output import JsonStream, cell, stdout_errors
 from ._poses_args import add_pose_arguments, pose_chunks_from_args
 
 if TYPE_CHECKING:
@@ -112,12 +112,11 @@ def statics_table(result: StaticsResult, robot: Robot, payload: float, start: in
     for p, label in enumerate(result.status_labels()):
         pos = " ".join(f"{v:g}" for v in result.poses.position[p])
         rpy = " ".join(f"{v:g}" for v in result.poses.rpy[p])
+        if result.reason[p]:
+            label += f" ({result.reason[p]})"
         lines += ["", f"pose {start + p + 1}: position [{pos}] m, rpy [{rpy}] rad: {label}", head]
         for i, name in enumerate(names):
-            cells = "".join(_fmt(getattr(c, key)[p, i]) for key, _ in _COLUMNS)
+            cells = "".join(cell(getattr(c, key)[p, i]) for key, _ in _COLUMNS)
             lines.append(f"{name:<{name_width}}{cells}")
     return "\n".join(lines)
 
-
-def _fmt(x: float) -> str:
-    return f"{x:>15.6g}" if np.isfinite(x) else f"{'-':>15}"

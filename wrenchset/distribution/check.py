@@ -101,7 +101,7 @@ def check_distribution(problem, result: DistributionResult, model: str = "elasti
     geometry = problem.geometry
     compliance = get_model(model).compliance(robot)
     w = robot.weight_per_length
-    ok = result.optimal
+    ok = result.has_forces
     tau_x = np.where(ok[:, None], result.tau_x, np.nan)
     start_l0 = result.unstrained_length if model == "elastic-catenary" else result.length
     tau_z, l0, misfit = catenary_given_tau_x(geometry, tau_x, w, compliance, result.tau_z, start_l0)

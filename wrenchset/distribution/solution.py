@@ -165,6 +165,12 @@ class DistributionResult:
         """(P,) True where a distribution was found."""
         return self.status == DistributionStatus.OPTIMAL
 
+    @property
+    def has_forces(self) -> np.ndarray:
+        """(P,) True where the pose has balancing chord forces within its bounds: ``optimal``, or
+        ``sag-limit`` (optimal with a cable at the sag limit of the model, its forces kept)."""
+        return (self.status == DistributionStatus.OPTIMAL) | (self.status == DistributionStatus.SAG_LIMIT)
+
     @classmethod
     def from_chord_forces(cls, problem, chord_force, status, reason, solve_time, *, solver: str, active=None,
                           residual=None, iterations=None, chords=None) -> "DistributionResult":
