@@ -110,6 +110,37 @@ def test_bad_arguments_fail_in_one_line_before_any_work(capsys, no_work, tmp_pat
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.parametrize("orientations", ["10,0,0", "0,0,5", "0,10,0;0,0,0;0,0,-3"])
+def test_a_planar_report_with_an_off_plane_orientation_fails_before_any_work(capsys, tmp_path, orientations):
+    """Roll and yaw take a planar robot's cables out of its plane: refused at once, as every entry point
+    refuses such a pose, not recorded as an error at every pose of the sweep."""
+    import wrenchset.sweep.run as run
+
+    start = time.perf_counter()
+    line = one_line_error(capsys, ["report", str(CONFIGS / "planar_4x3.yaml"), "--orientations", orientations,
+                                   "--out", str(tmp_path / "out")])
+    assert time.perf_counter() - start < 5.0
+    index = 2 if orientations.count(";") else 0
+    assert line.startswith(f"wrenchset: error: orientations[{index}]: planar-4x3 is planar (x-z plane): "
+                           f"y, roll and yaw must be 0")
+    assert not (tmp_path / "out").exists()
+    with pytest.raises(ws.PoseError, match=r"orientations\[0\]"):
+        run.plan_sweep(CONFIGS / "planar_4x3.yaml", SweepSettings(orientations="0,0,5"))
+
+
+def test_a_planar_report_one_section_wide_has_its_maps(capsys, tmp_path):
+    """A coarse planar report: each map is one row of poses, drawn without contour lines."""
+    out = tmp_path / "out"
+    assert main(["report", str(CONFIGS / "planar_4x3.yaml"), "--orientations", "0,10,0", "--resolution", "5",
+                 "--no-interactive", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["sweep"]["poses"] == 25 and summary["sweep"]["orientation_set_deg"] == [[0.0, 10.0, 0.0]]
+    maps = sorted(p.name for p in (out / "maps").glob("*.png"))
+    heights = sorted({name.split("-", 1)[1] for name in maps})
+    assert len(heights) == 3
+    assert maps == sorted(f"{kind}-{h}" for kind in ("validity", "feasibility", "tension", "margin") for h in heights)
+
+
 def test_export_into_a_missing_folder_fails_before_computing(capsys, no_work, tmp_path):
     target = tmp_path / "missing" / "aws.stl"
     line = one_line_error(capsys, ["aws", SUSPENDED, "--position", "0", "0", "10", "--export", str(target)])

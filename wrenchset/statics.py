@@ -230,19 +230,20 @@ def _linear_square_kernel(first, last, position, rpy, anchors, attachments, w, f
                                                    lane)
 
 
-def require_in_plane(robot: Robot, poses: Poses) -> None:
+def require_in_plane(robot: Robot, poses: Poses, what: str = "poses") -> None:
     """Raise :class:`PoseError` unless every pose of a planar robot lies in its x-z plane.
 
     A planar platform moves along x and z and turns about y; a pose with
     y, roll or yaw off zero takes its cables out of the plane, where the kept
-    rows (Fx, Fz, My) no longer describe the equilibrium.
+    rows (Fx, Fz, My) no longer describe the equilibrium.  ``what`` names
+    the poses in the message (``poses[3]: ...``).
     """
     if robot.motion != "planar":
         return
     off = np.abs(np.column_stack([poses.position[:, 1], poses.rpy[:, 0], poses.rpy[:, 2]])) > tol.coincide
     if np.any(off):
         p = int(np.flatnonzero(off.any(axis=1))[0])
-        raise PoseError(f"poses[{p}]: {robot.name} is planar (x-z plane): y, roll and yaw must be 0, got "
+        raise PoseError(f"{what}[{p}]: {robot.name} is planar (x-z plane): y, roll and yaw must be 0, got "
                         f"position {poses.position[p].tolist()} m and rpy {poses.rpy[p].tolist()} rad")
 
 

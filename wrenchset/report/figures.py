@@ -224,7 +224,8 @@ class SectionMaps:
             self._contours.remove()
             self._contours = None
         levels = sorted(float(c) for c in contours)
-        if levels and data.count() and data.min() < levels[-1] and data.max() > levels[0]:
+        # a contour needs a 2 x 2 grid at least: a section one pose wide (a planar robot's) has only its colours
+        if levels and min(data.shape) >= 2 and data.count() and data.min() < levels[-1] and data.max() > levels[0]:
             self._contours = ax.contour(self._x, self._y, data, levels=levels, colors="k",
                                         linewidths=1.2)
             ax.clabel(self._contours, fmt="%g", fontsize=8)

@@ -47,7 +47,10 @@ import numpy as np
 from .. import __version__
 from .._optional import check_extra, require
 from ..exceptions import SweepError
-from ..robot import Robot, load_robot
+from ..poses import Poses
+from ..robot import Robot, robot_from_mapping
+from ..robot_file import parse_robot_yaml, read_robot_file
+from ..statics import require_in_plane
 from ..workspace import RegionLattice, lattice_poses, parse_orientations, region_lattice
 from .evaluate import check_columns, evaluate_poses
 from .settings import SweepSettings, code_version, fingerprint, robot_digest
@@ -173,13 +176,17 @@ def plan_sweep(config: str | Path, settings: SweepSettings | None = None) -> Swe
     ConfigError
         The robot file is invalid.
     PoseError
-        It has no workspace region, or the settings are invalid.
+        It has no workspace region, the settings are invalid, or the robot is
+        planar and an orientation has a roll or a yaw.
     """
     settings = settings or SweepSettings()
-    robot = load_robot(config)
-    text = Path(config).read_text(encoding="utf-8")
+    text, source = read_robot_file(config)  # read once: the fingerprint hashes the text the robot comes from
+    robot = robot_from_mapping(parse_robot_yaml(text, source), source=source)
+    orientations = parse_orientations(settings.orientations)
+    # refused here, before any work, as every pose of the sweep would be
+    require_in_plane(robot, Poses(np.zeros_like(orientations), orientations), what="orientations")
     lattice = region_lattice(robot, settings.resolution)
-    return SweepPlan(robot, text, settings, lattice, parse_orientations(settings.orientations))
+    return SweepPlan(robot, text, settings, lattice, orientations)
 
 
 def stored_settings(folder: str | Path) -> SweepSettings | None:
