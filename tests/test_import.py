@@ -159,3 +159,22 @@ def test_cli_model_names_are_the_models():
     from wrenchset.cli.statics import MODEL_NAMES
 
     assert MODEL_NAMES == tuple(MODELS)
+
+
+def test_the_flat_namespace_exports_every_error_and_entry_point():
+    import importlib.metadata
+    import inspect
+
+    import wrenchset.exceptions as exceptions
+
+    assert ws.__all__ == sorted(ws.__all__)
+    errors = {name for name, obj in vars(exceptions).items()
+              if inspect.isclass(obj) and issubclass(obj, exceptions.WrenchsetError)}
+    assert errors <= set(ws.__all__)
+    assert {"capacity_margin", "available_wrench_set", "DistributionProblem", "distribute", "solve_statics",
+            "TensionSolver", "load_robot", "warm_up"} <= set(ws.__all__)
+    for name in ws.__all__:
+        assert getattr(ws, name) is not None, name
+    assert ws.capacity_margin is importlib.import_module("wrenchset.aws").capacity_margin
+    # one version: the package metadata is read from wrenchset.__version__
+    assert importlib.metadata.version("wrenchset") == ws.__version__

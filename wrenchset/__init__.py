@@ -14,65 +14,47 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ._lazy import attach
-from .exceptions import ConfigError, ModelError, PoseError, WrenchsetError
+from .exceptions import (ConfigError, DistributionError, EmptySetError, ExportError, FlatSetError, MissingDependencyError,
+                         MissingSolverError, ModelError, PoseError, SweepError, WrenchsetError, WrenchSetError)
 from .tolerances import Tolerances, tol
 
 if TYPE_CHECKING:
+    from .aws import (AvailableWrenchSet, MarginResult, MarginStatus, RequiredWrenchSet, available_wrench_set,
+                      capacity_margin, required_wrench_set)
     from .bounds import Bounds, tension_bounds
     from .cables import CableState, StaticsResult, StaticsStatus, get_model
-    from .distribution import DistributionResult, DistributionStatus, TensionSolver, distribute
+    from .distribution import (DistributionProblem, DistributionResult, DistributionStatus, TensionSolver, distribute,
+                               distribution_problem)
     from .geometry import ChordGeometry, chord_geometry
     from .poses import Poses, as_poses, read_poses_csv, rotation_matrices
     from .robot import Robot, load_robot, robot_from_mapping
     from .statics import cable_weight_wrench, external_wrench, solve_statics, wrench_matrix
+    from .warmup import warm_up
 
+#: The version of wrenchset; ``pyproject.toml`` reads it from here.
 __version__ = "0.1.0"
 
-__all__ = [
-    "Bounds",
-    "DistributionResult",
-    "DistributionStatus",
-    "TensionSolver",
-    "distribute",
-    "tension_bounds",
-    "CableState",
-    "ChordGeometry",
-    "ConfigError",
-    "ModelError",
-    "PoseError",
-    "Poses",
-    "Robot",
-    "StaticsResult",
-    "StaticsStatus",
-    "Tolerances",
-    "WrenchsetError",
-    "as_poses",
-    "cable_weight_wrench",
-    "chord_geometry",
-    "external_wrench",
-    "get_model",
-    "load_robot",
-    "read_poses_csv",
-    "robot_from_mapping",
-    "rotation_matrices",
-    "solve_statics",
-    "tol",
-    "wrench_matrix",
-]
-
-# The computations need numba and large libraries; they are imported when a name that needs them is
-# first used, so that `import wrenchset` and the command line's start stay light.
-__getattr__, __dir__ = attach(__name__, {
+#: Public name -> the module that defines it; each is imported on first use.
+_LAZY = {
+    "AvailableWrenchSet": ".aws",
+    "MarginResult": ".aws",
+    "MarginStatus": ".aws",
+    "RequiredWrenchSet": ".aws",
+    "available_wrench_set": ".aws",
+    "capacity_margin": ".aws",
+    "required_wrench_set": ".aws",
     "Bounds": ".bounds",
     "tension_bounds": ".bounds",
     "CableState": ".cables",
     "StaticsResult": ".cables",
     "StaticsStatus": ".cables",
     "get_model": ".cables",
+    "DistributionProblem": ".distribution",
     "DistributionResult": ".distribution",
     "DistributionStatus": ".distribution",
     "TensionSolver": ".distribution",
     "distribute": ".distribution",
+    "distribution_problem": ".distribution",
     "ChordGeometry": ".geometry",
     "chord_geometry": ".geometry",
     "Poses": ".poses",
@@ -86,4 +68,27 @@ __getattr__, __dir__ = attach(__name__, {
     "external_wrench": ".statics",
     "solve_statics": ".statics",
     "wrench_matrix": ".statics",
-})
+    "warm_up": ".warmup",
+}
+
+__all__ = sorted([
+    "ConfigError",
+    "DistributionError",
+    "EmptySetError",
+    "ExportError",
+    "FlatSetError",
+    "MissingDependencyError",
+    "MissingSolverError",
+    "ModelError",
+    "PoseError",
+    "SweepError",
+    "Tolerances",
+    "WrenchSetError",
+    "WrenchsetError",
+    "tol",
+    *_LAZY,
+])
+
+# The computations need numba and large libraries; they are imported when a name that needs them is
+# first used, so that `import wrenchset` and the command line's start stay light.
+__getattr__, __dir__ = attach(__name__, _LAZY)
