@@ -20,3 +20,14 @@ settings.load_profile("wrenchset")
 @pytest.fixture(scope="session")
 def robocrane() -> ws.Robot:
     return ws.load_robot(CONFIGS / "robocrane_6x6.yaml")
+
+
+# one robot per test module, as each module had it
+@pytest.fixture(scope="module")
+def suspended() -> ws.Robot:
+    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
+
+
+@pytest.fixture(scope="module")
+def planar() -> ws.Robot:
+    return ws.load_robot(CONFIGS / "planar_4x3.yaml")

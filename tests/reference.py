@@ -8,6 +8,7 @@ against a second, naive implementation.
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import lsq_linear
 
 import wrenchset as ws
 
@@ -152,3 +153,35 @@ def robots_and_poses():
         return robot, position, rpy, draw(st.floats(0.0, 500.0))
 
     return st.one_of(point(), crane())
+
+
+def kkt_errors(t, W, rhs, lo, hi, grad, lower, upper) -> dict[str, float]:
+    """Relative violations of the KKT conditions of min f(t), W t = rhs, lo <= t <= hi.
+
+    grad f = W^T lam + nu with nu_i >= 0 where t_i is on its lower bound (``lower``),
+    nu_i <= 0 on its upper bound (``upper``) and nu_i = 0 elsewhere.  The multipliers
+    are found by bounded least squares with these signs imposed, so a wrong sign shows
+    as a stationarity violation.
+
+    Parameters
+    ----------
+    t : (m,) the chord forces of the solution; W : (n, m); rhs : (n,);
+    lo, hi : (m,) bounds (hi may be infinite); grad : (m,) grad f at t;
+    lower, upper : (m,) bool, the bounds t is taken to sit on.
+    """
+    n, m = W.shape
+    lower, upper = np.flatnonzero(lower), np.flatnonzero(upper)
+    eye = np.eye(m)
+    A = np.hstack([W.T, eye[:, lower], -eye[:, upper]])
+    k = lower.size + upper.size
+    fit = lsq_linear(A, grad, bounds=([-np.inf] * n + [0.0] * k, [np.inf] * (n + k)), lsmr_tol="auto",
+                     tol=1e-14, method="bvls")
+    term = max(np.abs(grad).max(), np.abs(A * fit.x).max(), 1e-300)
+    tscale = max(np.abs(lo).max(), np.abs(hi[np.isfinite(hi)]).max(initial=0.0))
+    return {
+        "stationarity": np.abs(A @ fit.x - grad).max() / term,
+        "complementarity": max(np.abs(t[lower] - lo[lower]).max(initial=0.0),
+                               np.abs(t[upper] - hi[upper]).max(initial=0.0)) / tscale,
+        "bounds": max(0.0, (lo - t).max(), (t - hi).max()) / tscale,
+        "equilibrium": np.abs(W @ t - rhs).max() / max(np.abs(rhs).max(), np.abs(W * t).max()),
+    }

@@ -18,11 +18,6 @@ TMIN, TMAX = 100.0, 1000.0
 
 
 @pytest.fixture(scope="module")
-def suspended() -> ws.Robot:
-    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
-
-
-@pytest.fixture(scope="module")
 def axes_robot() -> ws.Robot:
     """A point mass at the origin held by three almost weightless cables along +x, +y, +z:
     W_u = I, so the AWS is the box [TMIN, TMAX]^3."""

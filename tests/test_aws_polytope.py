@@ -23,11 +23,6 @@ from wrenchset.exceptions import PoseError, WrenchSetError
 
 
 @pytest.fixture(scope="module")
-def suspended() -> ws.Robot:
-    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
-
-
-@pytest.fixture(scope="module")
 def camera() -> ws.Robot:
     return ws.load_robot(CONFIGS / "stadium_cam_4x3.yaml")
 

@@ -159,13 +159,6 @@ def test_hanging_cables_take_the_branch_free_pass(suspended):
     assert done == 40 * suspended.m
 
 
-@pytest.fixture(scope="module")
-def suspended():
-    from conftest import CONFIGS
-
-    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
-
-
 def test_the_robot_sag_limit_applies_by_default(suspended):
     """tension.min = 0: the default cable.max_sag_ratio (1) is the lower bound of every heavy cable."""
     assert suspended.max_sag_ratio == 1.0

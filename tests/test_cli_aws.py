@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,10 +12,9 @@ import yaml
 from scipy.spatial import ConvexHull
 
 import wrenchset as ws
+from conftest import CONFIGS
 from wrenchset.aws import available_wrench_set, capacity_margin
 from wrenchset.cli import main
-
-CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 
 SUSPENDED = str(CONFIGS / "suspended_8x6.yaml")
 ROBOCRANE = str(CONFIGS / "robocrane_6x6.yaml")
@@ -39,11 +37,6 @@ def corner_hull_volume(centre: np.ndarray, generators: np.ndarray) -> float:
     """Brute force: the hull of all 2^m corners c + G sigma."""
     signs = np.array(list(itertools.product((-1.0, 1.0), repeat=generators.shape[1])))
     return ConvexHull(centre + signs @ generators.T).volume
-
-
-@pytest.fixture(scope="module")
-def suspended() -> ws.Robot:
-    return ws.load_robot(SUSPENDED)
 
 
 @pytest.fixture(scope="module")

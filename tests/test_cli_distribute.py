@@ -28,11 +28,6 @@ def run_error(capsys, *args: str) -> str:
     return err
 
 
-@pytest.fixture(scope="module")
-def suspended():
-    return ws.load_robot(CONFIG)
-
-
 def test_json_matches_the_library(capsys, suspended):
     doc = run_json(capsys, "--position", "1", "2", "10", "--rpy", "0", "0", "0.05", "--payload", "200",
                    "--wrench", "100", "0", "0", "0", "0", "10")

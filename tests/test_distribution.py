@@ -9,21 +9,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.optimize import lsq_linear
 
 import wrenchset as ws
-from conftest import CONFIGS
-from reference import coincident_point_robot
+from reference import coincident_point_robot, kkt_errors
 from wrenchset.distribution import (DistributionStatus, distribute, distribution_problem, load_backends,
                                     solve_problem)
 from wrenchset.exceptions import DistributionError
 
 OPTIMAL, INFEASIBLE, SINGULAR = DistributionStatus.OPTIMAL, DistributionStatus.INFEASIBLE, DistributionStatus.SINGULAR
-
-
-@pytest.fixture(scope="module")
-def suspended() -> ws.Robot:
-    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
 
 
 @pytest.fixture(scope="module")
@@ -37,8 +30,8 @@ def kkt_residual(problem, result, p: int, active_rtol: float = 1e-6) -> float:
     """Stationarity residual of the KKT conditions at pose p, with the dual signs imposed.
 
     With f the objective in the chord forces t: grad f + W_u^T lam - mu_lo + mu_hi = 0,
-    mu >= 0 and only on the bounds t sits on (complementarity).  The multipliers are
-    found by bounded least squares; the residual is relative to |grad f|.
+    mu >= 0 and only on the bounds t sits on (within ``active_rtol`` of t_max) by
+    :func:`reference.kkt_errors`; the residual is relative to the largest term.
     """
     b = problem.bounds
     t = result.chord_force[p]
@@ -54,20 +47,10 @@ def kkt_residual(problem, result, p: int, active_rtol: float = 1e-6) -> float:
     # primal feasibility
     assert np.all(t >= b.t_min[p] - 1e-9 * scale) and np.all(t <= b.t_max[p] + 1e-9 * scale)
     assert result.residual[p] < 1e-9
-    at_lo = np.flatnonzero(t - b.t_min[p] <= active_rtol * scale)
-    at_hi = np.flatnonzero(b.t_max[p] - t <= active_rtol * scale)
-    n, m = W.shape
-    cols = [W.T]
-    lower, upper = [-np.inf] * n, [np.inf] * n
-    for idx, sign in ((at_lo, -1.0), (at_hi, 1.0)):
-        E = np.zeros((m, idx.size))
-        E[idx, np.arange(idx.size)] = sign
-        cols.append(E)
-        lower += [0.0] * idx.size
-        upper += [np.inf] * idx.size
-    A = np.hstack(cols)
-    sol = lsq_linear(A, -grad, bounds=(lower, upper), lsmr_tol="auto", tol=1e-14, method="bvls")
-    return float(np.linalg.norm(A @ sol.x + grad) / max(np.linalg.norm(grad), 1e-300))
+    lower = t - b.t_min[p] <= active_rtol * scale
+    upper = b.t_max[p] - t <= active_rtol * scale
+    errors = kkt_errors(t, W, problem.wrench[p] - problem.cable_wrench[p], b.t_min[p], b.t_max[p], grad, lower, upper)
+    return float(errors["stationarity"])
 
 
 @pytest.mark.parametrize("objective", ["min-norm", "min-sum"])

@@ -1,11 +1,14 @@
 """A light import: ``import wrenchset``, ``wrenchset --help`` and ``wrenchset check`` load no
-compiled kernel, not numba, and none of the large libraries; the public names still resolve."""
+compiled kernel, not numba, and none of the large libraries; the public names still resolve; the
+package's modules import each other without a cycle."""
 
 from __future__ import annotations
 
+import ast
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -178,3 +181,102 @@ def test_the_flat_namespace_exports_every_error_and_entry_point():
     assert ws.capacity_margin is importlib.import_module("wrenchset.aws").capacity_margin
     # one version: the package metadata is read from wrenchset.__version__
     assert importlib.metadata.version("wrenchset") == ws.__version__
+
+
+# --------------------------------------------------------------------------- the import graph
+def _is_type_checking(node: ast.If) -> bool:
+    test = node.test
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or \
+        (isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+
+
+def _top_level_imports(body: list[ast.stmt]):
+    """The import statements run when the module is imported: at top level, also in a top-level
+    ``try`` or ``if`` (except ``if TYPE_CHECKING:``), never inside a function or a class."""
+    for node in body:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            yield node
+        elif isinstance(node, ast.If):
+            if not _is_type_checking(node):
+                yield from _top_level_imports(node.body)
+            yield from _top_level_imports(node.orelse)
+        elif isinstance(node, ast.Try):
+            for block in (node.body, *(h.body for h in node.handlers), node.orelse, node.finalbody):
+                yield from _top_level_imports(block)
+
+
+def import_graph(package: Path) -> dict[str, set[str]]:
+    """Module -> the package's modules it imports when it is imported (dotted names)."""
+    modules = {}
+    for path in sorted(package.rglob("*.py")):
+        parts = path.relative_to(package.parent).with_suffix("").parts
+        is_package = parts[-1] == "__init__"
+        modules[".".join(parts[:-1] if is_package else parts)] = (path, is_package)
+    root = package.name
+    graph = {}
+    for name, (path, is_package) in modules.items():
+        here = name.split(".") if is_package else name.split(".")[:-1]
+        edges = set()
+        for node in _top_level_imports(ast.parse(path.read_bytes(), str(path)).body):
+            if isinstance(node, ast.Import):
+                edges.update(a.name for a in node.names if a.name.partition(".")[0] == root)
+                continue
+            base = here[:len(here) - node.level + 1] if node.level else []
+            target = ".".join(base + (node.module.split(".") if node.module else []))
+            if target.partition(".")[0] != root:
+                continue
+            for alias in node.names:  # ``from . import x`` imports the submodule x when there is one
+                sub = f"{target}.{alias.name}"
+                edges.add(sub if sub in modules else target)
+        graph[name] = {e for e in edges if e in modules and e != name}
+    return graph
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One cycle of the graph, as the modules along it (first == last), or None."""
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    path: list[str] = []
+
+    def visit(node: str) -> list[str] | None:
+        state[node] = 1
+        path.append(node)
+        for nxt in sorted(graph[node]):
+            if state.get(nxt) == 1:
+                return path[path.index(nxt):] + [nxt]
+            if nxt not in state and (found := visit(nxt)):
+                return found
+        state[node] = 2
+        path.pop()
+        return None
+
+    for node in sorted(graph):
+        if node not in state and (found := visit(node)):
+            return found
+    return None
+
+
+def test_find_cycle_finds_one():
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == ["a", "b", "c", "a"]
+    assert find_cycle({"a": {"b", "c"}, "b": {"c"}, "c": set()}) is None
+
+
+def test_import_graph_reads_the_imports_run_at_import(tmp_path):
+    pkg = tmp_path / "wrenchset"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("from .a import x\nimport wrenchset.b\n")
+    (pkg / "a.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .b import y\n"
+                              "def f():\n    from . import b\ntry:\n    from .sub import c\nexcept ImportError:\n"
+                              "    pass\n")
+    (pkg / "b.py").write_text("import os\n")
+    (pkg / "sub" / "__init__.py").write_text("from .. import a\nfrom . import c\n")
+    (pkg / "sub" / "c.py").write_text("from ..b import z\n")
+    assert import_graph(pkg) == {"wrenchset": {"wrenchset.a", "wrenchset.b"}, "wrenchset.a": {"wrenchset.sub.c"},
+                                 "wrenchset.b": set(), "wrenchset.sub": {"wrenchset.a", "wrenchset.sub.c"},
+                                 "wrenchset.sub.c": {"wrenchset.b"}}
+
+
+def test_the_package_has_no_import_cycle():
+    graph = import_graph(ROOT / "wrenchset")
+    assert {"wrenchset", "wrenchset.distribution", "wrenchset.distribution.planner"} <= set(graph)
+    cycle = find_cycle(graph)
+    assert cycle is None, "import cycle: " + " -> ".join(cycle)

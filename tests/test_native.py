@@ -22,7 +22,6 @@ from scipy.linalg import lu
 from scipy.optimize import linprog
 
 import wrenchset as ws
-from conftest import CONFIGS
 from wrenchset.bounds import BoundCode, tension_bounds
 from wrenchset.cables.parabolic import parabolic_state
 from wrenchset.distribution.solution import unstrained_length
@@ -30,13 +29,9 @@ from wrenchset.distribution import _kernels as K
 from wrenchset.bounds import sag_factor
 from wrenchset.distribution.native import NativeStatus, PoseSolver, solve_native
 from wrenchset.exceptions import DistributionError
+from reference import kkt_errors
 
 OPTIMAL = NativeStatus.OPTIMAL
-
-
-@pytest.fixture(scope="module")
-def suspended() -> ws.Robot:
-    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
 
 
 #: a distribution found: optimal, or optimal with a cable at the sag limit of the model (tension.min 0)
@@ -57,35 +52,26 @@ def gradient(objective, t, c, weights, ref):
     return 2.0 * weights * c * (c * t - ref) if objective == "min-norm" else c.copy()
 
 
-def kkt_errors(t, active, W, rhs, lo, hi, grad):
-    """Relative violations of the KKT conditions of min f(t), W t = rhs, lo <= t <= hi.
-
-    grad f = W^T lam + nu with nu_i >= 0 where t_i is at its lower bound,
-    nu_i <= 0 at its upper bound and nu_i = 0 elsewhere; the multipliers of
-    the active set the solver reports are found by least squares.
-    """
-    n, m = W.shape
-    on = np.flatnonzero(active)
-    A = np.hstack([W.T, np.eye(m)[:, on]])
-    x, *_ = np.linalg.lstsq(A, grad, rcond=None)
-    term = max(np.abs(grad).max(), np.abs(A * x).max(), 1e-300)
-    nu = x[n:]
-    tscale = max(np.abs(lo).max(), np.abs(hi[np.isfinite(hi)]).max(initial=0.0))
-    at = np.where(active[on] < 0, lo[on], hi[on])
-    return {
-        "stationarity": np.abs(A @ x - grad).max() / term,
-        "dual sign": max(0.0, (active[on] * nu).max(initial=0.0)) / term,
-        "complementarity": np.abs(t[on] - at).max(initial=0.0) / tscale,
-        "bounds": max(0.0, (lo - t).max(), (t - hi).max()) / tscale,
-        "equilibrium": np.abs(W @ t - rhs).max() / max(np.abs(rhs).max(), np.abs(W * t).max()),
-    }
-
-
 def assert_kkt(sol, p, W, rhs, lo, hi, c, weights, ref, tol=1e-9):
     grad = gradient(sol.objective, sol.chord_force[p], c, weights, ref)
-    errors = kkt_errors(sol.chord_force[p], sol.active[p], W, rhs, lo, hi, grad)
+    active = sol.active[p]
+    errors = kkt_errors(sol.chord_force[p], W, rhs, lo, hi, grad, active < 0, active > 0)
     bad = {k: v for k, v in errors.items() if not v <= tol}
     assert not bad, f"pose {p}: KKT violated {bad}"
+
+
+def test_the_kkt_check_tells_the_optimum():
+    """min t_0 + 2 t_1, t_0 + t_1 = 1, 0 <= t <= 1: the optimum (1, 0) passes; (0, 1) fails
+    whichever bounds it is said to sit on (its multipliers would have the wrong sign)."""
+    W, rhs, lo, hi, grad = np.array([[1.0, 1.0]]), np.array([1.0]), np.zeros(2), np.ones(2), np.array([1.0, 2.0])
+    ok = kkt_errors(np.array([1.0, 0.0]), W, rhs, lo, hi, grad, np.array([False, True]), np.array([True, False]))
+    assert max(ok.values()) < 1e-15
+    for upper in ([False, False], [False, True]):
+        bad = kkt_errors(np.array([0.0, 1.0]), W, rhs, lo, hi, grad, np.array([True, False]), np.array(upper))
+        assert bad["stationarity"] == pytest.approx(0.25)
+    off = kkt_errors(np.array([1.2, -0.1]), W, rhs, lo, hi, grad, np.array([False, True]), np.array([False, False]))
+    assert off["bounds"] == pytest.approx(0.2) and off["complementarity"] == pytest.approx(0.1)
+    assert off["equilibrium"] == pytest.approx(0.1 / 1.2)
 
 
 def highs(W, rhs, lo, hi, cost):

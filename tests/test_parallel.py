@@ -60,13 +60,6 @@ def test_chunk_size_gives_each_thread_several_chunks():
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 
 
-@pytest.fixture(scope="module")
-def suspended():
-    import wrenchset as ws
-
-    return ws.load_robot(ROOT / "configs" / "suspended_8x6.yaml")
-
-
 class _NoThreads:
     """Stands in for the thread pool: a batch that should run on the calling thread never makes one."""
 

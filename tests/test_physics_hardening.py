@@ -21,16 +21,6 @@ from conftest import CONFIGS
 CABLE_FIELDS = ("tau_x", "tau_z", "tension_a", "tension_b", "tension_max", "length")
 
 
-@pytest.fixture(scope="module")
-def suspended() -> ws.Robot:
-    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
-
-
-@pytest.fixture(scope="module")
-def planar() -> ws.Robot:
-    return ws.load_robot(CONFIGS / "planar_4x3.yaml")
-
-
 def point_robot_3() -> ws.Robot:
     """Three cables to one point: the pose under anchor 0 hangs on a vertical cable alone."""
     return ws.robot_from_mapping({

@@ -9,17 +9,12 @@ import numpy as np
 import pytest
 
 import wrenchset as ws
-from conftest import CONFIGS, ROOT
+from conftest import ROOT
 from reference import coincident_point_robot
 from wrenchset.distribution import DistributionStatus, TensionSolver, distribute, distribution_problem
 from wrenchset.exceptions import DistributionError, PoseError
 
 OPTIMAL, INFEASIBLE = DistributionStatus.OPTIMAL, DistributionStatus.INFEASIBLE
-
-
-@pytest.fixture(scope="module")
-def suspended() -> ws.Robot:
-    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
 
 
 PATH = np.column_stack([np.linspace(-8, 8, 9), np.linspace(-4, 4, 9), np.linspace(6, 16, 9)])
@@ -114,11 +109,6 @@ def _objective_value(objective: str, chord_force: np.ndarray, tau_x: np.ndarray,
     if objective == "min-sum":
         return float(tau_x.sum())
     return float((chord_force / t_max).max())
-
-
-@pytest.fixture(scope="module")
-def planar() -> ws.Robot:
-    return ws.load_robot(CONFIGS / "planar_4x3.yaml")
 
 
 @pytest.mark.filterwarnings("ignore:OSQP exited with status")

@@ -20,7 +20,7 @@ from ._jit import njit
 from .exceptions import PoseError, WrenchsetError
 from .pose_core import rotation_into
 
-__all__ = ["Poses", "as_poses", "read_poses_csv", "real_array", "rotation_matrices"]
+__all__ = ["Poses", "as_poses", "read_pose_rows", "read_poses_csv", "real_array", "rotation_matrices"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,7 +192,7 @@ def read_poses_csv(path: str | Path) -> Poses:
     path = Path(path)
     try:
         with path.open(newline="", encoding="utf-8-sig") as handle:
-            return _read_poses(csv.reader(handle), path)
+            return read_pose_rows(csv.reader(handle), path)
     except OSError as exc:
         raise PoseError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
@@ -201,7 +201,9 @@ def read_poses_csv(path: str | Path) -> Poses:
         raise PoseError(f"{path}: not a valid CSV file: {exc}") from None
 
 
-def _read_poses(reader, path: Path) -> Poses:
+def read_pose_rows(reader, path: Path) -> Poses:
+    """The poses of the rows of a CSV reader: a header naming x, y, z (and optionally roll, pitch,
+    yaw, in rad), then one pose per row; ``path`` names the file in the error messages."""
     header = [h.strip() for h in next(reader, [])]
     if not header:
         raise PoseError(f"{path}: the file is empty; it needs a header naming x, y, z "

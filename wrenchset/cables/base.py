@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from .._json import finite_or_none
 from ..status import PoseStatus
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -144,8 +145,8 @@ class StaticsResult:
         """One JSON-ready mapping per pose (SI units; NaN and inf become None)."""
         c = self.cables
         # Nested lists per field, built once: no numpy scalar handled per value.
-        fields = {k: _plain(getattr(c, k)) for k in RECORD_FIELDS}
-        residual = _plain(self.residual)
+        fields = {k: finite_or_none(np.asarray(getattr(c, k), dtype=float)) for k in RECORD_FIELDS}
+        residual = finite_or_none(np.asarray(self.residual, dtype=float))
         positions, rpys = self.poses.position.tolist(), self.poses.rpy.tolist()
         records = []
         for p, label in enumerate(self.status_labels()):
@@ -205,12 +206,6 @@ def finish_statics(model: str, poses: "Poses", external_wrench: np.ndarray, stat
             getattr(cables, key)[failed] = np.nan
         residual[failed & (status != StaticsStatus.NOT_CONVERGED)] = np.nan
     return StaticsResult(model, poses, external_wrench, status, cables, residual, iterations, reason)
-
-
-def _plain(a: np.ndarray) -> list:
-    """``a.tolist()`` with None where a value is NaN or infinite."""
-    a = np.asarray(a, dtype=float)
-    return np.where(np.isfinite(a), a, None).tolist()
 
 
 class CableModel(ABC):

@@ -152,9 +152,6 @@ def equilibrium_columns(robot: "Robot", geom: ChordGeometry):
     return np.swapaxes(w1, -1, -2), np.swapaxes(w3, -1, -2)
 
 
-_equilibrium_columns = equilibrium_columns  # the former private name, still imported elsewhere
-
-
 def _square_newton(geom: ChordGeometry, W1, W3, fe, tau, vz, l0, w, kappa):
     """Newton's method on the 3m x 3m system, scaled, with projection and backtracking.
 

@@ -31,7 +31,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..robot import Robot
 
 __all__ = ["ParabolicCable", "parabolic_cable", "parabolic_state", "parabolic_profile", "length_ratio",
-           "length_ratio_from", "same_sign_terms", "asinhc", "asinhc_series"]
+           "length_ratio_from", "same_sign_terms", "asinhc", "asinhc_series", "state_from", "store_state"]
 
 
 #: Below this |x|, asinh(x) / x is taken from its Taylor series to x^18 (the first term left
@@ -140,7 +140,7 @@ def parabolic_cable(t, c, s, L, w):
 
 
 @njit(inline="always")
-def _store_state(out, p, i, t, c, s, L, w, validity_weight) -> None:
+def store_state(out, p, i, t, c, s, L, w, validity_weight) -> None:
     """Write the nine state fields of cable i at pose p into out (9, P, m)."""
     tx, tz, ln, ta, tb = parabolic_cable(t, c, s, L, w)
     out[0, p, i] = tx
@@ -159,7 +159,7 @@ def _store_state(out, p, i, t, c, s, L, w, validity_weight) -> None:
 def _state_kernel(first, last, t, c, s, L, w, validity_weight, out) -> None:
     for p in range(first, last):
         for i in range(t.shape[1]):
-            _store_state(out, p, i, t[p, i], c[p, i], s[p, i], L[p, i], w[i], validity_weight[i])
+            store_state(out, p, i, t[p, i], c[p, i], s[p, i], L[p, i], w[i], validity_weight[i])
 
 
 @njit(nogil=True)
@@ -172,10 +172,11 @@ def _square_state_kernel(first, last, position, rpy, anchors, attachments, w, va
         status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
                                                    singular_tol, R, arm, chord, W, A, rhs, t, L, c, s, lane)
         for i in range(m):
-            _store_state(out, p, i, t[i], c[i], s[i], L[i], w[i], validity_weight[i])
+            store_state(out, p, i, t[i], c[i], s[i], L[i], w[i], validity_weight[i])
 
 
-def _state_from(out: np.ndarray) -> CableState:
+def state_from(out: np.ndarray) -> CableState:
+    """The :class:`CableState` viewing the nine fields (9, P, m) that :func:`store_state` writes."""
     return CableState(tau_x=out[0], tau_z=out[1], length=out[2], tension_a=out[3], tension_b=out[4],
                       tension_max=out[5], validity_ratio=out[6], sag=out[7], chord_force=out[8])
 
@@ -203,7 +204,7 @@ def parabolic_state(t: np.ndarray, length: np.ndarray, cos_beta: np.ndarray, sin
     out = np.empty((9,) + t.shape)
     run_batch(_state_kernel, len(t), t, np.ascontiguousarray(cos_beta), np.ascontiguousarray(sin_beta),
               np.ascontiguousarray(length), w, vw, out)
-    return _state_from(out)
+    return state_from(out)
 
 
 def parabolic_profile(geometry: ChordGeometry, t: np.ndarray, weight_per_length: np.ndarray,
@@ -243,5 +244,5 @@ class ParabolicCable(CableModel):
                   robot.anchors, robot.attachments, np.ascontiguousarray(self.weight_per_length(robot), dtype=float),
                   robot.weight_per_length, np.ascontiguousarray(external_wrench, dtype=float),
                   np.array(robot.wrench_rows, dtype=np.int64), tol.singular, out, status, residual)
-        return finish_statics(self.name, poses, external_wrench, status, _state_from(out), residual,
+        return finish_statics(self.name, poses, external_wrench, status, state_from(out), residual,
                               np.zeros(len(poses), dtype=int), tol.residual_accept, keep_slack=True)

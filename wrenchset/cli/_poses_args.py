@@ -78,7 +78,7 @@ def pose_chunks_from_args(args: argparse.Namespace, size: int = CHUNK_POSES) -> 
 
 
 class _Rows:
-    """What :func:`wrenchset.poses._read_poses` reads as a whole file: the header, then
+    """What :func:`wrenchset.poses.read_pose_rows` reads as a whole file: the header, then
     the next ``limit`` non-blank rows of the real reader (``line_num`` is the real one,
     so that a message names the line of the file)."""
 
@@ -109,7 +109,7 @@ class _Rows:
 
 
 def _csv_chunks(path: Path, size: int) -> Iterator[Poses]:
-    from ..poses import _read_poses
+    from ..poses import read_pose_rows
 
     def failed(exc: Exception) -> PoseError:
         # the messages of read_poses_csv
@@ -127,7 +127,7 @@ def _csv_chunks(path: Path, size: int) -> Iterator[Poses]:
         reader = csv.reader(handle)
         try:
             header = next(reader, [])
-            chunk = _read_poses(_Rows(reader, header, None, size), path)
+            chunk = read_pose_rows(_Rows(reader, header, None, size), path)
         except (OSError, UnicodeDecodeError, csv.Error) as exc:
             raise failed(exc) from None
         while True:
@@ -136,6 +136,6 @@ def _csv_chunks(path: Path, size: int) -> Iterator[Poses]:
                 first = next((row for row in reader if any(c.strip() for c in row)), None)
                 if first is None:
                     return
-                chunk = _read_poses(_Rows(reader, header, first, size), path)
+                chunk = read_pose_rows(_Rows(reader, header, first, size), path)
             except (OSError, UnicodeDecodeError, csv.Error) as exc:
                 raise failed(exc) from None

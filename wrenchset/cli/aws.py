@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._files import output_file
+from .._json import finite_or_none
 from ..exceptions import EmptySetError, FlatSetError, ModelError
 from ._output import stdout_errors
 from .statics import payload_kg
@@ -130,10 +131,6 @@ def _export(path: str, aws: AvailableWrenchSet, required, mesh: trimesh.Trimesh 
                            "characteristic_length_m": aws.characteristic_length})
 
 
-def _number(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
-
-
 def aws_json(aws: AvailableWrenchSet, required, mesh: trimesh.Trimesh | None, note: str = "",
              export: str | None = None) -> dict[str, Any]:
     """The JSON document of ``wrenchset aws``.
@@ -164,7 +161,7 @@ def aws_json(aws: AvailableWrenchSet, required, mesh: trimesh.Trimesh | None, no
         margin, worst = worst_required_wrench(aws, required)
         doc.update(facets=[{"normal": n.tolist(), "offset": float(d)} for n, d in zip(aws.normals, aws.offsets)],
                    vertex_count=int(len(aws.vertices)), feasible=bool(aws.feasible(required)),
-                   capacity_margin=_number(margin), worst_wrench=worst.tolist())
+                   capacity_margin=finite_or_none(float(margin)), worst_wrench=worst.tolist())
         if aws.flat:
             E, e = aws.equalities
             doc["equalities"] = [{"normal": n.tolist(), "value": float(v)} for n, v in zip(E, e)]

@@ -19,11 +19,12 @@ from typing import Any
 
 import numpy as np
 
+from .._json import finite_or_none
 from ..cables import get_model
-from ..cables.catenary import _equilibrium_columns, catenary_given_tau_x
+from ..cables.catenary import catenary_given_tau_x, equilibrium_columns
 from ..exceptions import DistributionError
 from ..tolerances import tol
-from .solution import DistributionResult, _json
+from .solution import DistributionResult
 
 __all__ = ["ModelCheck", "CHECK_MODELS", "check_distribution"]
 
@@ -71,11 +72,10 @@ class ModelCheck:
 
     def record(self, p: int) -> dict[str, Any]:
         """JSON-ready figures of pose ``p``."""
-        return {"model": self.model, "tau_z": _json(self.tau_z[p]), "tension_max": _json(self.tension_max[p]),
-                "unstrained_length": _json(self.unstrained_length[p]),
-                "residual_wrench": _json(self.residual_wrench[p]), "residual": _json(self.residual[p]),
-                "tension_error": _json(self.tension_error[p]),
-                "max_tension_error": _json(self.max_tension_error[p]), "converged": bool(self.converged[p])}
+        figures = {key: getattr(self, key)[p] for key in ("tau_z", "tension_max", "unstrained_length",
+                                                          "residual_wrench", "residual", "tension_error",
+                                                          "max_tension_error")}
+        return {"model": self.model, **finite_or_none(figures), "converged": bool(self.converged[p])}
 
 
 def check_distribution(problem, result: DistributionResult, model: str = "elastic-catenary") -> ModelCheck:
@@ -105,7 +105,7 @@ def check_distribution(problem, result: DistributionResult, model: str = "elasti
     tau_x = np.where(ok[:, None], result.tau_x, np.nan)
     start_l0 = result.unstrained_length if model == "elastic-catenary" else result.length
     tau_z, l0, misfit = catenary_given_tau_x(geometry, tau_x, w, compliance, result.tau_z, start_l0)
-    W1, W3 = _equilibrium_columns(robot, geometry)
+    W1, W3 = equilibrium_columns(robot, geometry)
     pushed = np.einsum("pnm,pm->pn", W1, tau_x) + np.einsum("pnm,pm->pn", W3, tau_z)
     residual_wrench = pushed - problem.wrench
     scale = np.maximum(np.abs(problem.wrench).max(axis=1), np.abs(pushed).max(axis=1))

@@ -50,7 +50,7 @@ from .._jit import bound_call, njit
 
 from ..bounds import BoundCode, cable_bounds_into, model_limits
 from ..cables.base import CableState
-from ..cables.parabolic import _state_from, _store_state
+from ..cables.parabolic import state_from, store_state
 from ..exceptions import DistributionError
 from ..parallel import chunk_size, run_chunks
 from ..poses import Poses, as_poses, real_array
@@ -209,7 +209,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, limits, ro
     written to ``length``,
     ``cos_beta`` and ``sin_beta`` when these have P rows, and the cable
     states at the optimum to ``state`` (9, P, m; the fields of
-    :func:`wrenchset.cables.parabolic._store_state`) and the unstrained
+    :func:`wrenchset.cables.parabolic.store_state`) and the unstrained
     lengths for the axial stiffnesses ``ea`` (m,) [N] to ``slack`` (P, m)
     when these have P columns / rows (NaN where EA is not finite).
 
@@ -410,7 +410,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, limits, ro
                 active_out[p, active[k] >> 1] = -1 if (active[k] & 1) == 0 else 1
             if state.shape[1] > 0:
                 for i in range(m):
-                    _store_state(state, p, i, t[i], c[i], bounds_l[3, i, lane], bounds_l[4, i, lane], w[i], w[i])
+                    store_state(state, p, i, t[i], c[i], bounds_l[3, i, lane], bounds_l[4, i, lane], w[i], w[i])
                     slack[p, i] = (unstrained_one(state[2, p, i], state[0, p, i], state[1, p, i], w[i], ea[i])
                                    if ea[i] < np.inf else np.nan)
                     for f in range(6):  # tau_x, tau_z, length, T_A, T_B, T_max
@@ -920,7 +920,7 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     return NativeSolution(objective, out.chord_force, out.tau_x, out.status, out.code, out.cable, out.active,
                           out.iterations, out.residual, *((out.length, out.cos_beta, out.sin_beta) if geometry else
                                                          (None, None, None)),
-                          _state_from(state) if states else None, slack if states else None)
+                          state_from(state) if states else None, slack if states else None)
 
 
 def _invalid(out: NativeSolution, state: np.ndarray, slack: np.ndarray, finite_pose: np.ndarray,

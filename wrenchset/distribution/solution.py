@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from .._jit import njit
+from .._json import finite_or_none
 
 from ..cables.parabolic import parabolic_state
 from ..parallel import run_batch
@@ -251,9 +252,9 @@ class DistributionResult:
             if self.status[p] != DistributionStatus.OPTIMAL:
                 rec["reason"] = str(self.reason[p])
             for key in ("tau_x", "tau_z", "tension_max", "length", "unstrained_length"):
-                rec[key] = _json(getattr(self, key)[p])
+                rec[key] = finite_or_none(getattr(self, key)[p])
             rec["active"] = self.active[p].tolist()
-            rec["residual"] = _json(self.residual[p])
+            rec["residual"] = finite_or_none(self.residual[p])
             rec["solve_time"] = float(self.solve_time[p])
             if self.check is not None:
                 rec["check"] = self.check.record(p)
@@ -304,13 +305,6 @@ def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult
     fields = {k: getattr(result, k) for k in result.__dataclass_fields__}
     fields.update(status=status, reason=reason)
     return type(result)(**fields)
-
-
-def _json(value):
-    a = np.asarray(value, dtype=float)
-    if a.ndim == 0:
-        return float(a) if np.isfinite(a) else None
-    return [float(x) if np.isfinite(x) else None for x in a]
 
 
 def _active_bounds(t: np.ndarray, bounds) -> np.ndarray:

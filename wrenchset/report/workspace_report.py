@@ -36,6 +36,7 @@ import numpy as np
 import trimesh
 
 from .._jit import compile_seconds
+from .._json import finite_or_none
 from .._optional import require
 from ..poses import as_poses
 from ..sweep import SweepResult
@@ -264,25 +265,12 @@ def write_workspace_report(result: SweepResult, out: str | Path, *, heights=None
     md = summary_markdown(summary)
     paths = {"summary_md": out / "summary.md", "summary_json": out / "summary.json", "html": out / "report.html"}
     write_text(paths["summary_md"], md)
-    write_text(paths["summary_json"], json.dumps(_finite_or_none(summary), indent=1, allow_nan=False))
+    write_text(paths["summary_json"], json.dumps(finite_or_none(summary), indent=1, allow_nan=False))
     listing = [p.relative_to(out).as_posix() for p in tables + maps + meshes]
     write_text(paths["html"], page_html(title=f"wrenchset workspace report: {result.plan.robot.name}",
                                         summary_md=md, body=body, files=listing, notes=notes, plotlyjs=js))
     return ReportFiles(paths["html"], paths["summary_json"], paths["summary_md"], tables, maps, meshes, notes,
                        dict(run))
-
-
-def _finite_or_none(value):
-    """JSON has no NaN or infinity: they become null."""
-    if isinstance(value, dict):
-        return {k: _finite_or_none(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite_or_none(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
 
 
 # --------------------------------------------------------------------------- interactive views
