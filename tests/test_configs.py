@@ -4,16 +4,15 @@ platforms over their workspaces."""
 from __future__ import annotations
 
 import itertools
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.optimize import linprog
 
 import wrenchset as ws
+from conftest import CONFIGS
 from wrenchset.cli import main
 
-CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 FILES = sorted(CONFIGS.glob("*.yaml"))
 REDUNDANT = ["suspended_8x6", "stadium_cam_4x3", "planar_4x3"]
 

@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 import wrenchset
+from conftest import ROOT
 from wrenchset import _jit
 
-ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = Path(wrenchset.__file__).resolve().parent
 
 

@@ -7,13 +7,13 @@ import gzip
 import io
 import json
 import re
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 import trimesh
 
+from conftest import ROOT
 from wrenchset.cli import main
 from wrenchset.exceptions import SweepError
 from wrenchset.cli.progress import ProgressReporter
@@ -23,7 +23,6 @@ from wrenchset.report.workspace_report import feasible_boundary_mesh, lattice_se
 from wrenchset.sweep import SweepSettings, plan_sweep, run_sweep
 from wrenchset.workspace import region_lattice
 
-ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "robocrane_6x6.yaml"
 SETTINGS = SweepSettings(resolution=7, orientations="0,0,0;0,0,15", chunk_size=200, elastic_samples=10)
 

@@ -11,9 +11,9 @@ import pytest
 import yaml
 
 import wrenchset as ws
+from conftest import ROOT
 from wrenchset.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
 ROBOCRANE = ROOT / "configs" / "robocrane_6x6.yaml"
 
 

@@ -17,12 +17,12 @@ import yaml
 from timeouts import time_limit
 
 import wrenchset as ws
+from conftest import ROOT
 from wrenchset import robot_file
 from wrenchset.cli import main
 from wrenchset.exceptions import short_repr, shorten
 from wrenchset.robot import BoxRegion, CylinderRegion
 
-ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 ROBOCRANE = ROOT / "configs" / "robocrane_6x6.yaml"
 #: Longest line of an error message, whatever the value in the file.

@@ -9,19 +9,18 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import wrenchset as ws
+from conftest import ROOT
 from wrenchset.exceptions import PoseError, SweepError
 from wrenchset.sweep.store import BadChunk
 from wrenchset.sweep import ChunkStore, SweepSettings, evaluate_poses, plan_sweep, run_sweep, sample_mask
 from wrenchset.sweep import evaluate as evaluate_module
 from wrenchset.workspace import lattice_poses, parse_orientations, region_grid, region_lattice
 
-ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "robocrane_6x6.yaml"
 SMALL = SweepSettings(resolution=7, orientations="0,0,0;0,0,10", chunk_size=97, elastic_samples=12)
 

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import ROOT
 from wrenchset import __version__
 from wrenchset._jit import source_digest
 from wrenchset.exceptions import SweepError
@@ -35,7 +36,6 @@ from wrenchset.sweep.evaluate import check_columns, column_kinds
 from wrenchset.sweep.settings import code_version, evaluation_sources, fingerprint
 from wrenchset.workspace import lattice_poses
 
-ROOT = Path(__file__).resolve().parents[1]
 PLANAR = ROOT / "configs" / "planar_4x3.yaml"
 #: 81 poses in 5 chunks of 20 (the last of one pose)
 SETTINGS = SweepSettings(resolution=9, chunk_size=20, elastic_samples=4)
