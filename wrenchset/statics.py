@@ -304,11 +304,22 @@ def solve_statics(robot: Robot, position, rpy=None, *, model: str = "parabolic",
         (:func:`require_in_plane`, the check every entry point shares).  A
         pose with a non-finite value does not raise: it gets status
         ``invalid``.
+
+    The poses are solved :data:`~wrenchset.batch.BATCH_CHUNK` at a time
+    (:func:`~wrenchset.batch.chunked`), each as in one call on the whole
+    batch, so that the working memory beyond the result stays bounded.
     """
+    from .batch import chunked
     from .cables import get_model
 
     cable_model = get_model(model)
     poses = as_poses(position, rpy)
     require_in_plane(robot, poses)
     fe = external_wrench(robot, poses, payload, wrench)
-    return cable_model.square_statics(robot, poses, fe)
+
+    def solve_rows(start: int, stop: int):
+        if (start, stop) == (0, len(poses)):
+            return cable_model.square_statics(robot, poses, fe)
+        return cable_model.square_statics(robot, poses[start:stop], fe[start:stop])
+
+    return chunked(len(poses), solve_rows, shared={"poses": poses, "external_wrench": fe})

@@ -180,7 +180,9 @@ def distribution_problem(robot: Robot, position, rpy=None, *, payload=None, wren
         fe = _matrix(external, "external", (P, n), broadcast=True)
     else:
         fe = external_wrench(robot, poses, payload, wrench)
-    wt, ref, k = objective_terms(robot, objective, weights, reference, validity, P)
+    wt, ref, k = objective_terms(robot, objective, weights, reference, validity, 1 if reference is None else P)
+    if reference is None:  # the default, NaN at every pose: one row for the whole batch
+        ref = np.broadcast_to(ref, (P, m))
     A, beq = _constraints(A_eq, b_eq, "A_eq", "b_eq", P, m)
     Gm, hv = _constraints(G, h, "G", "h", P, m)
     return DistributionProblem(robot, poses, fe, objective, wt, ref, k, A, beq, Gm, hv)

@@ -1,0 +1,89 @@
+"""Batch calls a chunk of poses at a time, so that their working memory stays bounded.
+
+A batch entry point (:func:`wrenchset.distribute`, :func:`wrenchset.solve_statics`,
+:func:`wrenchset.aws.capacity_margin`) solves its poses :data:`BATCH_CHUNK` at a time with
+:func:`chunked`: the first chunk's result gives the layout of the whole one, whose arrays of
+P poses are allocated once and filled chunk by chunk.  The peak memory of a call is then its
+result, its inputs and the temporaries of one chunk, whatever the number of poses; every pose
+is computed as in one call on the whole batch, so the results are the same to the bit.
+"""
+
+from __future__ import annotations
+
+import contextvars
+import dataclasses
+from typing import Any, Callable
+
+import numpy as np
+
+__all__ = ["BATCH_CHUNK", "batch_size", "chunked"]
+
+#: Poses a batch entry point solves at a time (the temporaries of one chunk are a few tens of MB).
+BATCH_CHUNK = 65536
+
+_WHOLE = contextvars.ContextVar("wrenchset_whole_batch", default=None)
+
+
+def batch_size(poses: int) -> int:
+    """The number of poses of the whole batch call when a chunk of ``poses`` of it runs, else ``poses``
+    (for the choices that depend on the size of the batch, not of the chunk)."""
+    whole = _WHOLE.get()
+    return poses if whole is None else whole
+
+
+def chunked(P: int, solve: Callable[[int, int], Any], *, shared: dict[str, Any] | None = None) -> Any:
+    """``solve(start, stop)`` on the poses ``start:stop`` of a batch of ``P``, :data:`BATCH_CHUNK` at
+    a time, gathered into one result.
+
+    ``solve`` returns a dataclass whose arrays with the poses first are per pose; its other
+    values (text, numbers, arrays of another length) are the same for every chunk and are taken
+    from the first one.  Nested dataclasses are gathered the same way, except the fields named in
+    ``shared``, whose values (the whole batch's, e.g. its poses) are set as given.  With at most
+    one chunk it is ``solve(0, P)`` itself.
+    """
+    size = max(int(BATCH_CHUNK), 1)
+    if P <= size:
+        return solve(0, P)
+    token = _WHOLE.set(P)
+    try:
+        whole = None
+        for start in range(0, P, size):
+            stop = min(start + size, P)
+            part = solve(start, stop)
+            if whole is None:
+                whole = _allocate(part, stop - start, P, shared or {})
+            _fill(whole, part, stop - start, slice(start, stop), P, shared or {})
+    finally:
+        _WHOLE.reset(token)
+    return whole
+
+
+def _per_pose(value: Any, n: int) -> bool:
+    return isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == n
+
+
+def _allocate(part: Any, n: int, P: int, shared: dict[str, Any]) -> Any:
+    """An object laid out as ``part`` (a chunk of ``n`` poses) with arrays of ``P`` poses."""
+    if _per_pose(part, n):
+        return np.empty((P,) + part.shape[1:], dtype=part.dtype)
+    if not dataclasses.is_dataclass(part) or isinstance(part, type):
+        return part
+    fields = {}
+    for f in dataclasses.fields(part):
+        value = getattr(part, f.name)
+        fields[f.name] = shared[f.name] if f.name in shared else _allocate(value, n, P, {})
+    return type(part)(**fields)
+
+
+def _fill(whole: Any, part: Any, n: int, rows: slice, P: int, shared: dict[str, Any]) -> None:
+    """Copy the per-pose arrays of ``part`` (``n`` poses) into ``rows`` of ``whole``."""
+    if not dataclasses.is_dataclass(part) or isinstance(part, type):
+        return
+    for f in dataclasses.fields(part):
+        if f.name in shared:
+            continue
+        value, into = getattr(part, f.name), getattr(whole, f.name)
+        if _per_pose(value, n) and _per_pose(into, P):
+            into[rows] = value
+        else:
+            _fill(into, value, n, rows, P, {})
