@@ -19,7 +19,7 @@ import numpy as np
 __all__ = ["BATCH_CHUNK", "batch_size", "chunked"]
 
 #: Poses a batch entry point solves at a time (the temporaries of one chunk are a few tens of MB).
-BATCH_CHUNK = 65536
+BATCH_CHUNK = 32768
 
 _WHOLE = contextvars.ContextVar("wrenchset_whole_batch", default=None)
 

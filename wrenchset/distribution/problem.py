@@ -82,9 +82,11 @@ class DistributionProblem:
     def __len__(self) -> int:
         return len(self.poses)
 
-    def take(self, index: slice) -> "DistributionProblem":
-        """The same problem at some of the poses."""
-        return DistributionProblem(self.robot, self.poses[index], self.wrench[index], self.objective, self.weights,
+    def take(self, index: slice | np.ndarray) -> "DistributionProblem":
+        """The same problem at some of the poses (``index`` a slice or indices)."""
+        poses = (Poses(self.poses.position[index], self.poses.rpy[index]) if isinstance(index, slice) else
+                 self.poses[index])  # a slice: views of the rows
+        return DistributionProblem(self.robot, poses, self.wrench[index], self.objective, self.weights,
                                    self.reference[index], self.validity, self.A_eq, self.b_eq[index], self.G,
                                    self.h[index])
 
