@@ -4,10 +4,11 @@ Each call runs in its own process (``--calls`` picks them), first on 10 poses so
 compiled kernels are loaded, then on the whole batch; the figure is the growth of the
 process's peak resident memory during the batch call, from ``getrusage``.
 
-    .venv/bin/python benchmarks/bench_memory.py [--poses 1000000] [--calls distribute statics margin]
+    .venv/bin/python benchmarks/bench_memory.py [--poses 1000000] [--calls distribute statics margin catenary]
 
 ``distribute`` and ``margin`` use the 8-cable ``configs/suspended_8x6.yaml``, ``statics`` the
-parabolic statics of ``configs/robocrane_6x6.yaml``; poses are uniform in a box inside the
+parabolic statics of ``configs/robocrane_6x6.yaml`` and ``catenary`` (not run by default: it is
+the slowest) its elastic-catenary statics; poses are uniform in a box inside the
 workspace, zero orientation.
 """
 
@@ -22,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-CALLS = ("distribute", "statics", "margin")
+CALLS = ("distribute", "statics", "margin", "catenary")
+DEFAULT_CALLS = ("distribute", "statics", "margin")
 
 
 def _result_bytes(obj, seen: set[int]) -> int:
@@ -39,13 +41,15 @@ def measure(call: str, poses: int) -> str:
     import wrenchset as ws
     from wrenchset.aws import capacity_margin
 
-    config = "robocrane_6x6.yaml" if call == "statics" else "suspended_8x6.yaml"
+    square = call in ("statics", "catenary")
+    config = "robocrane_6x6.yaml" if square else "suspended_8x6.yaml"
     robot = ws.load_robot(ROOT / "configs" / config)
-    lo, hi = ([-2, -2, 0.5], [2, 2, 4.5]) if call == "statics" else ([-10, -8, 4], [10, 8, 18])
+    lo, hi = ([-2, -2, 0.5], [2, 2, 4.5]) if square else ([-10, -8, 4], [10, 8, 18])
     position = np.random.default_rng(0).uniform(lo, hi, (poses, 3))
     run = {"distribute": lambda p: ws.distribute(robot, p, payload=100),
            "statics": lambda p: ws.solve_statics(robot, p, model="parabolic", payload=100),
-           "margin": lambda p: capacity_margin(robot, p)}[call]
+           "margin": lambda p: capacity_margin(robot, p),
+           "catenary": lambda p: ws.solve_statics(robot, p, model="elastic-catenary", payload=100)}[call]
     run(position[:10])
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # [kB]
     result = run(position)
@@ -58,7 +62,7 @@ def measure(call: str, poses: int) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--poses", type=int, default=1_000_000)
-    parser.add_argument("--calls", nargs="+", choices=CALLS, default=list(CALLS))
+    parser.add_argument("--calls", nargs="+", choices=CALLS, default=list(DEFAULT_CALLS))
     parser.add_argument("--one", choices=CALLS, help=argparse.SUPPRESS)  # the child process
     args = parser.parse_args()
     if args.one:

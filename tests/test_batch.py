@@ -132,3 +132,19 @@ def test_chunked_gathers_per_pose_arrays_and_keeps_the_rest(monkeypatch):
     assert out.values.dtype == np.int16 and out.label == "x0"
     np.testing.assert_array_equal(out.shared, [0.0, 1.0, 2.0])
     assert batch.batch_size(7) == 7  # outside a chunked call: the call's own size
+
+
+def test_chunked_keeps_one_array_where_a_chunk_holds_one_twice(monkeypatch):
+    @dataclasses.dataclass
+    class Part:
+        a: np.ndarray
+        b: np.ndarray
+
+    def solve(start, stop):
+        values = np.arange(start, stop, dtype=float)
+        return Part(values, values)
+
+    monkeypatch.setattr(batch, "BATCH_CHUNK", 3)
+    out = batch.chunked(8, solve)
+    assert out.a is out.b
+    np.testing.assert_array_equal(out.a, np.arange(8.0))

@@ -51,7 +51,7 @@ def chunked(P: int, solve: Callable[[int, int], Any], *, shared: dict[str, Any] 
             stop = min(start + size, P)
             part = solve(start, stop)
             if whole is None:
-                whole = _allocate(part, stop - start, P, shared or {})
+                whole = _allocate(part, stop - start, P, shared or {})  # the layout of the first chunk
             _fill(whole, part, stop - start, slice(start, stop), P, shared or {})
     finally:
         _WHOLE.reset(token)
@@ -62,16 +62,20 @@ def _per_pose(value: Any, n: int) -> bool:
     return isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == n
 
 
-def _allocate(part: Any, n: int, P: int, shared: dict[str, Any]) -> Any:
-    """An object laid out as ``part`` (a chunk of ``n`` poses) with arrays of ``P`` poses."""
+def _allocate(part: Any, n: int, P: int, shared: dict[str, Any], made: dict[int, np.ndarray] | None = None) -> Any:
+    """An object laid out as ``part`` (a chunk of ``n`` poses) with arrays of ``P`` poses; an array
+    that ``part`` holds in several places is one array of the whole result too (``made``)."""
+    made = {} if made is None else made
     if _per_pose(part, n):
-        return np.empty((P,) + part.shape[1:], dtype=part.dtype)
+        if id(part) not in made:
+            made[id(part)] = np.empty((P,) + part.shape[1:], dtype=part.dtype)
+        return made[id(part)]
     if not dataclasses.is_dataclass(part) or isinstance(part, type):
         return part
     fields = {}
     for f in dataclasses.fields(part):
         value = getattr(part, f.name)
-        fields[f.name] = shared[f.name] if f.name in shared else _allocate(value, n, P, {})
+        fields[f.name] = shared[f.name] if f.name in shared else _allocate(value, n, P, {}, made)
     return type(part)(**fields)
 
 
