@@ -1,37 +1,29 @@
 """Batch calls a chunk of poses at a time, so that their working memory stays bounded.
 
-A batch entry point (:func:`wrenchset.distribute`, :func:`wrenchset.solve_statics`,
-:func:`wrenchset.aws.capacity_margin`) solves its poses :data:`BATCH_CHUNK` at a time with
-:func:`chunked`: the first chunk's result gives the layout of the whole one, whose arrays of
-P poses are allocated once and filled chunk by chunk.  The peak memory of a call is then its
-result, its inputs and the temporaries of one chunk, whatever the number of poses; every pose
-is computed as in one call on the whole batch, so the results are the same to the bit.
+:func:`wrenchset.solve_statics` with a catenary model (whose Newton solve needs work arrays
+several times its result) solves its poses :data:`BATCH_CHUNK` at a time with :func:`chunked`:
+the first chunk's result gives the layout of the whole one, whose arrays of P poses are
+allocated once and filled chunk by chunk.  The peak memory of a call is then its result, its
+inputs and the temporaries of one chunk, whatever the number of poses; every pose is computed
+as in one call on the whole batch, so the results are the same to the bit.  The calls whose
+kernels write only their result (the linear models' statics, :func:`wrenchset.distribute`,
+:func:`wrenchset.aws.capacity_margin`) run whole: a chunk would only add its copy.
 """
 
 from __future__ import annotations
 
-import contextvars
 import dataclasses
 from typing import Any, Callable
 
 import numpy as np
 
-__all__ = ["BATCH_CHUNK", "batch_size", "chunked"]
+__all__ = ["BATCH_CHUNK", "chunked"]
 
 #: Poses a batch entry point solves at a time (the temporaries of one chunk are a few tens of MB).
 BATCH_CHUNK = 32768
 
-_WHOLE = contextvars.ContextVar("wrenchset_whole_batch", default=None)
-
-
-def batch_size(poses: int) -> int:
-    """The number of poses of the whole batch call when a chunk of ``poses`` of it runs, else ``poses``
-    (for the choices that depend on the size of the batch, not of the chunk)."""
-    whole = _WHOLE.get()
-    return poses if whole is None else whole
-
-
-def chunked(P: int, solve: Callable[[int, int], Any], *, shared: dict[str, Any] | None = None) -> Any:
+def chunked(P: int, solve: Callable[[int, int], Any], *, shared: dict[str, Any] | None = None,
+            size: int | None = None) -> Any:
     """``solve(start, stop)`` on the poses ``start:stop`` of a batch of ``P``, :data:`BATCH_CHUNK` at
     a time, gathered into one result.
 
@@ -39,22 +31,19 @@ def chunked(P: int, solve: Callable[[int, int], Any], *, shared: dict[str, Any] 
     values (text, numbers, arrays of another length) are the same for every chunk and are taken
     from the first one.  Nested dataclasses are gathered the same way, except the fields named in
     ``shared``, whose values (the whole batch's, e.g. its poses) are set as given.  With at most
-    one chunk it is ``solve(0, P)`` itself.
+    one chunk it is ``solve(0, P)`` itself.  ``size``: poses per chunk (default
+    :data:`BATCH_CHUNK`).
     """
-    size = max(int(BATCH_CHUNK), 1)
+    size = max(int(BATCH_CHUNK if size is None else size), 1)
     if P <= size:
         return solve(0, P)
-    token = _WHOLE.set(P)
-    try:
-        whole = None
-        for start in range(0, P, size):
-            stop = min(start + size, P)
-            part = solve(start, stop)
-            if whole is None:
-                whole = _allocate(part, stop - start, P, shared or {})  # the layout of the first chunk
-            _fill(whole, part, stop - start, slice(start, stop), P, shared or {})
-    finally:
-        _WHOLE.reset(token)
+    whole = None
+    for start in range(0, P, size):
+        stop = min(start + size, P)
+        part = solve(start, stop)
+        if whole is None:
+            whole = _allocate(part, stop - start, P, shared or {})  # the layout of the first chunk
+        _fill(whole, part, stop - start, slice(start, stop), P, shared or {})
     return whole
 
 

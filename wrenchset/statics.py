@@ -322,4 +322,5 @@ def solve_statics(robot: Robot, position, rpy=None, *, model: str = "parabolic",
             return cable_model.square_statics(robot, poses, fe)
         return cable_model.square_statics(robot, poses[start:stop], fe[start:stop])
 
-    return chunked(len(poses), solve_rows, shared={"poses": poses, "external_wrench": fe})
+    chunk = cable_model.batch_chunk or max(len(poses), 1)
+    return chunked(len(poses), solve_rows, shared={"poses": poses, "external_wrench": fe}, size=chunk)

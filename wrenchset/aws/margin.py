@@ -16,8 +16,7 @@ distance from the farthest required wrench to the AWS.
 The batch is one compiled kernel (:func:`wrenchset.aws.kernels.margin_kernel`):
 per pose it builds the geometry, the unit-chord wrench matrix, f_cab and the
 chord-force bounds, then enumerates the facets from the wrench matrix itself;
-nothing of size (P, m, ...) is stored, and the poses go through it
-:data:`~wrenchset.batch.BATCH_CHUNK` at a time.
+nothing of size (P, m, ...) is stored.
 """
 
 from __future__ import annotations
@@ -27,7 +26,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..batch import chunked
 from ..parallel import run_batch
 from ..poses import Poses, as_poses
 from ..bounds import model_limits
@@ -106,10 +104,7 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     -------
     MarginResult
         A pose with a non-finite value gets status ``invalid`` and a NaN
-        margin; the others are not affected.  The poses are solved
-        :data:`~wrenchset.batch.BATCH_CHUNK` at a time
-        (:func:`~wrenchset.batch.chunked`), each as in one call on the whole
-        batch.
+        margin; the others are not affected.
 
     Raises
     ------
@@ -125,22 +120,16 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     kk = model_limits(robot, float(k) if validity else 0.0)
     rows = np.array(robot.wrench_rows, dtype=np.int64)
     sets = index_sets(m, n)
-    P = len(poses)
-
-    def solve_rows(start: int, stop: int) -> MarginResult:
-        sub = poses if (start, stop) == (0, P) else poses[start:stop]
-        margin, status, size = _run(robot, sub, R, ell, kk, rows, sets)
-        feasible = margin >= -tol.membership * size
-        bad = ~sub.finite
-        status[bad], margin[bad], feasible[bad] = MarginStatus.INVALID, np.nan, False
-        for p in np.flatnonzero(status == FLAT):
-            aws = available_wrench_set(robot, sub.position[p], sub.rpy[p], validity=validity, k=k,
-                                       characteristic_length=ell)
-            margin[p] = aws.margin(R)
-            feasible[p] = aws.feasible(R)
-        return MarginResult(margin, feasible, status, ell)
-
-    return chunked(P, solve_rows)
+    margin, status, size = _run(robot, poses, R, ell, kk, rows, sets)
+    feasible = margin >= -tol.membership * size
+    bad = ~poses.finite
+    status[bad], margin[bad], feasible[bad] = MarginStatus.INVALID, np.nan, False
+    for p in np.flatnonzero(status == FLAT):
+        aws = available_wrench_set(robot, poses.position[p], poses.rpy[p], validity=validity, k=k,
+                                   characteristic_length=ell)
+        margin[p] = aws.margin(R)
+        feasible[p] = aws.feasible(R)
+    return MarginResult(margin, feasible, status, ell)
 
 
 def _run(robot: Robot, poses: Poses, R, ell: float, kk: tuple[float, float], rows: np.ndarray, sets) -> tuple[np.ndarray, ...]:

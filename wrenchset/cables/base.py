@@ -218,6 +218,9 @@ class CableModel(ABC):
 
     #: the name used on the command line and in results.
     name: ClassVar[str]
+    #: poses :func:`wrenchset.solve_statics` gives the model at a time, or None for all at once (a
+    #: model whose kernel writes only its result; a chunk would only add the copy into the whole)
+    batch_chunk: ClassVar[int | None] = None
 
     @abstractmethod
     def square_statics(self, robot: "Robot", poses: "Poses", external_wrench: np.ndarray) -> StaticsResult:

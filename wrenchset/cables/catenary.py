@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._jit import njit
+from ..batch import BATCH_CHUNK
 
 from ..geometry import ChordGeometry, chord_geometry
 from ..tolerances import tol
@@ -233,6 +234,8 @@ class CatenaryCable(CableModel):
     """The inextensible catenary (Eqs 1-4): heavy, sagging, rigid cables."""
 
     name = "catenary"
+    #: the Newton solve's work arrays are several times the result: a chunk at a time
+    batch_chunk = BATCH_CHUNK
 
     def compliance(self, robot: "Robot") -> np.ndarray:
         """[1/N] 1 / EA of each cable (zero: inextensible)."""

@@ -77,10 +77,6 @@ def solve_problem(problem: DistributionProblem, solver: str = "native", check: s
     kernel tells it, the other backends call
     :func:`~wrenchset.distribution.solution.mark_sag_limit`).
 
-    The poses are solved :data:`~wrenchset.batch.BATCH_CHUNK` at a time
-    (:func:`~wrenchset.batch.chunked`), each pose as in one call on the whole
-    batch, so that the working memory beyond the result stays bounded.
-
     Raises
     ------
     DistributionError
@@ -88,24 +84,16 @@ def solve_problem(problem: DistributionProblem, solver: str = "native", check: s
         objective or the constraints.  Bad poses never raise: they get their
         status and reason.
     """
-    from ..batch import chunked
-
     solve, option = get_backend(solver)
     if problem.robot.m == problem.robot.n and not problem.has_constraints:
-        one, label = (lambda sub: _square(sub, solver)), f"{solver} (square)"
+        result = solve_valid(problem, lambda sub: _square(sub, solver), f"{solver} (square)")
     else:
-        one, label = (lambda sub: solve(sub, option)), solver
+        result = solve_valid(problem, lambda sub: solve(sub, option), solver)
+    if check is not None:
+        from .check import check_distribution
 
-    def solve_rows(start: int, stop: int) -> DistributionResult:
-        sub = problem if (start, stop) == (0, len(problem)) else problem.take(slice(start, stop))
-        result = solve_valid(sub, one, label)
-        if check is not None:
-            from .check import check_distribution
-
-            result = result.with_check(check_distribution(sub, result, check))
-        return result
-
-    return chunked(len(problem), solve_rows)
+        result = result.with_check(check_distribution(problem, result, check))
+    return result
 
 
 def distribute(robot, position, rpy=None, *, payload=None, wrench=None, external=None, objective: str = "min-norm",

@@ -8,8 +8,7 @@ the same pass; this module only wraps its arrays into a
 ``solver="native:specialize"`` always runs the kernel compiled for the
 robot's number of cables (``specialize=True`` of
 :func:`~wrenchset.distribution.native.solve_native`; by default only batches
-of at least ``SPECIALIZE_BATCH`` poses do, counted over the whole batch call
-when :func:`wrenchset.distribute` solves it in chunks), ``"native:generic"`` never does:
+of at least ``SPECIALIZE_BATCH`` poses do), ``"native:generic"`` never does:
 the same results either way, only the speed and the compilations differ.
 """
 
@@ -20,8 +19,7 @@ import time
 import numpy as np
 
 from ...exceptions import DistributionError
-from ...batch import batch_size
-from ..native import NATIVE_OBJECTIVES, SPECIALIZE_BATCH, NativeStatus, solve_native
+from ..native import NATIVE_OBJECTIVES, NativeStatus, solve_native
 from ..solution import OUTSIDE_AWS, DistributionResult, DistributionStatus
 from . import register_backend
 
@@ -61,7 +59,7 @@ def solve(problem, option: str | None) -> DistributionResult:
     start = time.perf_counter()
     sol = solve_native(problem.robot, problem.poses, problem.wrench, objective=problem.objective,
                        weights=problem.weights, reference=problem.reference if problem.reference_given else None,
-                       validity=problem.validity, states=True, specialize=_specialize(option, len(problem)))
+                       validity=problem.validity, states=True, specialize=_OPTIONS[option])
     elapsed = time.perf_counter() - start
     reason = sol.reasons()
     reason[sol.status == NativeStatus.INFEASIBLE] = OUTSIDE_AWS
@@ -70,14 +68,6 @@ def solve(problem, option: str | None) -> DistributionResult:
                                           solver=f"native:{option}" if option else "native",
                                           active=sol.active,
                                           residual=sol.residual, iterations=sol.iterations)
-
-
-def _specialize(option: str | None, poses: int) -> bool:
-    """``specialize=`` of :func:`~wrenchset.distribution.native.solve_native` for ``poses`` of a batch:
-    by default chosen by the size of the whole batch call (:func:`wrenchset.batch.batch_size`), so
-    that its chunks run the same kernel as the whole batch would."""
-    chosen = _OPTIONS[option]
-    return batch_size(poses) >= SPECIALIZE_BATCH if chosen is None else chosen
 
 
 register_backend("native", solve)
