@@ -50,6 +50,24 @@ def test_cache_folder_is_keyed_on_every_kernel_module(package_copy):
     assert _cache_dir_of(package_copy, env) == before
 
 
+def test_cache_folder_is_keyed_on_the_status_codes(package_copy):
+    """The kernels read wrenchset.status's codes as constants: a changed code is a new folder,
+    although status.py declares no kernel."""
+    assert "status.py" in _jit.FROZEN_CONSTANTS
+    assert PACKAGE / "status.py" not in _jit.kernel_sources()
+    env = {"NUMBA_CACHE_DIR": str(package_copy / "cache")}
+    before = _cache_dir_of(package_copy, env)
+    codes = package_copy / "wrenchset" / "status.py"
+    original = codes.read_text()
+    assert "\nSLACK = 7\n" in original
+    codes.write_text(original.replace("\nSLACK = 7\n", "\nSLACK = 11\n"))
+    try:
+        assert _cache_dir_of(package_copy, env) != before
+    finally:
+        codes.write_text(original)
+    assert _cache_dir_of(package_copy, env) == before
+
+
 def test_cache_folder_defaults_to_the_user_cache(package_copy, tmp_path):
     env = {"NUMBA_CACHE_DIR": "", "XDG_CACHE_HOME": str(tmp_path)}
     folder = Path(_cache_dir_of(package_copy, env))

@@ -3,7 +3,8 @@
 Every kernel is compiled with :func:`njit`, which is ``numba.njit`` with
 ``cache=True`` and ``error_model="numpy"``, and one difference: the compiled
 code goes into a cache folder of wrenchset's own whose name holds a hash of
-the sources of every kernel module and the numba version,
+the sources of every kernel module (and of :mod:`wrenchset.status`, whose codes
+the kernels read as constants) and the numba version,
 
     <base>/numba-<numba version>-<12 hex digits>/
 
@@ -50,6 +51,9 @@ _PACKAGE = Path(__file__).resolve().parent
 #: a module is a kernel module when it imports numba, or imports from this module at its top (a
 #: module that only reads the cache's name there counts too: a recompilation, never a stale kernel)
 _KERNEL_MARK = re.compile(rb"^(\s*import numba|from \.+_jit import )", re.MULTILINE)
+#: modules without kernels whose integers the kernels read as constants (numba freezes a global
+#: when it compiles): part of the cache's key, so that a changed code is never a stale kernel
+FROZEN_CONSTANTS = ("status.py",)
 
 
 def kernel_sources() -> list[Path]:
@@ -77,7 +81,8 @@ def cache_dir() -> Path:
         numba_version = "unknown"
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "wrenchset")
-    name = f"numba-{numba_version}-{source_digest(kernel_sources())[:12]}"
+    sources = kernel_sources() + [_PACKAGE / name for name in FROZEN_CONSTANTS]
+    name = f"numba-{numba_version}-{source_digest(sources)[:12]}"
     folder = Path(base) / name
     try:
         folder.mkdir(parents=True, exist_ok=True)

@@ -35,8 +35,6 @@ tension limits ``tension.min <= T(s) <= tension.max`` anywhere along the cable
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import IntEnum
-
 import numpy as np
 
 from ._jit import njit
@@ -47,6 +45,7 @@ from .pose_core import chord_frame, pose_chords
 from .parallel import run_batch
 from .poses import Poses
 from .robot import DEFAULT_MAX_SAG_RATIO, Robot
+from .status import BOUND_CROSSING, BOUND_SAG, BOUND_VALIDITY, BOUND_WEIGHT, BOUND_ZERO_CHORD, OK, StatusCode
 
 __all__ = ["DEFAULT_MAX_SAG_RATIO", "Bounds", "BoundCode", "cable_bound", "chord_force_bounds", "model_limits",
            "sag_factor", "tension_bounds"]
@@ -66,22 +65,25 @@ _NEWTON_STEP_RTOL = 1e-15
 _KAPPA_FACTOR = 64.0
 _QUADRATIC_ERROR = 1e-16
 _QUADRATIC_STEP_MAX = 1e-6
+# the code of a cable that :func:`cable_bounds_into`'s first pass leaves to its second
+_UNDONE = -1
 
 
-class BoundCode(IntEnum):
-    """Why the feasible chord force of one cable is empty (0: it is not)."""
+class BoundCode(StatusCode):
+    """Why the feasible chord force of one cable is empty (0: it is not); the codes are
+    :mod:`wrenchset.status`'s ``BOUND_*``."""
 
-    OK = 0
+    OK = OK
     #: tension.max cannot even carry the cable's own weight at this pose.
-    WEIGHT = 1
+    WEIGHT = BOUND_WEIGHT
     #: the force the minimal tension needs exceeds the one the maximal tension allows.
-    CROSSING = 2
+    CROSSING = BOUND_CROSSING
     #: the validity criterion of Eq 13 asks for more than tension.max allows.
-    VALIDITY = 3
+    VALIDITY = BOUND_VALIDITY
     #: the attachment point lies on the anchor (zero chord).
-    ZERO_CHORD = 4
+    ZERO_CHORD = BOUND_ZERO_CHORD
     #: the sag limit of the model (``cable.max_sag_ratio``) needs more force than tension.max allows.
-    SAG = 5
+    SAG = BOUND_SAG
 
     @property
     def message(self) -> str:
@@ -366,17 +368,17 @@ def cable_bound(L, c, s, w, tension_min, tension_max, k, q):
     Scalars in and out: a compiled caller pays no reference counting for it.
     """
     if L == 0.0 or not np.isfinite(L):
-        return np.nan, np.nan, 4
+        return np.nan, np.nan, BOUND_ZERO_CHORD
     lo, hi = chord_force_bounds(L, c, s, w, tension_min, tension_max, k, q)
     if not np.isfinite(hi):
-        return lo, hi, 1
+        return lo, hi, BOUND_WEIGHT
     if lo > hi:
         if k > 0.0 and chord_force_bounds(L, c, s, w, tension_min, tension_max, 0.0, q)[0] <= hi:
-            return lo, hi, 3
+            return lo, hi, BOUND_VALIDITY
         if q > 0.0 and chord_force_bounds(L, c, s, w, tension_min, tension_max, 0.0, 0.0)[0] <= hi:
-            return lo, hi, 5
-        return lo, hi, 2
-    return lo, hi, 0
+            return lo, hi, BOUND_SAG
+        return lo, hi, BOUND_CROSSING
+    return lo, hi, OK
 
 
 @njit(inline="always")
@@ -431,9 +433,9 @@ def cable_bounds_into(L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code):
     # a known small count is unrolled rather than vectorised
     for i in range(tmax.shape[0]):
         t_lo[i], t_hi[i], done = _hanging_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k, q)
-        code[i] = 0 if done else -1
+        code[i] = OK if done else _UNDONE
     for i in range(tmax.shape[0]):
-        if code[i] < 0:
+        if code[i] == _UNDONE:
             t_lo[i], t_hi[i], code[i] = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k, q)
 
 
@@ -490,7 +492,7 @@ class Bounds:
     @property
     def empty(self) -> np.ndarray:
         """(P, m) bool: the cable has no feasible force at that pose."""
-        return self.code != 0
+        return self.code != OK
 
     @property
     def feasible(self) -> np.ndarray:

@@ -29,6 +29,7 @@ from .linalg import lu_solve_inplace
 from .parallel import run_batch
 from .poses import Poses, as_poses, real_array
 from .robot import Robot
+from .status import OK, SINGULAR, SLACK
 from .tolerances import tol
 
 __all__ = [
@@ -185,8 +186,8 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     ``R`` (3, 3), ``arm``, ``chord`` (m, 3), ``W``, ``A`` (n, m), ``rhs`` (n,)
     and ``lane`` are scratch, all from one :func:`pose_scratch` call: ``lane``
     holds views of that call's W and rhs, from which the residual is taken.
-    Status 0 ok, 1 slack (some t < 0, or t = 0 for a heavy cable), 2 singular
-    (t is NaN); the residual is
+    The status is a :class:`~wrenchset.cables.StaticsStatus` code: ``OK``, ``SLACK`` (some t < 0,
+    or t = 0 for a heavy cable) or ``SINGULAR`` (t is NaN); the residual is
     |W t + f_cab - f_e|_inf over the largest term of the balance.
     """
     n, m = W.shape
@@ -204,12 +205,12 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     if not ratio >= singular_tol:
         for i in range(m):
             t[i] = np.nan
-        return 2, np.nan
-    status = 0
+        return SINGULAR, np.nan
+    status = OK
     for i in range(m):
         # a heavy cable at zero force would sag without end: slack as much as a pushing one
         if t[i] < 0.0 or (t[i] == 0.0 and w[i] > 0.0):
-            status = 1
+            status = SLACK
     W1, rhs1, t1, fe1, res = lane
     for i in range(m):
         t1[i, 0] = t[i]

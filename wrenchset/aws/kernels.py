@@ -29,9 +29,9 @@ from .._jit import njit
 
 from ..bounds import cable_bounds_into
 from ..pose_core import columns_into, pose_chords
-
-#: status codes of :func:`margin_kernel`, see :class:`wrenchset.aws.MarginStatus`.
-OK, EMPTY, FLAT = 0, 1, 2
+# the status codes of :func:`margin_kernel` (:class:`wrenchset.aws.MarginStatus`); OK is also the
+# :class:`~wrenchset.bounds.BoundCode` of a cable with feasible forces
+from ..status import EMPTY, FLAT, OK
 
 
 @njit
@@ -232,7 +232,7 @@ def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, limits, rows
         fcab[r] = -fcab[r]  # columns_into subtracts f_cab from a right-hand side
     cable_bounds_into(L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code)
     for i in range(code.shape[0]):
-        if code[i] != 0:
+        if code[i] != OK:
             return False
     return True
 
@@ -503,7 +503,7 @@ def margin_kernel(first, last, position, rpy, anchors, attachments, w, tmin, tma
             cable_bounds_into(L, c, s, w_, tmin_, tmax_, limits, t_lo, t_hi, code)
             empty = False
             for i in range(m):
-                empty |= code[i] != 0
+                empty |= code[i] != OK
             if empty:
                 status[p] = EMPTY
                 margin[p] = -np.inf

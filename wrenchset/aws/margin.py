@@ -31,6 +31,7 @@ from ..poses import Poses, as_poses
 from ..bounds import model_limits
 from ..robot import Robot
 from ..statics import require_in_plane
+from .. import status as codes
 from ..status import PoseStatus
 from ..tolerances import tol
 from .available import available_wrench_set, characteristic_length_for, wrench_scale
@@ -50,7 +51,7 @@ class MarginStatus(PoseStatus):
     #: the AWS is flat (rank-deficient W_u): margin <= 0 from the exact polytope.
     FLAT = FLAT
     #: the pose has a non-finite value: no margin (NaN), not feasible.
-    INVALID = 3
+    INVALID = codes.INVALID
 
 
 @dataclass(frozen=True, eq=False)

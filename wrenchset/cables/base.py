@@ -8,7 +8,8 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from ..status import PoseStatus
+from .. import status as codes
+from ..status import PoseStatus, labels_of
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..poses import Poses
@@ -20,16 +21,16 @@ __all__ = ["CableState", "CableModel", "StaticsResult", "StaticsStatus", "finish
 class StaticsStatus(PoseStatus):
     """Outcome of the statics of one pose."""
 
-    OK = 0
+    OK = codes.OK
     #: some tau_x < 0: a cable would have to push.
-    SLACK = 1
+    SLACK = codes.SLACK
     #: the wrench matrix is singular at this pose.
-    SINGULAR = 2
+    SINGULAR = codes.SINGULAR
     #: the catenary Newton iteration did not reach its tolerance.
-    NOT_CONVERGED = 3
+    NOT_CONVERGED = codes.NOT_CONVERGED
     #: the pose or its external wrench has a non-finite value, or the solution is not finite or
     #: does not satisfy the equations to the accepted tolerance (see the reason).
-    INVALID = 4
+    INVALID = codes.INVALID
 
 #: the reasons of the statuses, as :attr:`StaticsResult.reason` gives them.
 NON_FINITE_POSE = "the pose has a non-finite value"
@@ -137,8 +138,7 @@ class StaticsResult:
 
     def status_labels(self) -> list[str]:
         """The status of each pose as text (``ok``, ``slack``, ...)."""
-        names = [s.label for s in StaticsStatus]
-        return [names[s] for s in self.status.tolist()]
+        return labels_of(StaticsStatus, self.status).tolist()
 
     def to_records(self) -> list[dict[str, Any]]:
         """One JSON-ready mapping per pose (SI units; NaN and inf become None)."""

@@ -142,6 +142,7 @@ def solve_valid(problem: DistributionProblem, solve, solver: str) -> Distributio
 
 def _square(problem: DistributionProblem, solver: str) -> DistributionResult:
     """m = n: the unique solution of Eq 26, then the bound check."""
+    from ..cables import StaticsStatus
     from ..statics import linear_square_solve
     from .solution import OUTSIDE_AWS, DistributionResult, DistributionStatus, mark_sag_limit
 
@@ -160,7 +161,7 @@ def _square(problem: DistributionProblem, solver: str) -> DistributionResult:
     empty = ~bounds.feasible
     status[empty] = DistributionStatus.INFEASIBLE
     reason[empty] = bounds.reasons[empty]
-    singular = code == 2
+    singular = code == StaticsStatus.SINGULAR
     status[singular] = DistributionStatus.SINGULAR
     reason[singular] = "the wrench matrix is singular at this pose"
     return mark_sag_limit(problem, DistributionResult.from_chord_forces(problem, t, status, reason, elapsed,

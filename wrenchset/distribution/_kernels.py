@@ -38,12 +38,8 @@ import numpy as np
 
 from .._jit import njit
 
-#: Outcome codes of the solvers (the ``status`` of :mod:`wrenchset.distribution.native`).
-OPTIMAL = 0
-INFEASIBLE_BOUNDS = 1
-INFEASIBLE = 2
-SINGULAR = 3
-SOLVER_ERROR = 4
+# the outcome codes of the solvers (the ``status`` of :mod:`wrenchset.distribution.native`)
+from ..status import INFEASIBLE, INFEASIBLE_BOUNDS, INVALID, OPTIMAL, SAG_LIMIT, SINGULAR, SOLVER_ERROR  # noqa: F401
 
 # Relative size under which a vector is numerically zero against its scale.
 _TINY = 1e-13

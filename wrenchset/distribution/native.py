@@ -42,8 +42,6 @@ Entry points
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import IntEnum
-
 import numpy as np
 
 from .._jit import bound_call, njit
@@ -55,6 +53,7 @@ from ..exceptions import DistributionError
 from ..parallel import chunk_size, run_chunks
 from ..poses import Poses, as_poses, real_array
 from ..robot import Robot
+from ..status import PoseStatus
 from ..pose_core import balance_residual, columns_into, pose_chords
 from ..statics import external_wrench
 from ..tolerances import tol
@@ -79,7 +78,7 @@ SPECIALIZE_BATCH = 500_000
 LANES = 64
 
 
-class NativeStatus(IntEnum):
+class NativeStatus(PoseStatus):
     """Outcome of the native solver at one pose."""
 
     OPTIMAL = K.OPTIMAL
@@ -94,10 +93,10 @@ class NativeStatus(IntEnum):
     #: not finite or does not balance the platform to ``tol.residual_accept`` (code 3).
     SOLVER_ERROR = K.SOLVER_ERROR
     #: the pose (code 1) or its external wrench (code 2) has a non-finite value.
-    INVALID = K.SOLVER_ERROR + 1
+    INVALID = K.INVALID
     #: a distribution, with a cable (``cable``) at its lower bound where that bound is the sag
     #: limit of the model (:mod:`wrenchset.bounds`): the forces are written, as at an optimum.
-    SAG_LIMIT = K.SOLVER_ERROR + 2
+    SAG_LIMIT = K.SAG_LIMIT
 
     @property
     def label(self) -> str:
@@ -113,7 +112,6 @@ _UNBOUNDED = 2
 _UNSOUND = 3
 _BAD_POSE = 1
 _BAD_WRENCH = 2
-_SAG_LIMIT = K.SOLVER_ERROR + 2
 
 
 # --------------------------------------------------------------------------- kernel
@@ -395,7 +393,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, limits, ro
                 if ((active[k] & 1) == 0 and at_limit < 0 and sag_q > 0.0 and w[j] > 0.0
                         and lo[j] <= sag_q * w[j] * bounds_l[4, j, lane]):
                     at_limit = j
-            status[p] = K.OPTIMAL if at_limit < 0 else _SAG_LIMIT
+            status[p] = K.OPTIMAL if at_limit < 0 else K.SAG_LIMIT
             code[p] = 0
             cable[p] = at_limit
             iterations[p] = iters
@@ -421,7 +419,7 @@ def _solve_block(first, last, position, rpy, fe, weight, com, cables, limits, ro
         _residual(W_l, t_l, rhs_l, fe_l, lane_res, lanes)
         for lane in range(count):
             p = group + lane
-            if status[p] == K.OPTIMAL or status[p] == _SAG_LIMIT:
+            if status[p] == K.OPTIMAL or status[p] == K.SAG_LIMIT:
                 if lane_res[0, lane] <= accept:
                     residual[p] = lane_res[0, lane]
                 else:  # a solution that does not balance the platform is none

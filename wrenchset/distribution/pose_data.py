@@ -28,15 +28,16 @@ from ..bounds import cable_bounds_into
 from ..exceptions import DistributionError, PoseError
 from ..pose_core import columns_into, pose_chords
 from ..robot import Robot
+from ..status import INFEASIBLE, OK, OPTIMAL, SINGULAR
 from ..tolerances import tol
 from .native import _WEIGHT, _take, model_arrays, pack_model
 from .objectives import OBJECTIVES, PoseProgram
 
 __all__ = ["PoseData", "pose_program_into", "pose_solution_into"]
 
-#: return codes of :func:`pose_program_into` (0, 1, 2 are DistributionStatus codes)
-READY, EMPTY_BOUNDS, SINGULAR, BAD_INPUT = 0, 1, 2, -1
-
+#: what the build of a pose returns: the DistributionStatus it has if it goes no further (an empty
+#: bound, a singular W_u), OPTIMAL when it is ready for the solver, or -1 (a bad argument)
+READY, EMPTY_BOUNDS, BAD_INPUT = OPTIMAL, INFEASIBLE, -1
 
 
 @njit
@@ -183,7 +184,7 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
     columns_into(arm2, chord2, w, rows, W, rhs, L, c, s)
     cable_bounds_into(L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code)
     for i in range(m):
-        if code[i] != 0:
+        if code[i] != OK:
             return EMPTY_BOUNDS
     if not _hadamard_ratio(W, gram.reshape((n, n))) >= singular_tol:
         return SINGULAR

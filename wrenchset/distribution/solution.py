@@ -12,6 +12,7 @@ from .._jit import njit
 from ..cables.parabolic import parabolic_state
 from ..parallel import run_batch
 from ..statics import equilibrium_residual
+from .. import status as codes
 from ..status import PoseStatus
 from ..tolerances import tol
 
@@ -22,20 +23,20 @@ __all__ = ["DistributionResult", "DistributionStatus", "mark_sag_limit", "sag_li
 class DistributionStatus(PoseStatus):
     """Outcome of the distribution at one pose."""
 
-    OPTIMAL = 0
+    OPTIMAL = codes.OPTIMAL
     #: no cable forces within the bounds (and the user's constraints) balance the wrench.
-    INFEASIBLE = 1
+    INFEASIBLE = codes.INFEASIBLE
     #: the wrench matrix is rank-deficient, or the objective does not determine the forces.
-    SINGULAR = 2
+    SINGULAR = codes.SINGULAR
     #: the solver failed (iteration cap, numerical trouble, a solution that is not finite or does
     #: not balance the platform to ``tol.residual_accept``); see the reason.
-    SOLVER_ERROR = 3
+    SOLVER_ERROR = codes.SOLVER_ERROR
     #: the pose or its external wrench has a non-finite value: nothing was solved.
-    INVALID = 4
+    INVALID = codes.INVALID
     #: a distribution was found, but some cable is at the sag limit of the model
     #: (``cable.max_sag_ratio``, :mod:`wrenchset.bounds`) as its lower bound: the forces depend on
     #: where the model is cut off, not on the robot.  The forces are reported; the reason names the cable.
-    SAG_LIMIT = 5
+    SAG_LIMIT = codes.SAG_LIMIT
 
 
 

@@ -317,8 +317,8 @@ def _distinct(a: np.ndarray) -> float | list[float] | None:
 
 
 def _status_counts(result: StaticsResult) -> dict[str, int]:
-    counts = np.bincount(result.status.astype(int), minlength=len(StaticsStatus))
-    return {StaticsStatus(k).label: int(n) for k, n in enumerate(counts) if n}
+    counts = np.bincount(result.status.astype(int), minlength=max(StaticsStatus) + 1)
+    return {s.label: int(counts[s]) for s in StaticsStatus if counts[s]}
 
 
 def _ident(model: str) -> str:

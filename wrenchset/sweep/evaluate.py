@@ -34,6 +34,7 @@ from ..poses import Poses
 from ..robot import Robot
 from ..aws import capacity_margin
 from ..distribution import DistributionStatus, distribute
+from ..status import labels_of
 
 __all__ = ["check_columns", "column_kinds", "evaluate_poses", "sample_mask", "per_cable_columns"]
 
@@ -239,14 +240,13 @@ def _distribution(robot: Robot, poses: Poses, payload: float) -> _Distribution:
                          np.asarray(res.length, dtype=float), np.asarray(res.validity_ratio, dtype=float))
 
 
-_LABELS = np.array([s.label for s in sorted(DistributionStatus)])
 #: every status a pose can get
-_STATUSES = np.union1d(_LABELS, [ERROR_STATUS])
+_STATUSES = np.union1d([s.label for s in DistributionStatus], [ERROR_STATUS])
 
 
 def _status_labels(status) -> np.ndarray:
     """:class:`DistributionStatus` codes as their text labels."""
-    return _LABELS[np.asarray(status, dtype=np.int64)]
+    return labels_of(DistributionStatus, status)
 
 
 def _elastic_errors(robot: Robot, geometry: ChordGeometry, heavy: _Distribution, rows: np.ndarray):
