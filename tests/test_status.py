@@ -117,13 +117,17 @@ def test_the_pose_solver_and_the_tension_solver_give_the_same_numbers(suspended)
     for name, (pose, wrench) in cases.items():
         native = pose_solver.solve(pose, wrench)
         planned = tension_solver.solve(pose, wrench=wrench)
-        assert str(NativeStatus(native)) == str(DistributionStatus(planned)), name
-        if native != NativeStatus.INFEASIBLE_BOUNDS:
-            assert native == planned, name
-        got[name] = (int(native), int(planned))
-    assert got["optimal"] == (codes.OPTIMAL, codes.OPTIMAL)
-    assert got["outside the AWS"] == (codes.INFEASIBLE, codes.INFEASIBLE)
-    assert got["far outside"][1] == codes.INFEASIBLE
+        assert native == planned and str(NativeStatus(native)) == str(DistributionStatus(planned)), name
+        got[name] = int(native)
+    assert got == {"optimal": codes.OPTIMAL, "outside the AWS": codes.INFEASIBLE, "far outside": codes.INFEASIBLE}
+    # a cable whose tension.max cannot carry its weight: the kernel says why, with the same label
+    weak = suspended.with_changes(tension_min=np.r_[1.0, np.full(7, 100.0)],
+                                  tension_max=np.r_[20.0, np.full(7, 18000.0)])
+    pose = cases["optimal"][0]
+    native = PoseSolver(weak, payload=150.0).solve(pose)
+    planned = TensionSolver(weak, payload=150.0).solve(pose)
+    assert (native, planned) == (codes.INFEASIBLE_BOUNDS, codes.INFEASIBLE)
+    assert str(NativeStatus(native)) == str(DistributionStatus(planned)) == "infeasible"
 
 
 def test_the_square_statics_kernel_writes_the_statics_codes(robocrane):
