@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 import wrenchset as ws
-from conftest import CONFIGS
 from wrenchset import status as codes
 from wrenchset.aws import MarginStatus
 from wrenchset.bounds import BoundCode, cable_bound
@@ -19,11 +18,6 @@ from wrenchset.distribution.native import NativeStatus, PoseSolver
 from wrenchset.status import labels_of
 
 POSE_ENUMS = (DistributionStatus, NativeStatus, StaticsStatus, MarginStatus)
-
-
-@pytest.fixture(scope="module")
-def suspended() -> ws.Robot:
-    return ws.load_robot(CONFIGS / "suspended_8x6.yaml")
 
 
 @pytest.mark.parametrize("enum", POSE_ENUMS)
