@@ -82,9 +82,11 @@ class DistributionProblem:
     def __len__(self) -> int:
         return len(self.poses)
 
-    def take(self, index: slice) -> "DistributionProblem":
-        """The same problem at some of the poses."""
-        return DistributionProblem(self.robot, self.poses[index], self.wrench[index], self.objective, self.weights,
+    def take(self, index: slice | np.ndarray) -> "DistributionProblem":
+        """The same problem at some of the poses (``index`` a slice or indices)."""
+        poses = (Poses(self.poses.position[index], self.poses.rpy[index]) if isinstance(index, slice) else
+                 self.poses[index])  # a slice: views of the rows
+        return DistributionProblem(self.robot, poses, self.wrench[index], self.objective, self.weights,
                                    self.reference[index], self.validity, self.A_eq, self.b_eq[index], self.G,
                                    self.h[index])
 
@@ -180,7 +182,9 @@ def distribution_problem(robot: Robot, position, rpy=None, *, payload=None, wren
         fe = _matrix(external, "external", (P, n), broadcast=True)
     else:
         fe = external_wrench(robot, poses, payload, wrench)
-    wt, ref, k = objective_terms(robot, objective, weights, reference, validity, P)
+    wt, ref, k = objective_terms(robot, objective, weights, reference, validity, 1 if reference is None else P)
+    if reference is None:  # the default, NaN at every pose: one row for the whole batch
+        ref = np.broadcast_to(ref, (P, m))
     A, beq = _constraints(A_eq, b_eq, "A_eq", "b_eq", P, m)
     Gm, hv = _constraints(G, h, "G", "h", P, m)
     return DistributionProblem(robot, poses, fe, objective, wt, ref, k, A, beq, Gm, hv)
