@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 import wrenchset as ws
 from wrenchset.aws import MarginStatus, available_wrench_set, capacity_margin
 from wrenchset.bounds import sag_factor
-from wrenchset.cables.base import NON_FINITE_POSE, NON_FINITE_WRENCH
+from wrenchset.status import NON_FINITE_POSE, NON_FINITE_WRENCH
 from wrenchset.distribution import DistributionStatus, TensionSolver
 from wrenchset.exceptions import DistributionError
 from wrenchset.tolerances import tol

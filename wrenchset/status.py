@@ -20,8 +20,15 @@ from enum import IntEnum
 import numpy as np
 
 __all__ = ["BOUND_CROSSING", "BOUND_SAG", "BOUND_VALIDITY", "BOUND_WEIGHT", "BOUND_ZERO_CHORD", "EMPTY", "FLAT",
-           "INFEASIBLE", "INFEASIBLE_BOUNDS", "INVALID", "NOT_CONVERGED", "OK", "OPTIMAL", "POSE_CODES",
-           "PoseStatus", "SAG_LIMIT", "SINGULAR", "SLACK", "SOLVER_ERROR", "StatusCode", "labels_of"]
+           "INFEASIBLE", "INFEASIBLE_BOUNDS", "INVALID", "NON_FINITE_POSE", "NON_FINITE_WRENCH", "NOT_CONVERGED", "OK",
+           "OPTIMAL", "POSE_CODES", "PoseStatus", "SAG_LIMIT", "SINGULAR", "SLACK", "SOLVER_ERROR", "StatusCode",
+           "labels_of"]
+
+# --------------------------------------------------------------------------- reasons shared by every result
+#: the reason of a pose with a non-finite position or orientation (status INVALID).
+NON_FINITE_POSE = "the pose has a non-finite value"
+#: the reason of a pose whose external wrench is not finite (status INVALID).
+NON_FINITE_WRENCH = "the external wrench has a non-finite value (a payload or wrench too large for float64?)"
 
 # --------------------------------------------------------------------------- per-pose outcomes
 #: the pose was solved: a taut statics, an optimal distribution, a margin of a full-dimensional AWS.

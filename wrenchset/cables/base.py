@@ -10,7 +10,7 @@ import numpy as np
 
 from .. import status as codes
 from .._json import finite_or_none
-from ..status import PoseStatus, labels_of
+from ..status import NON_FINITE_POSE, NON_FINITE_WRENCH, PoseStatus, labels_of
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..poses import Poses
@@ -34,8 +34,6 @@ class StaticsStatus(PoseStatus):
     INVALID = codes.INVALID
 
 #: the reasons of the statuses, as :attr:`StaticsResult.reason` gives them.
-NON_FINITE_POSE = "the pose has a non-finite value"
-NON_FINITE_WRENCH = "the external wrench has a non-finite value (a payload or wrench too large for float64?)"
 SINGULAR_REASON = "the wrench matrix is singular at this pose"
 SLACK_REASON = "cable {}: it would have to push, or carry no force while it has weight (slack)"
 SLACK_AT_ZERO = "the catenary solution has a cable at zero horizontal force (slack)"

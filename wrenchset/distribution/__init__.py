@@ -120,7 +120,8 @@ def distribute(robot, position, rpy=None, *, payload=None, wrench=None, external
 def solve_valid(problem: DistributionProblem, solve, solver: str) -> DistributionResult:
     """``solve(sub)`` on the poses of ``problem`` whose pose and external wrench are finite; the
     other poses get status ``invalid`` and their reason."""
-    from .solution import NON_FINITE_POSE, NON_FINITE_WRENCH, DistributionResult, DistributionStatus
+    from ..status import NON_FINITE_POSE, NON_FINITE_WRENCH
+    from .solution import DistributionResult, DistributionStatus
 
     poses = problem.poses
     if np.isfinite(poses.position).all() and np.isfinite(poses.rpy).all() and np.isfinite(problem.wrench).all():

@@ -53,12 +53,12 @@ from ..exceptions import DistributionError
 from ..parallel import chunk_size, run_chunks
 from ..poses import Poses, as_poses, real_array
 from ..robot import Robot
-from ..status import PoseStatus
+from ..status import NON_FINITE_POSE, NON_FINITE_WRENCH, PoseStatus
 from ..pose_core import balance_residual, columns_into, pose_chords
 from ..statics import external_wrench
 from ..tolerances import tol
 from . import _kernels as K
-from .solution import AT_SAG_LIMIT, NON_FINITE_POSE, NON_FINITE_WRENCH, unstrained_one
+from .solution import AT_SAG_LIMIT, unstrained_one
 
 __all__ = ["NATIVE_OBJECTIVES", "SPECIALIZE_BATCH", "NativeStatus", "NativeSolution", "PoseSolver", "solve_native"]
 

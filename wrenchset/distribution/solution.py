@@ -14,7 +14,7 @@ from ..cables.parabolic import parabolic_state
 from ..parallel import run_batch
 from ..statics import equilibrium_residual
 from .. import status as codes
-from ..status import PoseStatus
+from ..status import NON_FINITE_POSE, NON_FINITE_WRENCH, PoseStatus
 from ..tolerances import tol
 
 __all__ = ["DistributionResult", "DistributionStatus", "mark_sag_limit", "sag_limited", "unstrained_length",
@@ -44,9 +44,6 @@ class DistributionStatus(PoseStatus):
 #: the reason of an infeasible pose whose bounds are not empty and that has no user constraints.
 OUTSIDE_AWS = "wrench outside the available set"
 OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraints balance the wrench"
-#: the reasons of an invalid pose.
-NON_FINITE_POSE = "the pose has a non-finite value"
-NON_FINITE_WRENCH = "the external wrench has a non-finite value (a payload or wrench too large for float64?)"
 #: the reason of a pose at the sag limit, formatted with the cable and the ratio.
 AT_SAG_LIMIT = ("cable {}: at the sag limit of the parabolic model (cable.max_sag_ratio) as its lower bound: the "
                 "forces depend on where the model is cut off; raise tension.min to keep the cables taut")
