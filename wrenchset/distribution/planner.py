@@ -235,14 +235,14 @@ class TensionSolver:
         """
         mp = self._payload if payload is None else payload
         if self._native is not None:
-            from . import solve_problem
+            from .solve import solve_problem
 
             problem = distribution_problem(self.robot, poses, rpy, payload=mp, wrench=wrenches, **self._options)
             return solve_problem(problem, self.solver)
         return self._solve_each(poses, rpy, wrenches, mp)
 
     def _solve_each(self, position, rpy, wrench, payload=None) -> DistributionResult:
-        from . import solve_valid
+        from .solve import solve_valid
         from .backends.per_pose import solve_each_pose
 
         problem = distribution_problem(self.robot, position, rpy, payload=self._payload if payload is None else payload,
