@@ -537,3 +537,11 @@ def test_points_near_the_largest_float_are_accepted_without_warnings(tmp_path, c
     assert err == "" and "anchor extent [13.964, inf, 0.0] m" in out
     box = BoxRegion([-1e308, 0, 0], [1e308, 1e308, 1])
     np.testing.assert_array_equal(box.centroid, [0.0, 5e307, 0.5])
+
+
+def test_a_fraction_too_large_for_float64_is_one_config_error():
+    from fractions import Fraction
+
+    robot = ws.load_robot(ROOT / "configs" / "robocrane_6x6.yaml")
+    with pytest.raises(ws.ConfigError, match=r"mass: expected a finite number, got a number of 401 digits"):
+        robot.with_changes(mass=Fraction(10**400))

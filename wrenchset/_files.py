@@ -160,11 +160,12 @@ def output_folder(folder: str | Path) -> Path:
         As :func:`check_folder`, or the folder cannot be made.
     """
     folder = Path(folder)
-    check_folder(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise _named(exc, Path(exc.filename) if exc.filename else folder) from None
+    if not folder.is_dir():  # an existing folder is probed once, below
+        check_folder(folder)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise _named(exc, Path(exc.filename) if exc.filename else folder) from None
     _probe(folder)
     return folder
 

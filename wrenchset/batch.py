@@ -22,6 +22,7 @@ __all__ = ["BATCH_CHUNK", "chunked"]
 #: Poses a batch entry point solves at a time (the temporaries of one chunk are a few tens of MB).
 BATCH_CHUNK = 32768
 
+
 def chunked(P: int, solve: Callable[[int, int], Any], *, shared: dict[str, Any] | None = None,
             size: int | None = None) -> Any:
     """``solve(start, stop)`` on the poses ``start:stop`` of a batch of ``P``, :data:`BATCH_CHUNK` at

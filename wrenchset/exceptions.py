@@ -10,6 +10,7 @@ from __future__ import annotations
 import reprlib
 
 __all__ = [
+    "one_line",
     "shorten",
     "short_repr",
     "WrenchsetError",
@@ -117,6 +118,12 @@ def shorten(text: str, limit: int = SHORT) -> str:
     if len(text) <= limit:
         return text
     return text[: max(limit - 3, 0)] + "..."
+
+
+def one_line(text: str, limit: int = SHORT) -> str:
+    """``text`` with its whitespace runs (line breaks included) made single spaces, then
+    :func:`shorten`: a message that stays on one line."""
+    return shorten(" ".join(str(text).split()), limit)
 
 
 class _ShortRepr(reprlib.Repr):

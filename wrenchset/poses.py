@@ -20,7 +20,7 @@ from ._jit import njit
 from .exceptions import PoseError, WrenchsetError
 from .pose_core import rotation_into
 
-__all__ = ["Poses", "as_poses", "read_pose_rows", "read_poses_csv", "real_array", "rotation_matrices"]
+__all__ = ["Poses", "as_poses", "csv_error", "read_pose_rows", "read_poses_csv", "real_array", "rotation_matrices"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -193,12 +193,17 @@ def read_poses_csv(path: str | Path) -> Poses:
     try:
         with path.open(newline="", encoding="utf-8-sig") as handle:
             return read_pose_rows(csv.reader(handle), path)
-    except OSError as exc:
-        raise PoseError(f"{path}: cannot read the file: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise PoseError(f"{path}: not a UTF-8 text file (byte {exc.start})") from None
-    except csv.Error as exc:
-        raise PoseError(f"{path}: not a valid CSV file: {exc}") from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise csv_error(path, exc) from None
+
+
+def csv_error(path: Path, exc: OSError | UnicodeDecodeError | csv.Error) -> PoseError:
+    """The :class:`PoseError` of a poses file that cannot be read, decoded or parsed."""
+    if isinstance(exc, OSError):
+        return PoseError(f"{path}: cannot read the file: {exc.strerror or exc}")
+    if isinstance(exc, UnicodeDecodeError):
+        return PoseError(f"{path}: not a UTF-8 text file (byte {exc.start})")
+    return PoseError(f"{path}: not a valid CSV file: {exc}")
 
 
 def read_pose_rows(reader, path: Path) -> Poses:

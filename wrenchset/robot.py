@@ -59,8 +59,10 @@ def _finite(v: Any) -> float:
     try:
         x = float(v)
     except OverflowError:
-        digits = len(str(v)) if v.bit_length() < 10_000 else int(v.bit_length() * math.log10(2)) + 1
-        raise ValueError(f"expected a finite number, got an integer of {digits} digits") from None
+        n = abs(int(v))  # an int, or a Fraction or Decimal too large for float64
+        digits = len(str(n)) if n.bit_length() < 10_000 else int(n.bit_length() * math.log10(2)) + 1
+        kind = "an integer" if isinstance(v, numbers.Integral) else "a number"
+        raise ValueError(f"expected a finite number, got {kind} of {digits} digits") from None
     if not math.isfinite(x):
         raise ValueError(f"expected a finite number, got {x}")
     return x

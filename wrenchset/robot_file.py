@@ -39,7 +39,7 @@ from yaml.events import (
 )
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from .exceptions import ConfigError, short_repr, shorten
+from .exceptions import ConfigError, one_line, short_repr, shorten
 
 __all__ = [
     "MAX_FILE_BYTES",
@@ -201,10 +201,6 @@ def key_path(loc: tuple[Any, ...]) -> str:
     return shorten(out, 120)
 
 
-def _one_line(text: str, limit: int) -> str:
-    return shorten(" ".join(str(text).split()), limit)
-
-
 def _where(node_or_mark: Any) -> str:
     mark = getattr(node_or_mark, "start_mark", node_or_mark)
     return f"line {mark.line + 1}, column {mark.column + 1}"
@@ -249,7 +245,7 @@ def parse_robot_yaml(text: str, source: str, loader: str | None = None) -> Any:
                 return parser.construct_document(root)
             except (ValueError, TypeError, KeyError, OverflowError) as exc:  # the checks above should leave none
                 raise ConfigError(source, [("", f"a value cannot be read as plain data: "
-                                                f"{_one_line(exc, 80)}")]) from None
+                                                f"{one_line(exc, 80)}")]) from None
         except (yaml.reader.ReaderError, UnicodeEncodeError) as exc:  # libyaml encodes the text to UTF-8 first
             if isinstance(exc, UnicodeEncodeError):
                 char, position = exc.object[exc.start], exc.start
@@ -262,7 +258,7 @@ def parse_robot_yaml(text: str, source: str, loader: str | None = None) -> Any:
             mark = getattr(exc, "problem_mark", None)
             where = f"{_where(mark)}: " if mark is not None else ""
             problem = getattr(exc, "problem", None) or str(exc)
-            raise ConfigError(source, [("", f"{where}not valid YAML: {_one_line(problem, 120)}")]) from None
+            raise ConfigError(source, [("", f"{where}not valid YAML: {one_line(problem, 120)}")]) from None
         except RecursionError:  # a limit above should make this unreachable: still one line, not a traceback
             raise ConfigError(source, [("", f"nested too deeply (more than {MAX_DEPTH} levels)")]) from None
     finally:

@@ -18,7 +18,7 @@ import logging
 import os
 import sys
 
-from ..exceptions import WrenchsetError
+from ..exceptions import WrenchsetError, one_line
 
 __all__ = ["main", "build_parser", "environment_error"]
 
@@ -100,6 +100,10 @@ _HINTS = {
 }
 
 
+#: [characters] the longest line an environment error is cut to
+_LINE = 300
+
+
 def environment_error(exc: BaseException) -> str:
     """The one line (without the ``wrenchset: error:`` prefix) that describes an
     :class:`OSError` or a :class:`MemoryError`: the path, the cause, what to do."""
@@ -107,19 +111,14 @@ def environment_error(exc: BaseException) -> str:
         return ("out of memory; ask for less at once (a lower --resolution, fewer orientations or poses, "
                 "a smaller --chunk-size)")
     if not isinstance(exc, OSError):
-        return _short(str(exc))
+        return one_line(str(exc), _LINE)
     cause = exc.strerror or str(exc) or type(exc).__name__
     where = exc.filename if exc.filename is not None else None
     if exc.filename2 is not None:
         where = f"{exc.filename} -> {exc.filename2}"
     hint = _HINTS.get(exc.errno)
     text = f"{where}: {cause}" if where is not None else cause
-    return _short(text + (f" ({hint})" if hint else ""))
-
-
-def _short(text: str, limit: int = 300) -> str:
-    text = " ".join(str(text).split())
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    return one_line(text + (f" ({hint})" if hint else ""), _LINE)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -109,27 +109,19 @@ class _Rows:
 
 
 def _csv_chunks(path: Path, size: int) -> Iterator[Poses]:
-    from ..poses import read_pose_rows
-
-    def failed(exc: Exception) -> PoseError:
-        # the messages of read_poses_csv
-        if isinstance(exc, OSError):
-            return PoseError(f"{path}: cannot read the file: {exc.strerror or exc}")
-        if isinstance(exc, UnicodeDecodeError):
-            return PoseError(f"{path}: not a UTF-8 text file (byte {exc.start})")
-        return PoseError(f"{path}: not a valid CSV file: {exc}")
+    from ..poses import csv_error, read_pose_rows
 
     try:
         handle = path.open(newline="", encoding="utf-8-sig")
     except OSError as exc:
-        raise failed(exc) from None
+        raise csv_error(path, exc) from None
     with handle:
         reader = csv.reader(handle)
         try:
             header = next(reader, [])
             chunk = read_pose_rows(_Rows(reader, header, None, size), path)
         except (OSError, UnicodeDecodeError, csv.Error) as exc:
-            raise failed(exc) from None
+            raise csv_error(path, exc) from None
         while True:
             yield chunk
             try:
@@ -138,4 +130,4 @@ def _csv_chunks(path: Path, size: int) -> Iterator[Poses]:
                     return
                 chunk = read_pose_rows(_Rows(reader, header, first, size), path)
             except (OSError, UnicodeDecodeError, csv.Error) as exc:
-                raise failed(exc) from None
+                raise csv_error(path, exc) from None

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bounds import BoundCode, sag_factor
+from ..bounds import BoundCode, sag_factor, tension_bounds
 from ..exceptions import DistributionError
+from ..geometry import chord_geometry
 from ..poses import as_poses
 from ..robot import Robot
 from ..statics import require_in_plane
@@ -210,8 +211,9 @@ class TensionSolver:
         """Status ``sag-limit`` when a cable at its lower bound is at the sag limit of the model
         (:func:`~wrenchset.distribution.solution.sag_limited`, as the batch)."""
         p = np.asarray(pose, dtype=float).ravel()
-        at = sag_limited(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None), self.chord_force[None],
-                         self.active[None])[0]
+        geometry = chord_geometry(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None))
+        upper = tension_bounds(self.robot, geometry).t_max
+        at = sag_limited(self.robot, geometry.length, upper, self.chord_force[None], self.active[None])[0]
         if at.any():
             self._status = int(DistributionStatus.SAG_LIMIT)
             self._message = AT_SAG_LIMIT.format(int(np.flatnonzero(at)[0]))

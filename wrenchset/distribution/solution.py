@@ -260,17 +260,16 @@ class DistributionResult:
         return out
 
 
-def sag_limited(robot, poses, chord_force: np.ndarray, active: np.ndarray) -> np.ndarray:
+def sag_limited(robot, length: np.ndarray, upper: np.ndarray, chord_force: np.ndarray,
+                active: np.ndarray) -> np.ndarray:
     """(P, m) bool: the cables at their lower bound (``active`` -1) whose chord force (P, m) [N]
-    is the sag limit of the model, t = rho g L / (8 max_sag_ratio), to the tolerance of the
-    reported active set (``tol.distribution_active`` of the upper bound)."""
-    from ..bounds import sag_factor, tension_bounds
-    from ..geometry import chord_geometry
+    is the sag limit of the model, t = rho g L / (8 max_sag_ratio), for chords of ``length``
+    (P, m) [m], to the tolerance of the reported active set (``tol.distribution_active`` of the
+    upper bound ``upper`` (P, m) [N])."""
+    from ..bounds import sag_factor
 
     w = robot.weight_per_length
-    geometry = chord_geometry(robot, poses)
-    limit = sag_factor(robot.max_sag_ratio) * w * geometry.length
-    upper = tension_bounds(robot, geometry).t_max
+    limit = sag_factor(robot.max_sag_ratio) * w * length
     slack = tol.distribution_active * np.maximum(np.abs(np.where(np.isfinite(upper), upper, 1.0)), 1.0)
     with np.errstate(invalid="ignore"):
         return (active == -1) & (w > 0) & (limit > 0) & (chord_force <= limit + slack)
@@ -291,7 +290,9 @@ def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult
     rows = np.flatnonzero(candidates) if sag_factor(robot.max_sag_ratio) > 0 else np.zeros(0, dtype=int)
     if rows.size == 0:
         return result
-    at = sag_limited(robot, problem.poses[rows], result.chord_force[rows], result.active[rows])
+    # the problem's own geometry and bounds, which the solve computed already
+    at = sag_limited(robot, problem.geometry.length[rows], problem.bounds.t_max[rows], result.chord_force[rows],
+                     result.active[rows])
     hit = at.any(axis=1)
     if not hit.any():
         return result

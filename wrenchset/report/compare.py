@@ -34,7 +34,7 @@ from ..exceptions import PoseError
 from ..robot import Robot
 from ..statics import external_wrench
 from ..workspace import SectionGrid, require_workspace, section_grid
-from ._files import atomic_path, output_folder, write_text
+from .._files import atomic_path, output_folder, write_text
 from .figures import DEFAULT_DPI, save_figure, section_map
 
 __all__ = ["ModelComparison", "compare_models", "write_comparison", "COMPARED_MODELS", "REFERENCE_MODEL"]

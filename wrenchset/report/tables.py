@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._files import atomic_path
+from .._files import atomic_path
 
 __all__ = ["arrow_table", "write_parquet", "write_csv"]
 

@@ -41,7 +41,7 @@ from .._optional import require
 from ..poses import as_poses
 from ..sweep import SweepResult
 from ..workspace import RegionLattice, SectionGrid
-from ._files import atomic_path, output_folder, subfolder, write_bytes, write_text
+from .._files import atomic_path, output_folder, subfolder, write_bytes, write_text
 from .figures import DEFAULT_DPI, SectionMaps
 from .html import Section, packed_plotlyjs, page_html, sections_html
 from .summary import position_aggregates, summarize, summary_markdown
