@@ -32,9 +32,8 @@ from pathlib import Path
 import numpy as np
 
 import wrenchset as ws
-from wrenchset.distribution import TensionSolver, distribution_problem
-
 from timing import dpp_min_norm
+from wrenchset.distribution import TensionSolver, distribution_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "suspended_8x6.yaml"

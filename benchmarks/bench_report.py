@@ -53,7 +53,8 @@ def _resolution_for(poses: float) -> int:
 
 def _report_times(plan, repeat: int, workers: int) -> dict:
     """Median wall times [s] of the report's sweep and of its writing, and
-    the writing's CPU time [s] (every thread), after a first run."""
+    the writing's CPU time [s] (every thread), after a first run.
+    """
     from wrenchset.report.workspace_report import write_workspace_report
     from wrenchset.sweep import run_sweep
 

@@ -10,7 +10,8 @@ import numpy as np
 def side_by_side(fns: dict, repeat: int, warm_up: bool = True) -> dict[str, tuple[float, float]]:
     """Median wall and process-CPU time [s] of each function, run in turn in
     every round (so that a change of machine load hits them all alike), after
-    a warm-up call of each unless ``warm_up`` is False."""
+    a warm-up call of each unless ``warm_up`` is False.
+    """
     if warm_up:
         for fn in fns.values():
             fn()
@@ -28,7 +29,8 @@ def side_by_side(fns: dict, repeat: int, warm_up: bool = True) -> dict[str, tupl
 def dpp_min_norm(n: int, m: int):
     """The DPP cvxpy problem of one pose's min-norm QP in the chord forces,
     ``min 1/2 |sqrt_p * u|^2 + q u  s.t.  W u = b, lo <= u <= hi``: returns
-    (problem, u, (W, b, lo, hi, sqrt_p, q)), the last its parameters."""
+    (problem, u, (W, b, lo, hi, sqrt_p, q)), the last its parameters.
+    """
     import cvxpy as cp
 
     u = cp.Variable(m)

@@ -29,7 +29,8 @@ def robot(anchors, attachments=None, *, motion="spatial", rho=0.343, tmin=10.0, 
 def singular_cube_robot(**kw) -> ws.Robot:
     """8 cables from the corners of a 6 m cube to the corners of a 0.6 m platform turned
     half a turn about z: every cable line meets the same linear complex, W_u has rank 5
-    at every pose (a flat available wrench set)."""
+    at every pose (a flat available wrench set).
+    """
     corners = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
     return robot(3.0 * corners + [0, 0, 3.0], 0.3 * corners * [-1, -1, 1], tmin=10.0, tmax=5000.0, rho=0.1, **kw)
 
@@ -60,7 +61,7 @@ def statics(rob: ws.Robot, position, rpy=(0.0, 0.0, 0.0)):
 def lp_feasible(Wx, fcab, lo, hi, wrench) -> bool:
     """Is ``Wx tau_x + f_cab = wrench`` solvable with lo <= tau_x <= hi (scipy's HiGHS)?"""
     res = linprog(np.zeros(Wx.shape[1]), A_eq=Wx, b_eq=np.asarray(wrench) - fcab,
-                  bounds=list(zip(lo, hi)), method="highs")
+                  bounds=list(zip(lo, hi, strict=True)), method="highs")
     assert res.status in (0, 2), res.message
     return res.status == 0
 
@@ -83,7 +84,8 @@ def hull_facets(points: np.ndarray, scale=None):
 
 def same_rows(A: np.ndarray, B: np.ndarray, atol: float, count: bool = True) -> bool:
     """Every row of A is within atol of a row of B and vice versa (and, with
-    ``count``, as many rows)."""
+    ``count``, as many rows).
+    """
     if A.shape[1:] != B.shape[1:] or (count and A.shape != B.shape):
         return False
     D = np.abs(A[:, None, :] - B[None, :, :]).max(axis=-1)

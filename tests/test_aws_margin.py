@@ -8,10 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import wrenchset as ws
-from aws_cases import hull_facets, corners, lp_feasible, point_robot, robot, singular_cube_robot, statics, twelve_robot
+from aws_cases import corners, hull_facets, lp_feasible, point_robot, robot, singular_cube_robot, statics, twelve_robot
 from conftest import CONFIGS
-from wrenchset.aws import (MarginStatus, RequiredWrenchSet, available_wrench_set, capacity_margin,
-                           required_wrench_set)
+from wrenchset.aws import MarginStatus, RequiredWrenchSet, available_wrench_set, capacity_margin, required_wrench_set
 from wrenchset.exceptions import WrenchSetError
 
 TMIN, TMAX = 100.0, 1000.0
@@ -20,7 +19,8 @@ TMIN, TMAX = 100.0, 1000.0
 @pytest.fixture(scope="module")
 def axes_robot() -> ws.Robot:
     """A point mass at the origin held by three almost weightless cables along +x, +y, +z:
-    W_u = I, so the AWS is the box [TMIN, TMAX]^3."""
+    W_u = I, so the AWS is the box [TMIN, TMAX]^3.
+    """
     return point_robot([[-10.0, 0, 0], [0, -10.0, 0], [0, 0, -10.0]], rho=1e-9, tmin=TMIN, tmax=TMAX, mass=1.0)
 
 
@@ -52,7 +52,8 @@ def test_margin_of_a_box_in_a_box(axes_robot):
 
 def test_margin_with_gravity_and_a_payload_range(axes_robot):
     # gravity of 1 kg + 0..50 kg payload along -z, plus a constant applied wrench
-    R = required_wrench_set(axes_robot.with_changes(payload_max=50.0)) + RequiredWrenchSet.point([500, 500, 1000, 0, 0, 0])
+    R = (required_wrench_set(axes_robot.with_changes(payload_max=50.0))
+         + RequiredWrenchSet.point([500, 500, 1000, 0, 0, 0]))
     # z spans 1000 - 51 g .. 1000 - g: the lightest payload is 9.81 N from TMAX
     assert available_wrench_set(axes_robot, [0.0, 0.0, 0.0]).margin(R) == pytest.approx(9.81, abs=1e-4)
 

@@ -18,6 +18,7 @@ from conftest import CONFIGS
 from wrenchset.aws import available_wrench_set
 from wrenchset.aws._polytope_kernels import facet_mesh
 from wrenchset.aws.mesh import (
+    _slice_mesh,
     axis_metadata,
     chebyshev_center,
     convex_hull_mesh,
@@ -28,7 +29,6 @@ from wrenchset.aws.mesh import (
     wrench_set_view,
     zonotope_mesh,
 )
-from wrenchset.aws.mesh import _slice_mesh
 from wrenchset.aws.zonotope import Zonotope
 from wrenchset.exceptions import EmptySetError, ExportError, FlatSetError, WrenchSetError
 from wrenchset.exchange import FORMATS, export_mesh, export_scene, units_line
@@ -108,7 +108,8 @@ def test_parallel_generators_add_up():
 def test_nearly_parallel_generators_close_the_mesh(angle, chain):
     """Generators a few times the rank tolerance apart, in a pair or a chain of three whose ends
     differ by twice the merging tolerance: either merged or independent, the mesh is closed and
-    has the analytic volume."""
+    has the analytic volume.
+    """
     turn = [np.array([np.cos(k * angle), np.sin(k * angle), 0.0]) for k in range(3 if chain else 2)]
     G = np.column_stack(turn + [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]])
     mesh = zonotope_mesh(np.zeros(3), G)
@@ -153,7 +154,8 @@ def test_empty_and_flat_halfspaces_are_refused():
 # --------------------------------------------------------------------------- slices of a 6-D set
 def sheared_box(b: np.ndarray, half: np.ndarray):
     """H-rep of {(f, M): f = u, M = diag(b) u + v, |u_i|, |v_i| <= half}: a 6-D zonotope
-    with generators [e_i; b_i e_i] and [0; e_i], written by hand: |f_i| <= h, |M_i - b_i f_i| <= h."""
+    with generators [e_i; b_i e_i] and [0; e_i], written by hand: |f_i| <= h, |M_i - b_i f_i| <= h.
+    """
     rows = []
     for i in range(3):
         f = np.zeros(6)
@@ -288,7 +290,8 @@ def test_convex_hull_of_coplanar_points_is_flat():
 @given(seed=st.integers(0, 2**31 - 1), m=st.integers(6, 9))
 def test_force_slice_support_matches_a_linear_programme(seed, m):
     """Oracle: max d . f over {c_f + G_f u : G_m u = M0 - c_m, |u| <= 1}, an LP on the
-    generator coefficients, equals the slice mesh's support along d."""
+    generator coefficients, equals the slice mesh's support along d.
+    """
     rng = np.random.default_rng(seed)
     G = rng.normal(size=(6, m)) * np.r_[[1e3] * 3, [1e2] * 3][:, None]
     c = rng.normal(size=6) * 100.0
@@ -356,7 +359,8 @@ def test_slice_from_facets_of_random_zonotopes(seed, m, twist):
 def test_slice_next_to_a_facet_without_force_part(eps):
     """Five generators orthogonal to (eps, 0, 0, 1, 0, 0): a facet whose force part is tiny gives a
     redundant slice halfspace with an offset ~ 1/eps; the tolerances must not grow with it.  Every
-    vertex the LP support finds must be on the mesh, and the set must not be called flat."""
+    vertex the LP support finds must be on the mesh, and the set must not be called flat.
+    """
     five = np.array([[0, 1, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 1],
                      [1, 0, 0, -eps, 0, 0]], dtype=float).T
     rest = np.array([[-0.2, -1.4, 1.3], [0.5, 2.1, 0.1], [-0.5, -1.4, 1.3], [2.6, -0.8, -0.6], [0.6, -0.8, -0.3],

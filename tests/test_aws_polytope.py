@@ -15,8 +15,17 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull
 
 import wrenchset as ws
-from aws_cases import (corners, hull_facets, lp_feasible, point_robot, robot, same_rows, singular_cube_robot,
-                       statics, twelve_robot)
+from aws_cases import (
+    corners,
+    hull_facets,
+    lp_feasible,
+    point_robot,
+    robot,
+    same_rows,
+    singular_cube_robot,
+    statics,
+    twelve_robot,
+)
 from conftest import CONFIGS
 from wrenchset.aws import Zonotope, available_wrench_set
 from wrenchset.exceptions import PoseError, WrenchSetError
@@ -86,7 +95,7 @@ def test_facets_match_pycapacity_hyperplane_shifting(suspended, name):
 def test_every_facet_holds_its_vertices_and_no_other(suspended):
     aws = available_wrench_set(suspended, [-4.0, 3.0, 8.0], [0.0, 0.1, -0.3])
     V, scale = aws.vertices, np.abs(aws.offsets).max()
-    for normal, offset, on in zip(aws.normals, aws.offsets, aws.incidence):
+    for normal, offset, on in zip(aws.normals, aws.offsets, aws.incidence, strict=True):
         gap = offset - V @ normal
         assert np.all(np.abs(gap[on]) <= 1e-10 * scale)
         assert np.all(np.delete(gap, on) > 1e-9 * scale)
@@ -98,7 +107,7 @@ def test_every_facet_holds_its_vertices_and_no_other(suspended):
 def test_vertices_are_the_wrenches_of_their_chord_forces(suspended):
     aws = available_wrench_set(suspended, [0.0, 0.0, 15.0])
     t = aws.vertex_chord_forces
-    assert np.all((np.isclose(t, aws.t_min) | np.isclose(t, aws.t_max)))
+    assert np.all(np.isclose(t, aws.t_min) | np.isclose(t, aws.t_max))
     assert np.allclose(aws.cable_weight + t @ aws.wrench_matrix.T, aws.vertices, rtol=0, atol=1e-9 * 1e4)
     # tau_x = t cos(beta_0): the paper's variable and the chord force give the same set
     Wx, fcab, lo, hi = statics(suspended, [0.0, 0.0, 15.0])
@@ -201,7 +210,8 @@ def test_zonotope_of_coplanar_generators_has_polygon_facets():
 def test_degenerate_random_zonotopes_against_the_corner_hull(seed, n, more, twists):
     """Parallel (either sense) and zero generators merged; three or four in a plane give facets of
     d or more generators (one linear relation, or recursion into the facet): the facets are the
-    corner hull's, and the vertices are exactly the extreme corners."""
+    corner hull's, and the vertices are exactly the extreme corners.
+    """
     rng = np.random.default_rng(seed)
     G = rng.normal(size=(n, n + more))
     extra = {"parallel": [2.0 * G[:, 0]], "opposite": [-0.5 * G[:, 1]], "zero": [np.zeros(n)],
@@ -239,7 +249,7 @@ def test_empty_set_when_a_cable_cannot_carry_its_weight(suspended):
     assert aws.empty and aws.dimension == -1 and "cable 0" in aws.reason
     assert not aws.contains(aws.centre) and aws.margin() == -np.inf and not aws.feasible()
     with pytest.raises(WrenchSetError, match="empty at this pose"):
-        aws.normals
+        aws.normals  # noqa: B018 - the look-up raises
 
 
 def test_one_pose_only(suspended):

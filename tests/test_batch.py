@@ -68,7 +68,8 @@ def test_chunked_gathers_per_pose_arrays_and_keeps_the_rest(monkeypatch):
 
     def solve(start, stop):
         calls.append((start, stop))
-        return Part(f"x{start}", np.arange(start, stop, dtype=np.int16)[:, None] * np.array([1, 2], dtype=np.int16), np.arange(3.0))
+        rows = np.arange(start, stop, dtype=np.int16)[:, None] * np.array([1, 2], dtype=np.int16)
+        return Part(f"x{start}", rows, np.arange(3.0))
 
     monkeypatch.setattr(batch, "BATCH_CHUNK", 4)
     out = batch.chunked(10, solve)
@@ -96,6 +97,7 @@ def test_chunked_keeps_one_array_where_a_chunk_holds_one_twice(monkeypatch):
 
 def test_only_the_catenary_models_are_chunked():
     """The Newton solve's work arrays are several times its result: the catenaries go a chunk at a time;
-    the linear models' kernels write only their result, which a chunk would only copy."""
+    the linear models' kernels write only their result, which a chunk would only copy.
+    """
     assert get_model("catenary").batch_chunk == get_model("elastic-catenary").batch_chunk == batch.BATCH_CHUNK
     assert get_model("parabolic").batch_chunk is None and get_model("massless").batch_chunk is None

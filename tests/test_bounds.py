@@ -8,8 +8,15 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import wrenchset as ws
-from wrenchset.bounds import (BoundCode, _bounds_from_chords, _hanging_bound, cable_bound, chord_force_bounds,
-                              sag_factor, tension_bounds)
+from wrenchset.bounds import (
+    BoundCode,
+    _bounds_from_chords,
+    _hanging_bound,
+    cable_bound,
+    chord_force_bounds,
+    sag_factor,
+    tension_bounds,
+)
 from wrenchset.bounds import _least_tension_slope as least_tension
 from wrenchset.cables.parabolic import parabolic_cable
 
@@ -129,8 +136,9 @@ pose_cables = st.lists(st.tuples(
 @given(pose_cables, st.sampled_from([0.0, 1.0, 3.0]), st.sampled_from([0.0, 0.125, 2.0]))
 def test_vectorised_pass_gives_the_scalar_bounds_to_the_bit(cables, k, q):
     """cable_bounds_into (a branch-free pass, then the scalar bound for the cables it leaves)
-    equals cable_bound cable by cable, bounds and codes, in every case."""
-    L, beta, w, tmax, fmin = (np.array(x) for x in zip(*cables))
+    equals cable_bound cable by cable, bounds and codes, in every case.
+    """
+    L, beta, w, tmax, fmin = (np.array(x) for x in zip(*cables, strict=True))
     with np.errstate(invalid="ignore"):  # the odd values make NaN here, on purpose
         c, s = np.cos(beta), np.sin(beta)
         tmin = fmin * tmax

@@ -8,11 +8,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import wrenchset as ws
+from reference import catenary_end, point_robot
 from wrenchset.cables.catenary import catenary_endpoint, catenary_given_tau_x, catenary_jacobian
 from wrenchset.geometry import chord_geometry
 from wrenchset.workspace import section_grid
-
-from reference import catenary_end, point_robot
 
 stiffness = st.one_of(st.just(np.inf), st.floats(5.0, 9.0).map(lambda e: 10.0**e))
 cable_ends = st.tuples(st.floats(10.0, 1e4), st.floats(-1e4, 1e4), st.floats(1.0, 50.0), st.floats(0.5, 10.0),
@@ -53,7 +52,8 @@ def test_jacobian_matches_finite_differences(case):
         up, down = x0.copy(), x0.copy()
         up[k] += h
         down[k] -= h
-        fd[:, k] = (np.array(catenary_endpoint(*up, w, 1.0 / ea)) - np.array(catenary_endpoint(*down, w, 1.0 / ea))) / (2 * h)
+        fd[:, k] = (np.array(catenary_endpoint(*up, w, 1.0 / ea))
+                    - np.array(catenary_endpoint(*down, w, 1.0 / ea))) / (2 * h)
     scale = np.abs(fd).max(axis=1, keepdims=True)
     assert np.all(np.abs(J - fd) <= 1e-6 * scale)
 

@@ -28,8 +28,7 @@ import yaml
 import wrenchset as ws
 import wrenchset._files as files
 from conftest import CONFIGS
-from wrenchset.cli import environment_error, main
-from wrenchset.cli import _poses_args
+from wrenchset.cli import _poses_args, environment_error, main
 from wrenchset.cli.distribute import distribution_json
 from wrenchset.cli.statics import statics_json
 from wrenchset.poses import read_poses_csv
@@ -113,7 +112,8 @@ def test_bad_arguments_fail_in_one_line_before_any_work(capsys, no_work, tmp_pat
 @pytest.mark.parametrize("orientations", ["10,0,0", "0,0,5", "0,10,0;0,0,0;0,0,-3"])
 def test_a_planar_report_with_an_off_plane_orientation_fails_before_any_work(capsys, tmp_path, orientations):
     """Roll and yaw take a planar robot's cables out of its plane: refused at once, as every entry point
-    refuses such a pose, not recorded as an error at every pose of the sweep."""
+    refuses such a pose, not recorded as an error at every pose of the sweep.
+    """
     import wrenchset.sweep.run as run
 
     start = time.perf_counter()

@@ -12,12 +12,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import wrenchset as ws
+from test_cli_statics import run_error, write_robot  # robot-file and error-run helpers shared by the CLI tests
 from wrenchset.cli import main
 from wrenchset.cli.compare import default_out
 from wrenchset.report import compare_models
 from wrenchset.robot import CylinderRegion
-
-from test_cli_statics import run_error, write_robot  # robot-file and error-run helpers shared by the CLI tests
 
 CONFIG = str(Path(__file__).resolve().parents[1] / "configs" / "robocrane_6x6.yaml")
 FIGURES = ("validity_ratio.png", "tension_error_parabolic.png", "tension_error_massless.png",

@@ -1,5 +1,6 @@
 """The shipped robot files load, describe sensible robots, and can hold their
-platforms over their workspaces."""
+platforms over their workspaces.
+"""
 
 from __future__ import annotations
 
@@ -40,7 +41,7 @@ def test_shipped_file_is_a_sane_robot(path):
     assert np.all(lo[:2] >= robot.anchors[:, :2].min(0)) and np.all(hi[:2] <= robot.anchors[:, :2].max(0))
     assert hi[2] < robot.anchors[:, 2].max()
     # every cable keeps a length at every corner of the workspace's bounding box
-    for corner in itertools.product(*zip(lo, hi)):
+    for corner in itertools.product(*zip(lo, hi, strict=True)):
         gap = np.linalg.norm(robot.anchors - (np.array(corner) + robot.attachments), axis=1)
         assert gap.min() > 0.1
 
@@ -48,7 +49,8 @@ def test_shipped_file_is_a_sane_robot(path):
 def _statics_oracle(robot: ws.Robot, position, rpy=(0.0, 0.0, 0.0)):
     """Chord-basis wrench matrix (n, m) and cable-weight wrench (n,) written out
     from the geometry: the cable pulls B_i towards A_i, and half of its chord's
-    weight hangs on the platform."""
+    weight hangs on the platform.
+    """
     Q = ws.rotation_matrices([rpy])[0]
     arm = robot.attachments @ Q.T
     chord = np.asarray(position) + arm - robot.anchors
@@ -62,7 +64,7 @@ def _statics_oracle(robot: ws.Robot, position, rpy=(0.0, 0.0, 0.0)):
     return W[rows], f_cab[rows], length
 
 
-def _holds(robot: ws.Robot, position, extra=np.zeros(6), payload=None, rpy=(0.0, 0.0, 0.0)) -> bool:
+def _holds(robot: ws.Robot, position, extra=(0.0,) * 6, payload=None, rpy=(0.0, 0.0, 0.0)) -> bool:
     """Is there a chord force t_i in [T_min, T_max - w L_i] balancing gravity plus ``extra``?
 
     T_max - w L_i keeps the tension at both ends below T_max whatever the sag.
@@ -73,19 +75,19 @@ def _holds(robot: ws.Robot, position, extra=np.zeros(6), payload=None, rpy=(0.0,
     f_e[2] = -mass * robot.gravity
     f_e = (f_e + extra)[list(robot.wrench_rows)]
     upper = robot.tension_max - robot.weight_per_length * length
-    res = linprog(np.ones(robot.m), A_eq=W, b_eq=f_e - f_cab, bounds=list(zip(robot.tension_min, upper)),
+    res = linprog(np.ones(robot.m), A_eq=W, b_eq=f_e - f_cab, bounds=list(zip(robot.tension_min, upper, strict=True)),
                   method="highs")
     return res.status == 0
 
 
 def _required_vertices(robot: ws.Robot) -> list[np.ndarray]:
-    ranges = [(a,) if a == b else (a, b) for a, b in zip(robot.disturbance_min, robot.disturbance_max)]
+    ranges = [(a,) if a == b else (a, b) for a, b in zip(robot.disturbance_min, robot.disturbance_max, strict=True)]
     return [np.array(v) for v in itertools.product(*ranges)] + list(robot.required_wrenches)
 
 
 def _corners_and_centre(robot: ws.Robot) -> list[np.ndarray]:
     lo, hi = robot.workspace.bounds
-    return [robot.workspace.centroid] + [np.array(c) for c in itertools.product(*zip(lo, hi))]
+    return [robot.workspace.centroid] + [np.array(c) for c in itertools.product(*zip(lo, hi, strict=True))]
 
 
 def test_oracle_matches_the_library_wrench_matrix_and_cable_weight():

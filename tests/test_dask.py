@@ -22,7 +22,8 @@ def assert_same(a, b):
 
 def test_cluster_at_an_address_with_two_workers_matches_a_local_run(tmp_path):
     """A real LocalCluster of two worker processes, reached by its address as
-    ``--dask ADDRESS`` does (``--dask local`` starts the same kind of cluster)."""
+    ``--dask ADDRESS`` does (``--dask local`` starts the same kind of cluster).
+    """
     plan = plan_sweep(CONFIG, SweepSettings(resolution=7, orientations="0,0,0;10,0,0", chunk_size=90,
                                             elastic_samples=8))
     local = run_sweep(plan, tmp_path / "local", workers=1)

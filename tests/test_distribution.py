@@ -12,8 +12,7 @@ from hypothesis import strategies as st
 
 import wrenchset as ws
 from reference import coincident_point_robot, kkt_errors
-from wrenchset.distribution import (DistributionStatus, distribute, distribution_problem, load_backends,
-                                    solve_problem)
+from wrenchset.distribution import DistributionStatus, distribute, distribution_problem, load_backends, solve_problem
 from wrenchset.exceptions import DistributionError
 
 OPTIMAL, INFEASIBLE, SINGULAR = DistributionStatus.OPTIMAL, DistributionStatus.INFEASIBLE, DistributionStatus.SINGULAR

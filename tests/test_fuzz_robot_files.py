@@ -46,7 +46,8 @@ LINE_LIMIT = 300
 # --------------------------------------------------------------------------- mutations
 def _paths(data: Any) -> list[tuple]:
     """Every key path in ``data`` (not the root), parents before children; a list or mapping held in
-    several places (an alias, a bomb, a loop) is entered once."""
+    several places (an alias, a bomb, a loop) is entered once.
+    """
     out: list[tuple] = []
     seen: set[int] = set()
     stack: list[tuple[Any, tuple]] = [(data, ())]
@@ -205,7 +206,8 @@ def test_check_accepts_or_refuses_every_mutated_file_in_one_line_per_problem(tex
 def test_the_mutations_reach_both_outcomes_and_every_kind_of_refusal():
     """The strategy is not vacuous: over a fixed sample it gives accepted files, and refusals by the
     reader (syntax, tags, aliases, recursion, depth) and by the schema (each kind about 10 times or
-    more in this sample)."""
+    more in this sample).
+    """
     seen: dict[str, int] = {}
 
     @settings(derandomize=True, database=None, max_examples=300, deadline=None,

@@ -1,6 +1,7 @@
 """A light import: ``import wrenchset``, ``wrenchset --help`` and ``wrenchset check`` load no
 compiled kernel, not numba, and none of the large libraries; the public names still resolve; the
-package's modules import each other without a cycle."""
+package's modules import each other without a cycle.
+"""
 
 from __future__ import annotations
 
@@ -35,7 +36,8 @@ def kernel_modules() -> set[str]:
 
 def loaded_by(code: str) -> tuple[set[str], str]:
     """The modules that ``code`` adds to those a bare interpreter of this environment loads (its site,
-    its .pth files, any sitecustomize), and what it wrote on stdout, run in a fresh process."""
+    its .pth files, any sitecustomize), and what it wrote on stdout, run in a fresh process.
+    """
     script = ("import sys, json\n"
               "_before_ = set(sys.modules)\n"
               f"{code}\n"
@@ -133,7 +135,7 @@ def test_submodules_and_unknown_names():
     assert ws.statics.solve_statics is ws.solve_statics
     assert ws.robot.Robot is ws.Robot
     with pytest.raises(AttributeError, match="module 'wrenchset' has no attribute 'no_such_name'"):
-        ws.no_such_name  # noqa: B018
+        ws.no_such_name  # noqa: B018 - the look-up raises
     assert not hasattr(ws, "__no_such_dunder__")
     assert set(ws.__all__) <= set(dir(ws))
 
@@ -192,7 +194,8 @@ def _is_type_checking(node: ast.If) -> bool:
 
 def _top_level_imports(body: list[ast.stmt]):
     """The import statements run when the module is imported: at top level, also in a top-level
-    ``try`` or ``if`` (except ``if TYPE_CHECKING:``), never inside a function or a class."""
+    ``try`` or ``if`` (except ``if TYPE_CHECKING:``), never inside a function or a class.
+    """
     for node in body:
         if isinstance(node, (ast.Import, ast.ImportFrom)):
             yield node

@@ -33,7 +33,8 @@ def package_copy(tmp_path_factory) -> Path:
 
 def test_cache_folder_is_keyed_on_every_kernel_module(package_copy):
     """An edit to any kernel module, not only the one that defines a kernel, opens a new folder;
-    an edit elsewhere does not."""
+    an edit elsewhere does not.
+    """
     env = {"NUMBA_CACHE_DIR": str(package_copy / "cache")}
     before = _cache_dir_of(package_copy, env)
     assert before.startswith(str(package_copy / "cache" / "numba-"))
@@ -52,7 +53,8 @@ def test_cache_folder_is_keyed_on_every_kernel_module(package_copy):
 
 def test_cache_folder_is_keyed_on_the_status_codes(package_copy):
     """The kernels read wrenchset.status's codes as constants: a changed code is a new folder,
-    although status.py declares no kernel."""
+    although status.py declares no kernel.
+    """
     assert "status.py" in _jit.FROZEN_CONSTANTS
     assert PACKAGE / "status.py" not in _jit.kernel_sources()
     env = {"NUMBA_CACHE_DIR": str(package_copy / "cache")}
@@ -138,7 +140,8 @@ def test_a_compilation_at_run_time_says_so_once_and_a_second_run_compiles_nothin
 
 def test_warm_up_leaves_nothing_to_compile(tmp_path):
     """After ``wrenchset warmup`` a command loads every kernel from the cache (a fresh process says
-    nothing of compiling), and a second warm-up compiles nothing."""
+    nothing of compiling), and a second warm-up compiles nothing.
+    """
     from wrenchset.warmup import builtin_robots
 
     assert {(r.motion, r.m, r.n) for r in builtin_robots()} == {
@@ -164,7 +167,8 @@ def test_warm_up_leaves_nothing_to_compile(tmp_path):
 
 def test_an_unwritable_cache_falls_back_to_a_keyed_folder(package_copy, tmp_path):
     """Where the cache folder cannot be made, a folder of the same key in the temporary folder
-    serves (never numba's __pycache__ beside the sources, which would not see an edit elsewhere)."""
+    serves (never numba's __pycache__ beside the sources, which would not see an edit elsewhere).
+    """
     blocker = tmp_path / "not-a-folder"
     blocker.write_text("a file where the cache's parent would be\n")
     env = {"NUMBA_CACHE_DIR": str(blocker / "cache"), "TMPDIR": str(tmp_path / "tmp")}
@@ -184,7 +188,8 @@ def test_an_unwritable_cache_falls_back_to_a_keyed_folder(package_copy, tmp_path
 
 def test_a_kernel_sent_to_a_fresh_process_runs_there(tmp_path):
     """A pickled kernel (as a worker process receives it) compiles and runs in a process that has
-    imported nothing of wrenchset before."""
+    imported nothing of wrenchset before.
+    """
     import pickle
 
     from wrenchset.pose_core import rotation_into

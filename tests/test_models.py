@@ -8,9 +8,8 @@ from hypothesis import given
 from scipy.integrate import quad
 
 import wrenchset as ws
-from wrenchset.geometry import chord_geometry
-
 from reference import MODELS, catenary_end, plane_columns, point_robot, robots_and_poses
+from wrenchset.geometry import chord_geometry
 
 POSES = [[0.0, 0.0, 0.0], [2.0, -1.0, 0.0], [1.0, 1.0, 4.0], [-1.5, 0.5, 2.5]]
 
@@ -60,7 +59,7 @@ def test_parabolic_tends_to_the_catenary_as_the_sag_vanishes(robocrane):
         sags.append(np.max(np.abs(para.sag) / chord_geometry(robot, ws.as_poses(POSES)).span))
         errors.append(relative(para.tension_max, cat.tension_max))
         length_errors.append(relative(para.length, cat.length))
-    assert all(e <= s for e, s in zip(errors, sags))
+    assert all(e <= s for e, s in zip(errors, sags, strict=True))
     orders = np.diff(np.log(errors)) / np.diff(np.log(sags))
     assert np.all((orders > 1.9) & (orders < 2.1))
     assert length_errors[0] < 1e-3 and length_errors[2] < 1e-10
@@ -87,7 +86,8 @@ def test_a_vertical_cable_has_finite_exact_numbers_in_every_model():
     robot = point_robot([[0, 0, L], [10, 0, 0], [0, 10, 0]], density=rho, stiffness=ea, mass=mass)
     robot = robot.with_changes(linear_density=[rho, 0.0, 0.0])
     load, w = mass * robot.gravity, rho * robot.gravity
-    stretched = (-(1 + load / ea) + np.sqrt((1 + load / ea) ** 2 + 2 * w * L / ea)) / (w / ea)  # L = l0 + (F l0 + w l0^2 / 2) / EA
+    # L = l0 + (F l0 + w l0^2 / 2) / EA
+    stretched = (-(1 + load / ea) + np.sqrt((1 + load / ea) ** 2 + 2 * w * L / ea)) / (w / ea)
     for model in MODELS:
         result = ws.solve_statics(robot, [0.0, 0.0, 0.0], model=model, wrench=[-1000.0, -2000.0, 0.0])
         c = result.cables
@@ -124,10 +124,14 @@ def test_parabolic_anchor_tension_uses_the_arc_length():
     geom = chord_geometry(robot, ws.as_poses([0.0, 0.0, 0.0]))
     c = ws.solve_statics(robot, [0.0, 0.0, 0.0], model="parabolic").cables
     w = robot.weight_per_length
+
+    def slope(x, i, L, span, rise):  # Eq 8
+        return (w[i] * L / (2 * c.tau_x[0, i] * span)) * (2 * x - span) + rise / span
+
     for i in range(3):
         L, span, rise = geom.length[0, i], geom.span[0, i], geom.rise[0, i]
-        slope = lambda x: (w[i] * L / (2 * c.tau_x[0, i] * span)) * (2 * x - span) + rise / span  # noqa: E731 - Eq 8
-        arc, _ = quad(lambda x: np.sqrt(1 + slope(x) ** 2), 0.0, span, epsabs=0, epsrel=1e-13)
+        arc, _ = quad(lambda x, *cable: np.sqrt(1 + slope(x, *cable) ** 2), 0.0, span, args=(i, L, span, rise),
+                      epsabs=0, epsrel=1e-13)
         assert c.length[0, i] == pytest.approx(arc, rel=1e-11)
         assert c.tension_a[0, i] == pytest.approx(np.hypot(c.tau_x[0, i], c.tau_z[0, i] - w[i] * arc), rel=1e-12)
 

@@ -22,14 +22,13 @@ from scipy.linalg import lu
 from scipy.optimize import linprog
 
 import wrenchset as ws
-from wrenchset.bounds import BoundCode, tension_bounds
-from wrenchset.cables.parabolic import parabolic_state
-from wrenchset.distribution.solution import unstrained_length
-from wrenchset.distribution import _kernels as K
-from wrenchset.bounds import sag_factor
-from wrenchset.distribution.native import NativeStatus, PoseSolver, solve_native
-from wrenchset.exceptions import DistributionError
 from reference import kkt_errors
+from wrenchset.bounds import BoundCode, sag_factor, tension_bounds
+from wrenchset.cables.parabolic import parabolic_state
+from wrenchset.distribution import _kernels as K
+from wrenchset.distribution.native import NativeStatus, PoseSolver, solve_native
+from wrenchset.distribution.solution import unstrained_length
+from wrenchset.exceptions import DistributionError
 
 OPTIMAL = NativeStatus.OPTIMAL
 
@@ -62,7 +61,8 @@ def assert_kkt(sol, p, W, rhs, lo, hi, c, weights, ref, tol=1e-9):
 
 def test_the_kkt_check_tells_the_optimum():
     """min t_0 + 2 t_1, t_0 + t_1 = 1, 0 <= t <= 1: the optimum (1, 0) passes; (0, 1) fails
-    whichever bounds it is said to sit on (its multipliers would have the wrong sign)."""
+    whichever bounds it is said to sit on (its multipliers would have the wrong sign).
+    """
     W, rhs, lo, hi, grad = np.array([[1.0, 1.0]]), np.array([1.0]), np.zeros(2), np.ones(2), np.array([1.0, 2.0])
     ok = kkt_errors(np.array([1.0, 0.0]), W, rhs, lo, hi, grad, np.array([False, True]), np.array([True, False]))
     assert max(ok.values()) < 1e-15
@@ -76,7 +76,7 @@ def test_the_kkt_check_tells_the_optimum():
 
 def highs(W, rhs, lo, hi, cost):
     """(feasible, objective value) of min cost^T t by HiGHS."""
-    res = linprog(cost, A_eq=W, b_eq=rhs, bounds=list(zip(lo, np.where(np.isfinite(hi), hi, None))),
+    res = linprog(cost, A_eq=W, b_eq=rhs, bounds=list(zip(lo, np.where(np.isfinite(hi), hi, None), strict=True)),
                   method="highs")
     assert res.status in (0, 2), res.message
     return res.status == 0, res.fun
@@ -147,7 +147,7 @@ def random_robot(motion: str, extra: int, rng: np.random.Generator) -> ws.Robot:
         anchors[:, 1] = 0.0
         attach[:, 1] = 0.0
     cables = [{"anchor": a.tolist()} | ({} if motion == "point" else {"attachment": b.tolist()})
-              for a, b in zip(anchors, attach)]
+              for a, b in zip(anchors, attach, strict=True)]
     return ws.robot_from_mapping({
         "name": f"random-{motion}-{m}", "motion": motion,
         "platform": {"mass": float(rng.uniform(20, 400)), "center_of_mass": [0.0, 0.0, -0.2]
@@ -331,7 +331,8 @@ def test_infeasible_poses_and_their_reasons(suspended):
 
 def test_states_of_the_same_pass_match_the_separate_computation(suspended):
     """The cable states and unstrained lengths written by the kernel equal those computed
-    afterwards from its chord forces by the batched parabolic and elastic paths."""
+    afterwards from its chord forces by the batched parabolic and elastic paths.
+    """
     rng = np.random.default_rng(5)
     lo, hi = suspended.workspace.bounds
     poses = ws.as_poses(np.vstack([rng.uniform(lo, hi, (400, 3)), [[30.0, 0.0, 10.0]]]),
@@ -541,7 +542,8 @@ def test_block_must_be_a_positive_whole_number(suspended, block):
 # ------------------------------------------------------------------ the elimination
 def run_null_space(W, r):
     """K.null_space on the matrices W (L, n, m) and right-hand sides r (L, n), one per lane:
-    the ratios (L,), perms (L, m), bases Z (L, m, d) and solutions t0 (L, m)."""
+    the ratios (L,), perms (L, m), bases Z (L, m, d) and solutions t0 (L, m).
+    """
     lanes, n, m = W.shape
     U, b = W.transpose(1, 2, 0).copy(), r.T.copy()  # copies: the elimination overwrites them
     perm, X = np.empty((m, lanes), dtype=np.int64), np.empty((n, m - n + 1, lanes))
@@ -560,13 +562,14 @@ def test_null_space_is_lu_with_partial_pivoting_of_w_transposed(n, d, lanes, see
     """In every lane, t0 solves W t = r, Z spans ker W with the identity in the free rows, the
     basis is the one LAPACK's LU of W^T with partial pivoting picks (random matrices: no ties),
     the ratio is |det B| / prod of row norms, and the lane's result is the one it gets alone (to
-    the bit)."""
+    the bit).
+    """
     rng = np.random.default_rng(seed)
     m = n + d
     Ws = rng.normal(size=(lanes, n, m)) * rng.uniform(0.1, 10.0, size=(lanes, n, 1))
     rs = rng.normal(size=(lanes, n))
     ratios, perms, Zs, t0s = run_null_space(Ws, rs)
-    for W, r, ratio, perm, Z, t0 in zip(Ws, rs, ratios, perms, Zs, t0s):
+    for W, r, ratio, perm, Z, t0 in zip(Ws, rs, ratios, perms, Zs, t0s, strict=True):
         scale = np.abs(W).max() * np.abs(t0).max()
         assert np.abs(W @ t0 - r).max() <= 1e-12 * max(scale, 1.0)
         assert np.abs(W @ Z).max() <= 1e-12 * np.abs(W).max() * max(np.abs(Z).max(), 1.0)
@@ -579,7 +582,7 @@ def test_null_space_is_lu_with_partial_pivoting_of_w_transposed(n, d, lanes, see
         expected = abs(np.linalg.det(W[:, perm[:n]])) / np.prod(np.linalg.norm(W, axis=1))
         assert ratio == pytest.approx(expected, rel=1e-10)
         alone = run_null_space(W[None], r[None])
-        for x, y in zip(alone, (ratio, perm, Z, t0)):
+        for x, y in zip(alone, (ratio, perm, Z, t0), strict=True):
             np.testing.assert_array_equal(x[0], y)
 
 
@@ -604,7 +607,8 @@ def test_null_space_of_zero_square_matrices():
 @pytest.mark.parametrize("m, n", [(8, 6), (6, 6), (4, 3), (12, 6)])
 def test_pose_work_is_the_one_lane_work_arrays(m, n):
     """The buffers of the one-pose call, cut by _carve_work, have the arrays of _work_arrays for one
-    lane: the same shapes and dtypes, none overlapping another (every entry written is read back)."""
+    lane: the same shapes and dtypes, none overlapping another (every entry written is read back).
+    """
     from wrenchset.distribution import native
 
     fbuf, ibuf, bbuf = native.pose_work(m, n)[:3]
@@ -625,7 +629,8 @@ def test_pose_work_is_the_one_lane_work_arrays(m, n):
 
 def test_null_space_breaks_a_tie_for_the_lower_cable():
     """Row 0 has two largest entries (cables 0 and 1): cable 0 is basic; row 1 then pivots on
-    cable 2, and cable 1 is free."""
+    cable 2, and cable 1 is free.
+    """
     W = np.array([[[1.0, -1.0, 0.5], [0.0, 1.0, 2.0]]])
     ratio, perm, Z, t0 = run_null_space(W, np.array([[1.0, 2.0]]))
     np.testing.assert_array_equal(perm[0], [0, 2, 1])

@@ -41,7 +41,8 @@ def test_require_names_the_extra(monkeypatch):
     hide(monkeypatch, "matplotlib")
     with pytest.raises(MissingDependencyError) as info:
         require("matplotlib.figure", "report", "wrenchset report")
-    assert str(info.value) == 'wrenchset report needs matplotlib, from the [report] extra: pip install "wrenchset[report]"'
+    assert str(info.value) == ('wrenchset report needs matplotlib, from the [report] extra: '
+                               'pip install "wrenchset[report]"')
     assert isinstance(info.value, ImportError) and isinstance(info.value, WrenchsetError)
     assert info.value.name == "matplotlib"
 
@@ -205,7 +206,8 @@ def test_chebyshev_center_without_daqp(monkeypatch):
     hide(monkeypatch, "daqp")
     without = [chebyshev_center(*box), chebyshev_center(*triangle)]
     r = 1.0 - 1.0 / np.sqrt(2.0)
-    for (c0, r0), (c1, r1), (centre, radius) in zip(with_daqp, without, [(np.zeros(3), 1.0), (np.array([r, r]), r)]):
+    expected = [(np.zeros(3), 1.0), (np.array([r, r]), r)]
+    for (c0, r0), (c1, r1), (centre, radius) in zip(with_daqp, without, expected, strict=True):
         assert r0 == pytest.approx(radius, abs=1e-9) and r1 == pytest.approx(radius, abs=1e-9)
         np.testing.assert_allclose(c0, centre, atol=1e-9)
         np.testing.assert_allclose(c1, centre, atol=1e-9)

@@ -10,8 +10,14 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 import wrenchset as ws
-from wrenchset.cables.parabolic import (ASINHC_SERIES_MAX, asinhc, length_ratio, parabolic_cable,
-                                        parabolic_profile, parabolic_state)
+from wrenchset.cables.parabolic import (
+    ASINHC_SERIES_MAX,
+    asinhc,
+    length_ratio,
+    parabolic_cable,
+    parabolic_profile,
+    parabolic_state,
+)
 from wrenchset.geometry import chord_geometry
 
 # Chord angles beta_0 from the general to the nearly and exactly vertical, both ways.

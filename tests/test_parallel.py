@@ -92,7 +92,8 @@ def test_one_pose_runs_on_the_calling_thread(monkeypatch, suspended):
 
 def test_a_batch_in_chunks_gives_the_serial_results(suspended, monkeypatch):
     """Shared between threads a chunk at a time, every batch kernel gives what one call over the whole
-    batch on one thread gives, to the bit (a batch that ends in a part chunk and a part group of poses)."""
+    batch on one thread gives, to the bit (a batch that ends in a part chunk and a part group of poses).
+    """
     import wrenchset as ws
     from wrenchset import parallel
 

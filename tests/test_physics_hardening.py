@@ -1,5 +1,6 @@
 """A status ``ok`` / ``optimal`` promises finite values that satisfy the equations, every entry
-point refuses the same impossible inputs, and a bad pose never spoils the others."""
+point refuses the same impossible inputs, and a bad pose never spoils the others.
+"""
 
 from __future__ import annotations
 
@@ -9,14 +10,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import wrenchset as ws
+from conftest import CONFIGS
 from wrenchset.aws import MarginStatus, available_wrench_set, capacity_margin
 from wrenchset.bounds import sag_factor
-from wrenchset.status import NON_FINITE_POSE, NON_FINITE_WRENCH
 from wrenchset.distribution import DistributionStatus, TensionSolver
 from wrenchset.exceptions import DistributionError
+from wrenchset.status import NON_FINITE_POSE, NON_FINITE_WRENCH
 from wrenchset.tolerances import tol
-
-from conftest import CONFIGS
 
 CABLE_FIELDS = ("tau_x", "tau_z", "tension_a", "tension_b", "tension_max", "length")
 
@@ -69,7 +69,8 @@ def test_an_overflowing_payload_is_invalid_in_the_distribution(suspended):
 
 def test_a_heavy_cable_at_zero_force_is_slack_not_ok():
     """Under anchor 0 the vertical cable carries everything and the others have zero chord force:
-    a heavy cable at zero force has no finite sag, so the pose is slack (it was ok with NaN tensions)."""
+    a heavy cable at zero force has no finite sag, so the pose is slack (it was ok with NaN tensions).
+    """
     robot = point_robot_3()
     res = ws.solve_statics(robot, [[0, 0, 5], [1, 1, 5]], model="parabolic")
     assert res.status_labels() == ["slack", "ok"]
@@ -110,7 +111,8 @@ def test_linear_slack_poses_keep_the_exact_solution(robocrane):
 def test_tension_min_zero_min_sum_stops_at_the_sag_limit(suspended):
     """tension.min = 0: min-sum used to drive the cables to where their own sag makes T_A reach
     tension.max (tau_x of micronewtons, 2,039 m of cable on a 1 m chord, 'optimal'); now the lower
-    bound is the sag limit and the status says so."""
+    bound is the sag limit and the status says so.
+    """
     slack = suspended.with_changes(tension_min=np.zeros(8))
     poses = [[0, 0, 10], [5, -3, 15]]
     res = ws.distribute(slack, poses, objective="min-sum", check="elastic-catenary")
@@ -135,7 +137,8 @@ def test_tension_min_zero_min_sum_stops_at_the_sag_limit(suspended):
 
 def test_a_tighter_sag_limit_is_stated_in_the_robot_file(tmp_path):
     """A copy of the shipped 8-cable robot with tension.min 0 (as CASPR's IPAnema and SEGESTA models
-    have it) and cable.max_sag_ratio 0.05: the lower bounds sit at that sag."""
+    have it) and cable.max_sag_ratio 0.05: the lower bounds sit at that sag.
+    """
     text = (CONFIGS / "suspended_8x6.yaml").read_text()
     text = text.replace("  tension: {min: 100.0, max: 18000.0}", "  tension: {min: 0.0, max: 18000.0}\n"
                         "  max_sag_ratio: 0.05")
@@ -191,7 +194,7 @@ def test_off_plane_poses_are_refused_alike_everywhere(planar, position, rpy):
         "TensionSolver.solve_trajectory": lambda: TensionSolver(planar).solve_trajectory([position], rpy=[rpy]),
     }
     messages = set()
-    for name, call in calls.items():
+    for call in calls.values():
         with pytest.raises(ws.PoseError, match=OFF_PLANE) as info:
             call()
         messages.add(str(info.value))
@@ -304,7 +307,8 @@ def test_the_native_solver_gives_a_nan_pose_its_status(suspended):
        st.floats(0.0, 600.0))
 def test_ok_means_finite_and_balanced(suspended, robocrane, samples, payload):
     """For random poses of the shipped robots, every ok / optimal pose has finite values and its
-    residual within the stated tolerance, for every model and objective."""
+    residual within the stated tolerance, for every model and objective.
+    """
     u = np.array(samples)
     for robot in (robocrane, suspended):
         lo, hi = robot.workspace.bounds
@@ -384,7 +388,8 @@ def test_poses_from_read_only_arrays_are_writable_copies():
 def test_the_command_line_shows_the_forces_of_a_sag_limit_pose(tmp_path, capsys):
     from wrenchset.cli import main
 
-    text = (CONFIGS / "suspended_8x6.yaml").read_text().replace("{min: 100.0, max: 18000.0}", "{min: 0.0, max: 18000.0}")
+    text = (CONFIGS / "suspended_8x6.yaml").read_text()
+    text = text.replace("{min: 100.0, max: 18000.0}", "{min: 0.0, max: 18000.0}")
     path = tmp_path / "slack.yaml"
     path.write_text(text)
     assert main(["distribute", str(path), "--position", "3", "2", "10", "--objective", "min-sum", "--check"]) == 0

@@ -92,7 +92,8 @@ def test_documented_example_runs(capsys):
 # ------------------------------------------------------------------ the one-pose path of the per-pose backends
 def _poses(robot: ws.Robot, count: int, seed: int = 3):
     """(count, 3) positions and orientations in the workspace, with one pose outside the anchors (infeasible
-    wrench) and one with cable 0's attachment on its anchor (empty bounds)."""
+    wrench) and one with cable 0's attachment on its anchor (empty bounds).
+    """
     rng = np.random.default_rng(seed)
     lo, hi = robot.workspace.bounds
     position = rng.uniform(lo, hi, (count, 3))
@@ -117,7 +118,8 @@ def _objective_value(objective: str, chord_force: np.ndarray, tau_x: np.ndarray,
 @pytest.mark.parametrize("objective", ["min-norm", "min-sum", "min-max"])
 def test_one_pose_solve_matches_the_batch(request, config, name, objective):
     """The one-pose program is the batch's: the same statuses and reasons, the same solutions to the solvers'
-    tolerance (the min-norm optimum is unique; the LPs are compared by their objective's value)."""
+    tolerance (the min-norm optimum is unique; the LPs are compared by their objective's value).
+    """
     robot = request.getfixturevalue(config)
     position, rpy = _poses(robot, 30)
     batch = distribute(robot, position, rpy, objective=objective, solver=name)
@@ -127,7 +129,7 @@ def test_one_pose_solve_matches_the_batch(request, config, name, objective):
         t_max, cos_beta = problem.bounds.t_max, problem.geometry.cos_beta
     rtol = 1e-10 if name == "qpsolvers:daqp" and objective == "min-norm" else 1e-6
     solver = TensionSolver(robot, objective, name)
-    for p, (xyz, angles) in enumerate(zip(position, rpy)):
+    for p, (xyz, angles) in enumerate(zip(position, rpy, strict=True)):
         status = solver.solve(np.r_[xyz, angles])
         assert status == batch.status[p] and solver.status == status, p
         assert solver.reason == batch.reason[p]
@@ -199,7 +201,8 @@ def test_one_pose_data_are_the_batch_data(suspended, planar):
 @pytest.mark.parametrize("name", ["qpsolvers:daqp", "qpsolvers:osqp", "cvxpy"])
 def test_one_pose_bad_input_raises_and_the_batch_gives_it_a_status(suspended, name):
     """A non-finite pose raises in the one-pose call (there are no other poses to spare) and gets
-    status ``invalid`` in a batch; a non-finite wrench argument raises in both."""
+    status ``invalid`` in a batch; a non-finite wrench argument raises in both.
+    """
     solver = TensionSolver(suspended, solver=name)
     for pose, wrench in (([0.0, np.nan, 10.0], None), ([0.0, 0.0, 10.0, 0.0, np.inf, 0.0], None),
                          ([0.0, 0.0, 10.0], [0.0, 0.0, np.nan, 0.0, 0.0, 0.0])):

@@ -15,8 +15,8 @@ import trimesh
 
 from conftest import ROOT
 from wrenchset.cli import main
-from wrenchset.exceptions import SweepError
 from wrenchset.cli.progress import ProgressReporter
+from wrenchset.exceptions import SweepError
 from wrenchset.report.html import markdown_to_html
 from wrenchset.report.summary import position_aggregates
 from wrenchset.report.workspace_report import feasible_boundary_mesh, lattice_section, write_workspace_report
@@ -93,7 +93,7 @@ def test_csv_text(report):
     assert set(cells["status_heavy"]) <= {"optimal", "infeasible", "singular", "solver-error", "error"}
     nan = np.isnan(result.columns["elastic_tension_error"])
     assert all(c == "" for c in np.array(cells["elastic_tension_error"])[nan])
-    for text, value in zip(cells["tension_peak_heavy"][:50], result.columns["tension_peak_heavy"][:50]):
+    for text, value in zip(cells["tension_peak_heavy"][:50], result.columns["tension_peak_heavy"][:50], strict=True):
         if np.isnan(value):
             assert text == ""
         else:
@@ -158,7 +158,8 @@ def test_compilation_is_counted_apart(tmp_path, monkeypatch):
 
 def test_outputs_are_replaced_whole_and_stay_in_the_folder(report, tmp_path):
     """Files are moved into place: a symbolic link at a file's name is replaced,
-    not written through; a linked sub-folder is refused; no temporary file is left."""
+    not written through; a linked sub-folder is refused; no temporary file is left.
+    """
     result, _, _ = report
     outside = tmp_path / "outside"
     outside.mkdir()
@@ -196,7 +197,8 @@ def test_maps_and_meshes(report):
 def test_boundary_mesh_encloses_the_feasible_points(robocrane):
     """Marching cubes at level 1/2 puts the boundary halfway between a feasible
     and an infeasible lattice point: a block of feasible points is enclosed
-    within half a step of it."""
+    within half a step of it.
+    """
     lattice = region_lattice(robocrane, 9)
     x, y, z = lattice.points.T
     block = (np.abs(x) <= 1.0) & (np.abs(y) <= 1.0) & (z <= 2.5)

@@ -1,5 +1,6 @@
 """Robot files: every mistake is refused with one ConfigError naming the file,
-the key path and what is wrong; good files give the arrays they describe."""
+the key path and what is wrong; good files give the arrays they describe.
+"""
 
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
 """Robot files and Robot objects within limits: hostile files (alias bombs, devices, FIFOs, deep
 nesting, huge values) are refused with one short line naming the file, and library inputs are
-validated with the same rules and messages as the file."""
+validated with the same rules and messages as the file.
+"""
 
 from __future__ import annotations
 
@@ -14,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from timeouts import time_limit
 
 import wrenchset as ws
 from conftest import ROOT
+from timeouts import time_limit
 from wrenchset import robot_file
 from wrenchset.cli import main
 from wrenchset.exceptions import short_repr, shorten

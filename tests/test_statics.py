@@ -8,10 +8,17 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import wrenchset as ws
+from reference import (
+    MODELS,
+    equilibrium_error,
+    gravity_wrench,
+    plane_columns,
+    point_robot,
+    robots_and_poses,
+    rotation,
+    spatial_robot,
+)
 from wrenchset.statics import equilibrium_residual
-
-from reference import (MODELS, equilibrium_error, gravity_wrench, plane_columns, point_robot, robots_and_poses,
-                       rotation, spatial_robot)
 
 
 def robocrane_poses(count: int, seed: int = 3) -> ws.Poses:

@@ -1,6 +1,7 @@
 """One numbering of the outcomes (wrenchset.status): every status enum is built from its codes, one
 outcome has one number in every enum, the enums print as their labels, and the one-pose solvers
-return the same numbers."""
+return the same numbers.
+"""
 
 from __future__ import annotations
 
@@ -60,7 +61,7 @@ def test_a_status_prints_as_its_label():
     assert str(DistributionStatus(1)) == "infeasible"
     assert f"{DistributionStatus.SOLVER_ERROR}" == "solver-error"
     assert f"[{DistributionStatus.OPTIMAL:>9}]" == "[  optimal]"
-    assert "%s" % StaticsStatus.NOT_CONVERGED == "not-converged"
+    assert "%s" % StaticsStatus.NOT_CONVERGED == "not-converged"  # noqa: UP031 - the %-format is what is checked
     assert str(NativeStatus.INFEASIBLE_BOUNDS) == str(NativeStatus.INFEASIBLE) == "infeasible"
     assert str(MarginStatus.FLAT) == "flat" and str(BoundCode.ZERO_CHORD) == "zero-chord"
     # a numeric format still writes the number, and the value is the int
@@ -100,7 +101,8 @@ def test_the_bound_kernel_returns_the_named_codes():
 
 def test_the_pose_solver_and_the_tension_solver_give_the_same_numbers(suspended):
     """The native one-pose kernel and the planning API on the same poses: the same code, where the
-    kernel does not tell an infeasible pose's reason apart (INFEASIBLE_BOUNDS, printed ``infeasible``)."""
+    kernel does not tell an infeasible pose's reason apart (INFEASIBLE_BOUNDS, printed ``infeasible``).
+    """
     pose_solver, tension_solver = PoseSolver(suspended, payload=150.0), TensionSolver(suspended, payload=150.0)
     cases = {
         "optimal": (np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.0]), np.zeros(6)),

@@ -16,9 +16,9 @@ import pytest
 import wrenchset as ws
 from conftest import ROOT
 from wrenchset.exceptions import PoseError, SweepError
-from wrenchset.sweep.store import BadChunk
 from wrenchset.sweep import ChunkStore, SweepSettings, evaluate_poses, plan_sweep, run_sweep, sample_mask
 from wrenchset.sweep import evaluate as evaluate_module
+from wrenchset.sweep.store import BadChunk
 from wrenchset.workspace import lattice_poses, parse_orientations, region_grid, region_lattice
 
 CONFIG = ROOT / "configs" / "robocrane_6x6.yaml"
@@ -255,7 +255,8 @@ class _CrashOnce:
 
 def test_a_crashed_worker_is_replaced_and_its_chunk_run_again(small_run, tmp_path, caplog):
     """Two local worker processes, one of which dies on its first chunk: the
-    pool is replaced, and the result is the in-process one."""
+    pool is replaced, and the result is the in-process one.
+    """
     first, _ = small_run
     plan = plan_sweep(CONFIG, SMALL)
     fragile = plan.robot.with_changes(raw={"crash": _CrashOnce(str(tmp_path / "crashed"))})
@@ -282,7 +283,8 @@ def test_another_sweep_in_the_same_folder_is_refused(small_run, tmp_path):
 
 def test_sigkill_mid_run_then_resume(tmp_path):
     """A run killed with SIGKILL keeps its finished chunks; the same sweep resumes
-    them without recomputing and ends with the uninterrupted result."""
+    them without recomputing and ends with the uninterrupted result.
+    """
     settings = SweepSettings(resolution=15, chunk_size=100, elastic_samples=20)
     out = tmp_path / "killed"
     script = ("from wrenchset.sweep import SweepSettings, plan_sweep, run_sweep\n"

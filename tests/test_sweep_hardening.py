@@ -64,7 +64,8 @@ def notices(caplog) -> list[str]:
 @pytest.fixture(scope="module")
 def heavy(tmp_path_factory):
     """A fresh sweep of the planar robot at 200 kg, where the feasible share differs between chunks:
-    its plan, its result and its folder (copy it before changing it)."""
+    its plan, its result and its folder (copy it before changing it).
+    """
     folder = tmp_path_factory.mktemp("heavy")
     plan = plan_sweep(planar_file(folder, 200.0), SETTINGS)
     result = run_sweep(plan, folder / "out", workers=1)
@@ -109,7 +110,8 @@ def test_a_chunk_copied_over_another_is_computed_again(heavy, tmp_path, caplog):
 
 def test_a_store_without_manifest_is_never_used_for_a_changed_robot(tmp_path, caplog):
     """Manifest deleted and the robot file edited (40 -> 200 kg): the chunks of the 40 kg robot are
-    not used; the result is the fresh one of the 200 kg robot."""
+    not used; the result is the fresh one of the 200 kg robot.
+    """
     robot = planar_file(tmp_path, 40.0)
     light = run_sweep(plan_sweep(robot, SETTINGS), tmp_path / "out", workers=1)
     store = ChunkStore(tmp_path / "out" / "sweep")
@@ -449,7 +451,8 @@ LONG = [PLANAR, "--resolution", "41", "--orientations", "pitch=-10:10:21", "--ch
         "--elastic-samples", "0"]
 def _start_report(tmp_path: Path, sweep: list, stored: int) -> tuple[subprocess.Popen, Path, list[int]]:
     """``wrenchset report`` of ``sweep`` on two workers, once it stored ``stored`` chunks; with the
-    ids of its child processes (the workers and multiprocessing's resource tracker) at that moment."""
+    ids of its child processes (the workers and multiprocessing's resource tracker) at that moment.
+    """
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen([sys.executable, "-m", "wrenchset", "report", *map(str, sweep), "--out", str(out),

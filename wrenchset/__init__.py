@@ -14,22 +14,58 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ._lazy import attach
-from .exceptions import (ConfigError, DistributionError, EmptySetError, ExportError, FlatSetError, MissingDependencyError,
-                         MissingSolverError, ModelError, PoseError, SweepError, WrenchsetError, WrenchSetError)
-from .tolerances import Tolerances, tol
+
+# Each public name is imported as itself (`X as X`), the form that marks it exported to type
+# checkers and linters: they cannot evaluate the __all__ built below.
+from .exceptions import ConfigError as ConfigError
+from .exceptions import DistributionError as DistributionError
+from .exceptions import EmptySetError as EmptySetError
+from .exceptions import ExportError as ExportError
+from .exceptions import FlatSetError as FlatSetError
+from .exceptions import MissingDependencyError as MissingDependencyError
+from .exceptions import MissingSolverError as MissingSolverError
+from .exceptions import ModelError as ModelError
+from .exceptions import PoseError as PoseError
+from .exceptions import SweepError as SweepError
+from .exceptions import WrenchSetError as WrenchSetError
+from .exceptions import WrenchsetError as WrenchsetError
+from .tolerances import Tolerances as Tolerances
+from .tolerances import tol as tol
 
 if TYPE_CHECKING:
-    from .aws import (AvailableWrenchSet, MarginResult, MarginStatus, RequiredWrenchSet, available_wrench_set,
-                      capacity_margin, required_wrench_set)
-    from .bounds import Bounds, tension_bounds
-    from .cables import CableState, StaticsResult, StaticsStatus, get_model
-    from .distribution import (DistributionProblem, DistributionResult, DistributionStatus, TensionSolver, distribute,
-                               distribution_problem)
-    from .geometry import ChordGeometry, chord_geometry
-    from .poses import Poses, as_poses, read_poses_csv, rotation_matrices
-    from .robot import Robot, load_robot, robot_from_mapping
-    from .statics import cable_weight_wrench, external_wrench, solve_statics, wrench_matrix
-    from .warmup import warm_up
+    from .aws import AvailableWrenchSet as AvailableWrenchSet
+    from .aws import MarginResult as MarginResult
+    from .aws import MarginStatus as MarginStatus
+    from .aws import RequiredWrenchSet as RequiredWrenchSet
+    from .aws import available_wrench_set as available_wrench_set
+    from .aws import capacity_margin as capacity_margin
+    from .aws import required_wrench_set as required_wrench_set
+    from .bounds import Bounds as Bounds
+    from .bounds import tension_bounds as tension_bounds
+    from .cables import CableState as CableState
+    from .cables import StaticsResult as StaticsResult
+    from .cables import StaticsStatus as StaticsStatus
+    from .cables import get_model as get_model
+    from .distribution import DistributionProblem as DistributionProblem
+    from .distribution import DistributionResult as DistributionResult
+    from .distribution import DistributionStatus as DistributionStatus
+    from .distribution import TensionSolver as TensionSolver
+    from .distribution import distribute as distribute
+    from .distribution import distribution_problem as distribution_problem
+    from .geometry import ChordGeometry as ChordGeometry
+    from .geometry import chord_geometry as chord_geometry
+    from .poses import Poses as Poses
+    from .poses import as_poses as as_poses
+    from .poses import read_poses_csv as read_poses_csv
+    from .poses import rotation_matrices as rotation_matrices
+    from .robot import Robot as Robot
+    from .robot import load_robot as load_robot
+    from .robot import robot_from_mapping as robot_from_mapping
+    from .statics import cable_weight_wrench as cable_weight_wrench
+    from .statics import external_wrench as external_wrench
+    from .statics import solve_statics as solve_statics
+    from .statics import wrench_matrix as wrench_matrix
+    from .warmup import warm_up as warm_up
 
 #: The version of wrenchset; ``pyproject.toml`` reads it from here.
 __version__ = "0.1.0"

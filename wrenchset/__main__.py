@@ -1,3 +1,5 @@
+"""``python -m wrenchset``: the command line, :func:`wrenchset.cli.main`."""
+
 import sys
 
 from .cli import main

@@ -61,12 +61,14 @@ class ModelError(WrenchsetError, ValueError):
 
 class EmptySetError(WrenchsetError, ValueError):
     """A set asked for is empty (for example the slice of the available wrench
-    set at a moment the cables cannot balance)."""
+    set at a moment the cables cannot balance).
+    """
 
 
 class FlatSetError(WrenchsetError, ValueError):
     """A set has no interior in the space it is drawn in, so it has no closed
-    mesh (a rank-deficient wrench matrix, parallel generators)."""
+    mesh (a rank-deficient wrench matrix, parallel generators).
+    """
 
 
 class ExportError(WrenchsetError, ValueError):
@@ -75,18 +77,21 @@ class ExportError(WrenchsetError, ValueError):
 
 class SweepError(WrenchsetError):
     """A workspace sweep cannot start or go on (e.g. its output folder holds
-    another sweep's results); the message says what to do."""
+    another sweep's results); the message says what to do.
+    """
 
 
 class WrenchSetError(WrenchsetError, ValueError):
     """A wrench, a required wrench set or a polytope given in a shape, or
-    with values, that cannot be used (the message gives the expected shape)."""
+    with values, that cannot be used (the message gives the expected shape).
+    """
 
 
 class DistributionError(WrenchsetError, ValueError):
     """A tension distribution asked for with an unknown or unavailable solver,
     an unknown objective, or data of the wrong shape (the message says what
-    is accepted)."""
+    is accepted).
+    """
 
 
 class MissingDependencyError(WrenchsetError, ImportError):
@@ -100,7 +105,8 @@ class MissingDependencyError(WrenchsetError, ImportError):
 
 class MissingSolverError(MissingDependencyError, DistributionError):
     """A tension-distribution solver whose package is not installed (a
-    :class:`DistributionError` too, as every unavailable solver is)."""
+    :class:`DistributionError` too, as every unavailable solver is).
+    """
 
 
 # --------------------------------------------------------------------------- message text
@@ -122,7 +128,8 @@ def shorten(text: str, limit: int = SHORT) -> str:
 
 def one_line(text: str, limit: int = SHORT) -> str:
     """``text`` with its whitespace runs (line breaks included) made single spaces, then
-    :func:`shorten`: a message that stays on one line."""
+    :func:`shorten`: a message that stays on one line.
+    """
     return shorten(" ".join(str(text).split()), limit)
 
 

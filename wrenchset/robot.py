@@ -12,8 +12,9 @@ from __future__ import annotations
 import math
 import numbers
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Annotated, Any, Literal, Mapping
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import (
@@ -116,7 +117,7 @@ def _order_problem(lo: float, hi: float, unit: str) -> str | None:
 
 def _axes_problem(lo: Any, hi: Any) -> str | None:
     """The message of a 3-D range whose ``min`` is above its ``max`` along some axis, or None."""
-    bad = [ax for ax, a, b in zip("xyz", lo, hi) if a > b]
+    bad = [ax for ax, a, b in zip("xyz", lo, hi, strict=True) if a > b]
     return f"min is above max along {', '.join(bad)}" if bad else None
 
 
@@ -179,7 +180,7 @@ class _PayloadSpec(_Strict):
     max: NonNegative = 0.0
 
     @model_validator(mode="after")
-    def _ordered(self) -> "_PayloadSpec":
+    def _ordered(self) -> _PayloadSpec:
         problem = _order_problem(self.min, self.max, "kg")
         if problem:
             raise ValueError(problem)
@@ -205,7 +206,7 @@ class _RangeSpec(_Strict):
     max: Vec3
 
     @model_validator(mode="after")
-    def _ordered(self) -> "_RangeSpec":
+    def _ordered(self) -> _RangeSpec:
         problem = _axes_problem(self.min, self.max)
         if problem:
             raise ValueError(problem)
@@ -217,7 +218,7 @@ class _WorkspaceSpec(_Strict):
     box: _RangeSpec | None = None
 
     @model_validator(mode="after")
-    def _one_region(self) -> "_WorkspaceSpec":
+    def _one_region(self) -> _WorkspaceSpec:
         if (self.cylinder is None) == (self.box is None):
             raise ValueError("give exactly one region: 'cylinder' or 'box'")
         return self
@@ -251,7 +252,8 @@ class _RobotSpec(_Strict):
 @dataclass(frozen=True)
 class CylinderRegion:
     """Vertical cylinder: its axis through ``center`` [m], from ``center[2]`` up
-    to ``center[2] + height`` [m], of radius ``radius`` [m]."""
+    to ``center[2] + height`` [m], of radius ``radius`` [m].
+    """
 
     center: np.ndarray
     radius: float
@@ -440,7 +442,7 @@ class Robot:
             problems += _consistency_problems(values, _ROBOT_KEYS)
         _settle(self, values, "Robot", problems)
 
-    def with_changes(self, **changes: Any) -> "Robot":
+    def with_changes(self, **changes: Any) -> Robot:
         """A copy with some attributes replaced, validated as the constructor does.
 
         Meant for studies and tests (``robot.with_changes(linear_density=1e-9)``).
@@ -550,7 +552,8 @@ def _shape_text(shape: tuple[int, ...]) -> str:
 
 def _array(value: Any, shape: tuple[int, ...], key: str, rule, problems: list[tuple[str, str]]) -> np.ndarray:
     """``value`` as a float array broadcast to ``shape``, each element checked by ``rule`` (one of
-    the number rules above: the problem of an element is the message the rule gives it)."""
+    the number rules above: the problem of an element is the message the rule gives it).
+    """
     a = _float_array(value, key, problems)
     if a is None:
         return np.full(shape, np.nan)
@@ -580,7 +583,7 @@ def _motion_message(value: Any) -> str:
     return f"expected one of 'spatial', 'point' or 'planar', got {short_repr(value)}"
 
 
-def _robot_fields(r: "Robot", problems: list[tuple[str, str]]) -> dict[str, Any]:
+def _robot_fields(r: Robot, problems: list[tuple[str, str]]) -> dict[str, Any]:
     """The attributes of ``r`` converted (floats, float arrays of the robot's shapes) and checked one by one."""
     v: dict[str, Any] = {"name": _text(r.name, "name", problems)}
     if not (isinstance(r.motion, str) and r.motion in MOTIONS):
@@ -635,7 +638,8 @@ def _robot_fields(r: "Robot", problems: list[tuple[str, str]]) -> dict[str, Any]
 
 class _RobotKeys:
     """The key paths that the checks of a whole robot name: the attributes of :class:`Robot`.
-    :class:`_FileKeys` names a robot file's keys instead."""
+    :class:`_FileKeys` names a robot file's keys instead.
+    """
 
     cables = "anchors"
     payload = "payload_min"
@@ -668,7 +672,7 @@ class _FileKeys(_RobotKeys):
     center_of_mass = "platform.center_of_mass"
     needs_n_cables = True
 
-    def __init__(self, where: str, overrides: list["_CableSpec"]):
+    def __init__(self, where: str, overrides: list[_CableSpec]):
         self.cables = where
         self._own_tension = [o.tension is not None for o in overrides]
 
@@ -699,7 +703,7 @@ def _consistency_problems(v: Mapping[str, Any], keys: _RobotKeys) -> list[tuple[
     motion, anchors, attachments = v["motion"], v["anchors"], v["attachments"]
     if problem := _order_problem(v["payload_min"], v["payload_max"], "kg"):
         problems.append((keys.payload, problem))
-    for i, (lo, hi) in enumerate(zip(v["tension_min"], v["tension_max"])):
+    for i, (lo, hi) in enumerate(zip(v["tension_min"], v["tension_max"], strict=True)):
         if problem := _order_problem(lo, hi, "N"):
             problems.append((keys.tension(i), problem))
     m, n = len(anchors), len(MOTIONS[motion])
@@ -752,7 +756,8 @@ def _required_problems(motion: str, keys: _RobotKeys, lo: np.ndarray, hi: np.nda
                        wrenches: np.ndarray) -> list[tuple[str, str]]:
     """A disturbance range with its min above its max, and any component of the required set that
     the platform's motion does not keep (a moment on a point mass, Fy on a planar robot): such a
-    component must be zero, as it could not be balanced, nor would it be checked."""
+    component must be zero, as it could not be balanced, nor would it be checked.
+    """
     problems: list[tuple[str, str]] = []
     dropped = [k for k in range(6) if k not in MOTIONS[motion]]
     for part, rows in (("force", slice(0, 3)), ("moment", slice(3, 6))):
@@ -886,7 +891,8 @@ def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
 def _tension_limits(default: _TensionSpec, overrides: list[_CableSpec], where: str,
                     problems: list[tuple[str, str]]) -> tuple[np.ndarray, np.ndarray]:
     """[N] tension_min, tension_max (m,): each cable's override, else the default (NaN where neither
-    gives one, with a problem)."""
+    gives one, with a problem).
+    """
     t_min, t_max = np.full(len(overrides), np.nan), np.full(len(overrides), np.nan)
     for i, o in enumerate(overrides):
         own = o.tension

@@ -413,7 +413,8 @@ def _graph_problems(root: Node) -> list[tuple[str, str]]:
 
 def _plain_yaml_problems(root: Node, parser: Any, explicit: set[int]) -> list[tuple[str, str]]:
     """``(key_path, message)`` for every non-plain tag, duplicate key, over-long integer and scalar
-    that its explicit tag cannot read (``!!float heavy``) under ``root``."""
+    that its explicit tag cannot read (``!!float heavy``) under ``root``.
+    """
     problems: list[tuple[int, str, str]] = []
     seen: set[int] = set()  # aliases share nodes: each is checked once
     stack: list[tuple[Node, tuple[Any, ...]]] = [(root, ())]

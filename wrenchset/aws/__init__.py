@@ -37,4 +37,5 @@ __all__ = [
     "characteristic_length_for",
     "required_wrench_set",
     "wrench_scale",
-] + list(_mesh.__all__)
+    *_mesh.__all__,
+]

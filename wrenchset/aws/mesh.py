@@ -25,8 +25,9 @@ and, for a slice, the moment it was cut at.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from ctypes import c_int
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import trimesh
@@ -374,7 +375,8 @@ def _slice_mesh(Z, M0: np.ndarray, metadata: dict[str, Any]) -> trimesh.Trimesh 
     """The slice of the full-dimensional 6-D zonotope Z at moment M0, meshed
     from points read off its facets (:func:`~wrenchset.aws._polytope_kernels.slice_polytope`),
     or None when their facet mesh is not shown to be the slice with an
-    interior (:func:`~wrenchset.aws._polytope_kernels.facet_mesh`)."""
+    interior (:func:`~wrenchset.aws._polytope_kernels.facet_mesh`).
+    """
     s, scale = Z._s, Z.scale
     size = _force_extent(Z)
     points, A, d = slice_polytope(s.merged, scale * Z.centre, scale[3:] * M0, scale[:3], s.on, s.side, Z.normals,
@@ -387,7 +389,8 @@ def _slice_mesh(Z, M0: np.ndarray, metadata: dict[str, Any]) -> trimesh.Trimesh 
 
 def _force_extent(Z) -> float:
     """[N] The largest force coordinate of a 6-D zonotope, |c_f| + sum |g_f|: the scale of
-    the slice's tolerances."""
+    the slice's tolerances.
+    """
     return max(float(np.max(np.abs(Z.centre[:3]) + np.abs(Z.generators[:3]).sum(axis=1))), np.finfo(float).tiny)
 
 

@@ -80,13 +80,13 @@ class RequiredWrenchSet:
 
     # ----------------------------------------------------------------- constructors
     @classmethod
-    def point(cls, wrench) -> "RequiredWrenchSet":
+    def point(cls, wrench) -> RequiredWrenchSet:
         """One wrench (6,) or (n,) [N, N m]."""
         w = _array(wrench, "required wrench", 1)
         return cls(w, np.zeros((len(w), 0)), np.zeros((0, len(w))), label="one wrench")
 
     @classmethod
-    def box(cls, lower, upper) -> "RequiredWrenchSet":
+    def box(cls, lower, upper) -> RequiredWrenchSet:
         """The axis-aligned box ``lower <= w <= upper`` (6,) or (n,) [N, N m]."""
         lo = _array(lower, "box lower corner", 1)
         hi = _array(upper, "box upper corner", 1)
@@ -100,14 +100,14 @@ class RequiredWrenchSet:
         return cls(0.5 * (lo + hi), np.diag(half)[:, keep], np.zeros((0, len(lo))), label="box")
 
     @classmethod
-    def from_vertices(cls, vertices) -> "RequiredWrenchSet":
+    def from_vertices(cls, vertices) -> RequiredWrenchSet:
         """The convex hull of wrenches (k, 6) or (k, n) [N, N m]."""
         V = _array(vertices, "required vertices", 2)
         if len(V) == 0:
             raise WrenchSetError("required vertices: give at least one wrench")
         return cls(np.zeros(V.shape[1]), np.zeros((V.shape[1], 0)), V, label=f"hull of {len(V)} wrenches")
 
-    def __add__(self, other: "RequiredWrenchSet") -> "RequiredWrenchSet":
+    def __add__(self, other: RequiredWrenchSet) -> RequiredWrenchSet:
         if not isinstance(other, RequiredWrenchSet):
             return NotImplemented
         if self.width != other.width:
@@ -133,7 +133,7 @@ class RequiredWrenchSet:
         """Number of wrench components of the stored vectors (6 or n)."""
         return self.centre.shape[0]
 
-    def reduced(self, robot: Robot) -> "RequiredWrenchSet":
+    def reduced(self, robot: Robot) -> RequiredWrenchSet:
         """The same set with the robot's n components (forces kept 3-D).
 
         Raises
@@ -150,9 +150,10 @@ class RequiredWrenchSet:
         return RequiredWrenchSet(self.centre[rows], self.generators[rows], self.vertices[:, rows],
                                  self.force_centre, self.force_generators, self.force_point, self.label)
 
-    def at(self, robot: Robot, rpy=None) -> "RequiredWrenchSet":
+    def at(self, robot: Robot, rpy=None) -> RequiredWrenchSet:
         """The set at one platform orientation ``rpy`` (3,) [rad], with n
-        components and the applied forces folded into the wrench parts."""
+        components and the applied forces folded into the wrench parts.
+        """
         R = self.reduced(robot)
         Q = rotation_matrices(np.zeros(3) if rpy is None else np.asarray(rpy, dtype=float))[0]
         arm = Q @ R.force_point
@@ -167,7 +168,8 @@ class RequiredWrenchSet:
 
     def support(self, directions) -> np.ndarray:
         """``h_R(d) = max_{w in R} d . w`` for each row of ``directions`` (K, c)
-        of a set without applied forces (see :meth:`at`)."""
+        of a set without applied forces (see :meth:`at`).
+        """
         if self.force_generators.shape[1] or np.any(self.force_centre):
             raise WrenchSetError("this required set has forces applied at a platform point: "
                                  "take it at an orientation first (set.at(robot, rpy))")
@@ -179,7 +181,8 @@ class RequiredWrenchSet:
 
     def corners(self) -> np.ndarray:
         """Every ``r0 + G sigma + v`` (sigma in {-1, 1}^k, v in V): a finite set
-        whose convex hull is R (of a set without applied forces)."""
+        whose convex hull is R (of a set without applied forces).
+        """
         k = self.generators.shape[1]
         signs = np.array(np.meshgrid(*[[-1.0, 1.0]] * k, indexing="ij")).reshape(k, -1).T if k else np.zeros((1, 0))
         pts = self.centre + signs @ self.generators.T
@@ -190,7 +193,8 @@ class RequiredWrenchSet:
 
 def as_required(robot: Robot, required) -> RequiredWrenchSet:
     """A :class:`RequiredWrenchSet` with the robot's n components from ``None``
-    (the robot's default), a set, or one wrench (6,) / (n,)."""
+    (the robot's default), a set, or one wrench (6,) / (n,).
+    """
     if required is None:
         required = required_wrench_set(robot)
     elif not isinstance(required, RequiredWrenchSet):

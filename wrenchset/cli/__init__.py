@@ -35,7 +35,8 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser of every command, or of ``command`` alone (its module is then the only one imported:
-    some commands import large libraries that the others do not need)."""
+    some commands import large libraries that the others do not need).
+    """
     from .. import __version__
 
     parser = _Parser(
@@ -74,7 +75,8 @@ class _StderrHandler(logging.StreamHandler):
 
 def _show_compilations() -> None:
     """Print the library's notice of a compilation at run time (logger ``wrenchset.jit``, level INFO)
-    on stderr as one plain line, at the default verbosity too (``-v`` shows it with the other logs)."""
+    on stderr as one plain line, at the default verbosity too (``-v`` shows it with the other logs).
+    """
     jit = logging.getLogger("wrenchset.jit")
     if any(getattr(h, "_wrenchset_notice", False) for h in jit.handlers):
         return
@@ -106,7 +108,8 @@ _LINE = 300
 
 def environment_error(exc: BaseException) -> str:
     """The one line (without the ``wrenchset: error:`` prefix) that describes an
-    :class:`OSError` or a :class:`MemoryError`: the path, the cause, what to do."""
+    :class:`OSError` or a :class:`MemoryError`: the path, the cause, what to do.
+    """
     if isinstance(exc, MemoryError):
         return ("out of memory; ask for less at once (a lower --resolution, fewer orientations or poses, "
                 "a smaller --chunk-size)")

@@ -12,7 +12,8 @@ from __future__ import annotations
 import contextlib
 import json
 import math
-from typing import Any, Iterable, Iterator, TextIO
+from collections.abc import Iterable, Iterator
+from typing import Any, TextIO
 
 __all__ = ["JsonStream", "cell", "stdout_errors"]
 
@@ -66,7 +67,8 @@ class JsonStream:
 @contextlib.contextmanager
 def stdout_errors() -> Iterator[None]:
     """Give an :class:`OSError` raised while writing the standard output its name
-    (a broken pipe is left as it is: the reader went away)."""
+    (a broken pipe is left as it is: the reader went away).
+    """
     try:
         yield
     except BrokenPipeError:

@@ -1,14 +1,16 @@
 """The pose arguments shared by the commands that work at given poses:
 ``(--position X Y Z [--rpy R P Y] | --poses FILE.csv)``, and the poses they
 name, read a chunk at a time so that a command's memory does not grow with
-the number of poses in the file."""
+the number of poses in the file.
+"""
 
 from __future__ import annotations
 
 import argparse
 import csv
+from collections.abc import Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING, Iterator
+from typing import TYPE_CHECKING
 
 from ..exceptions import PoseError
 
@@ -80,7 +82,8 @@ def pose_chunks_from_args(args: argparse.Namespace, size: int = CHUNK_POSES) -> 
 class _Rows:
     """What :func:`wrenchset.poses.read_pose_rows` reads as a whole file: the header, then
     the next ``limit`` non-blank rows of the real reader (``line_num`` is the real one,
-    so that a message names the line of the file)."""
+    so that a message names the line of the file).
+    """
 
     def __init__(self, reader, header: list[str], first: list[str] | None, limit: int):
         self._reader, self._header, self._first, self._left = reader, header, first, limit

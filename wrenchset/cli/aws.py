@@ -46,6 +46,7 @@ def slice_moment(text: str) -> tuple[float, float, float]:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add the ``aws`` sub-command to ``sub``, with :func:`run` as its ``func``."""
     p = sub.add_parser(
         "aws", help="available wrench set of one pose: facets, capacity margin, 3-D mesh",
         description="The available wrench set (AWS) of one pose with parabolic heavy cables: its facets "
@@ -73,6 +74,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Print the available wrench set of the pose ``args`` name (text or JSON); write its mesh with ``--export``.
+
+    Exit status 0; errors are raised, for :func:`wrenchset.cli.main` to print as one line.
+    """
     from ..aws import available_wrench_set, required_wrench_set
     from ..exchange.export import file_format
     from ..robot import load_robot
@@ -159,12 +164,13 @@ def aws_json(aws: AvailableWrenchSet, required, mesh: trimesh.Trimesh | None, no
                    reason=aws.reason)
     else:
         margin, worst = worst_required_wrench(aws, required)
-        doc.update(facets=[{"normal": n.tolist(), "offset": float(d)} for n, d in zip(aws.normals, aws.offsets)],
+        facets = [{"normal": n.tolist(), "offset": float(d)} for n, d in zip(aws.normals, aws.offsets, strict=True)]
+        doc.update(facets=facets,
                    vertex_count=int(len(aws.vertices)), feasible=bool(aws.feasible(required)),
                    capacity_margin=finite_or_none(float(margin)), worst_wrench=worst.tolist())
         if aws.flat:
             E, e = aws.equalities
-            doc["equalities"] = [{"normal": n.tolist(), "value": float(v)} for n, v in zip(E, e)]
+            doc["equalities"] = [{"normal": n.tolist(), "value": float(v)} for n, v in zip(E, e, strict=True)]
     doc["volume"] = float(mesh.volume) if mesh is not None else 0.0
     doc["watertight"] = bool(mesh.is_watertight) if mesh is not None else False
     doc["mesh"] = None if mesh is None else {
@@ -204,7 +210,7 @@ def aws_text(aws: AvailableWrenchSet, required, mesh: trimesh.Trimesh | None, no
     else:
         meta = doc["mesh"]
         what = meta["view"] + (f" at moment ({fmt(meta['moment'])}) N m" if meta["moment"] is not None else "")
-        units = " x ".join(f"{a} [{u}]" for a, u in zip(meta["axes"], meta["axis_units"]))
+        units = " x ".join(f"{a} [{u}]" for a, u in zip(meta["axes"], meta["axis_units"], strict=True))
         lines.append(f"mesh: {what}, axes {units}: {meta['vertex_count']} vertices, {meta['face_count']} triangles, "
                      f"volume {doc['volume']:.6g}, {'watertight' if doc['watertight'] else 'NOT watertight'}")
     if export is not None:

@@ -8,6 +8,7 @@ from ..exceptions import ConfigError
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add the ``check`` sub-command to ``sub``, with :func:`run` as its ``func``."""
     p = sub.add_parser("check", help="validate a robot file and summarise the robot",
                        description="Validate a robot file; print a summary, or the problems found "
                                    "(one line each, exit status 2).")
@@ -16,6 +17,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Print the summary of the robot file ``args.config``; exit status 0.
+
+    Errors are raised, for :func:`wrenchset.cli.main` to print as one line.
+    """
     from ..robot import load_robot
 
     try:

@@ -1,6 +1,7 @@
 """``wrenchset compare CONFIG [--height Z] [--payload KG] [--resolution N] [--out DIR]``:
 massless and parabolic cables against the elastic catenary over a workspace
-section (Section VI of the paper), written as maps, a CSV and ``summary.json``."""
+section (Section VI of the paper), written as maps, a CSV and ``summary.json``.
+"""
 
 from __future__ import annotations
 
@@ -28,6 +29,7 @@ _PRINTED = (
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add the ``compare`` sub-command to ``sub``, with :func:`run` as its ``func``."""
     p = sub.add_parser(
         "compare", help="compare the cable models over a workspace section (the paper's Section VI)",
         description="Solve the statics with massless, parabolic and elastic-catenary cables at the poses of "
@@ -61,15 +63,19 @@ def finite_number(text: str) -> float:
 
 def default_out(config: str, height: float, payload: float) -> Path:
     """``reports/<config stem>/z<Z>_payload<KG>``, relative to the working folder (the stem made a
-    path slug, :func:`wrenchset._files.path_slug`)."""
+    path slug, :func:`wrenchset._files.path_slug`).
+    """
     return Path("reports") / path_slug(Path(config).stem, "robot") / f"z{height:g}_payload{payload:g}"
 
 
 def run(args: argparse.Namespace) -> int:
+    """Compare the cable models over the section ``args`` name and write the results; exit status 0.
+
+    Errors are raised, for :func:`wrenchset.cli.main` to print as one line.
+    """
     check_extra("report", "wrenchset compare", ["matplotlib"])
     from ..report.compare import compare_models, write_comparison
     from ..robot import load_robot
-
     from ..sweep.estimate import check_limits, default_limits, estimate_comparison
     from ..workspace import section_grid
 

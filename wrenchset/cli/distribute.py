@@ -1,5 +1,6 @@
 """``wrenchset distribute CONFIG (--position X Y Z [--rpy R P Y] | --poses FILE.csv) ...``:
-tension distribution of a robot with at least as many cables as DOF."""
+tension distribution of a robot with at least as many cables as DOF.
+"""
 
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ __all__ = ["add_parser", "run", "distribution_json", "distribution_table"]
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add the ``distribute`` sub-command to ``sub``, with :func:`run` as its ``func``."""
     p = sub.add_parser(
         "distribute", help="tension distribution of a robot with m >= n cables",
         description="Cable forces that hold the platform within the tension limits (parabolic cables, Eq 22), "
@@ -49,6 +51,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Print or write the tension distribution at the poses ``args`` name; exit status 0.
+
+    Errors are raised, for :func:`wrenchset.cli.main` to print as one line.
+    """
     from ..distribution import distribute
     from ..robot import load_robot
 

@@ -45,6 +45,7 @@ class ProgressReporter:
         self._last_done = None
 
     def __call__(self, done: int, total: int) -> None:
+        """Report ``done`` of ``total`` items finished."""
         if self._start is None:
             self._start = done  # poses already stored by an earlier run do not count in the rate
         if self.bar:

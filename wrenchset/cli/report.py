@@ -61,6 +61,7 @@ def default_out(robot_name: str) -> Path:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add the ``report`` sub-command to ``sub``, with :func:`run` as its ``func``."""
     p = sub.add_parser(
         "report", help="workspace feasibility report (HTML, summary, tables, maps, meshes)",
         description="Sweep the workspace of a robot file and write its feasibility report. Chunks are stored "
@@ -106,6 +107,10 @@ def _settings(args: argparse.Namespace, out: Path):
 
 
 def run(args: argparse.Namespace) -> int:
+    """Sweep the workspace and write the report ``args`` describe; exit status 0, or 130 when interrupted.
+
+    Errors are raised, for :func:`wrenchset.cli.main` to print as one line.
+    """
     # now rather than after the sweep, which can take hours: writing the report needs them
     check_extra("report", "wrenchset report")
     if args.dask is not None:

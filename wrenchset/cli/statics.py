@@ -1,5 +1,6 @@
 """``wrenchset statics CONFIG --model M (--position X Y Z [--rpy R P Y] | --poses FILE.csv)``:
-cable forces, tensions and lengths of a robot with as many cables as DOF."""
+cable forces, tensions and lengths of a robot with as many cables as DOF.
+"""
 
 from __future__ import annotations
 
@@ -37,6 +38,7 @@ def payload_kg(text: str) -> float:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add the ``statics`` sub-command to ``sub``, with :func:`run` as its ``func``."""
     p = sub.add_parser(
         "statics", help="cable forces and tensions of a robot with as many cables as DOF",
         description="Statics of a robot with as many cables as DOF (m = n) at one pose or at the poses "
@@ -52,6 +54,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Print or write the statics at the poses ``args`` name; exit status 0.
+
+    Errors are raised, for :func:`wrenchset.cli.main` to print as one line.
+    """
     from ..robot import load_robot
     from ..statics import solve_statics
 

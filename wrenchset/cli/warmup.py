@@ -8,6 +8,7 @@ import sys
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add the ``warmup`` sub-command to ``sub``, with :func:`run` as its ``func``."""
     p = sub.add_parser(
         "warmup", help="compile the compiled kernels ahead of use (once per install or update)",
         description="Compile, and cache on disk, every kernel the wrenchset commands use, so that no command "
@@ -20,6 +21,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Compile the kernels (unless ``--if-needed`` finds them compiled); exit status 0.
+
+    Errors are raised, for :func:`wrenchset.cli.main` to print as one line.
+    """
     from .._files import write_text
     from .._jit import cache_dir
     from ..robot import load_robot

@@ -39,6 +39,7 @@ __all__ = [
     "DistributionStatus",
     "ModelCheck",
     "OBJECTIVES",
+    "OUTSIDE_AWS",
     "TensionSolver",
     "check_distribution",
     "distribute",

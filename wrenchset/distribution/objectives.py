@@ -86,7 +86,7 @@ class PoseProgram:
 
     @classmethod
     def build(cls, objective: str, scale: float, W, rhs, t_lo, t_hi, c, weights, reference, A_eq, b_eq, G_in,
-              h_in) -> "PoseProgram":
+              h_in) -> PoseProgram:
         """From the pose's chord-basis data in newtons; ``reference`` NaN: middle of the bounds."""
         tau_mid = c * 0.5 * (t_lo + t_hi)
         ref = np.where(np.isnan(reference), tau_mid, reference)
@@ -104,4 +104,5 @@ class PoseProgram:
 
     @property
     def m(self) -> int:
+        """Number of cables."""
         return self.c.shape[0]

@@ -82,7 +82,7 @@ class DistributionProblem:
     def __len__(self) -> int:
         return len(self.poses)
 
-    def take(self, index: slice | np.ndarray) -> "DistributionProblem":
+    def take(self, index: slice | np.ndarray) -> DistributionProblem:
         """The same problem at some of the poses (``index`` a slice or indices)."""
         poses = (Poses(self.poses.position[index], self.poses.rpy[index]) if isinstance(index, slice) else
                  self.poses[index])  # a slice: views of the rows
@@ -97,6 +97,7 @@ class DistributionProblem:
 
     @property
     def reference_given(self) -> bool:
+        """Whether ``reference`` holds any value (all NaN: the middle of the bounds at every pose)."""
         return not np.isnan(self.reference).all()
 
     @cached_property
@@ -106,6 +107,7 @@ class DistributionProblem:
 
     @cached_property
     def geometry(self) -> ChordGeometry:
+        """The chords of the robot's cables at the poses."""
         return chord_geometry(self.robot, self.poses)
 
     @cached_property

@@ -17,15 +17,16 @@ capacity margin as a small sphere.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import trimesh
 from trimesh.exchange.obj import export_obj
 
-from ..aws.mesh import AXES, AXIS_UNITS, convex_hull_mesh
 from .._files import write_bytes
+from ..aws.mesh import AXES, AXIS_UNITS, convex_hull_mesh
 from ..exceptions import ExportError, FlatSetError
 
 __all__ = ["FORMATS", "export_mesh", "export_scene", "marker_mesh", "set_mesh", "units_line"]
@@ -65,7 +66,7 @@ def units_line(mesh: trimesh.Trimesh) -> str:
     For example ``wrenchset force-slice: x=Fx [N], y=Fy [N], z=Fz [N]``.
     """
     axes, units = axes_of(mesh)
-    coords = ", ".join(f"{c}={a} [{u}]" for c, a, u in zip("xyz", axes, units))
+    coords = ", ".join(f"{c}={a} [{u}]" for c, a, u in zip("xyz", axes, units, strict=True))
     return f"wrenchset {mesh.metadata.get('view', 'wrench set')}: {coords}"
 
 

@@ -29,12 +29,12 @@ from typing import Any
 
 import numpy as np
 
+from .._files import atomic_path, output_folder, write_text
 from ..cables import StaticsResult, StaticsStatus, get_model
 from ..exceptions import PoseError
 from ..robot import Robot
 from ..statics import external_wrench
 from ..workspace import SectionGrid, require_workspace, section_grid
-from .._files import atomic_path, output_folder, write_text
 from .figures import DEFAULT_DPI, save_figure, section_map
 
 __all__ = ["ModelComparison", "compare_models", "write_comparison", "COMPARED_MODELS", "REFERENCE_MODEL"]
@@ -161,7 +161,7 @@ class ModelComparison:
         with atomic_path(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as handle:
             writer = csv.writer(handle)
             writer.writerow(names)
-            for row in zip(*(cols[k] for k in names)):
+            for row in zip(*(cols[k] for k in names), strict=True):
                 writer.writerow([_cell(v) for v in row])
         return path
 

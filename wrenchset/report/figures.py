@@ -11,8 +11,8 @@ figure of fixed layout, several times faster a map.
 from __future__ import annotations
 
 import io
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
@@ -98,7 +98,8 @@ def section_map(grid: SectionGrid, values: np.ndarray, *, title: str, label: str
 
 def save_figure(fig: Figure, path: str | Path, dpi: int = DEFAULT_DPI) -> Path:
     """Write ``fig`` to ``path`` (the format follows the suffix, e.g. ``.png``), atomically
-    (:func:`wrenchset._files.atomic_path`: never through a symbolic link)."""
+    (:func:`wrenchset._files.atomic_path`: never through a symbolic link).
+    """
     path = Path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".").lower() or None)

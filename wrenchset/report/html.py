@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from string import Template
 
-from .._optional import require
 from .._files import write_text
+from .._optional import require
 
 __all__ = ["Section", "write_html", "page_html", "sections_html", "markdown_to_html", "packed_plotlyjs"]
 

@@ -71,7 +71,7 @@ def _extreme(cols: dict[str, np.ndarray], name: str, largest: bool) -> dict[str,
 
 def _counts(labels: np.ndarray) -> dict[str, int]:
     names, counts = np.unique(np.asarray(labels).astype(str), return_counts=True)
-    return {str(n): int(c) for n, c in zip(names, counts)}
+    return {str(n): int(c) for n, c in zip(names, counts, strict=True)}
 
 
 def _fraction(mask: np.ndarray) -> float:

@@ -35,13 +35,13 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from .._files import atomic_path, output_folder, subfolder, write_bytes, write_text
 from .._jit import compile_seconds
 from .._json import finite_or_none
 from .._optional import require
 from ..poses import as_poses
 from ..sweep import SweepResult
 from ..workspace import RegionLattice, SectionGrid
-from .._files import atomic_path, output_folder, subfolder, write_bytes, write_text
 from .figures import DEFAULT_DPI, SectionMaps
 from .html import Section, packed_plotlyjs, page_html, sections_html
 from .summary import position_aggregates, summarize, summary_markdown
@@ -58,7 +58,8 @@ _MAX_POINTS_3D = 20_000
 @dataclass(frozen=True)
 class ReportFiles:
     """Paths of the files a report wrote (``notes``: what was left out and why;
-    ``run``: the summary's run times [s], see :func:`~wrenchset.report.summary.run_times`)."""
+    ``run``: the summary's run times [s], see :func:`~wrenchset.report.summary.run_times`).
+    """
 
     html: Path
     summary_json: Path
@@ -70,12 +71,14 @@ class ReportFiles:
     run: dict | None = None
 
     def all(self) -> list[Path]:
+        """Every file written: the HTML page, the summaries, the tables, the maps and the meshes."""
         return [self.html, self.summary_json, self.summary_md, *self.tables, *self.maps, *self.meshes]
 
 
 def lattice_section(lattice: RegionLattice, layer: int) -> tuple[SectionGrid, np.ndarray]:
     """The horizontal section of the lattice at z-layer ``layer``, and the
-    lattice point ids (into ``lattice.points``) of its poses."""
+    lattice point ids (into ``lattice.points``) of its poses.
+    """
     ids = lattice.to_volume(np.arange(len(lattice.points), dtype=float))[:, :, layer].T  # (ny, nx)
     inside = np.isfinite(ids)
     order = ids[inside].astype(np.int64)
@@ -93,7 +96,8 @@ def _layers(lattice: RegionLattice, heights) -> list[int]:
 
 def feasible_boundary_mesh(lattice: RegionLattice, feasible: np.ndarray) -> trimesh.Trimesh | None:
     """Closed mesh [m] of the boundary of the feasible lattice points, by
-    marching cubes on the feasibility lattice; None when it has no volume."""
+    marching cubes on the feasibility lattice; None when it has no volume.
+    """
     marching_cubes = require("skimage.measure", "report", "the feasible workspace's boundary mesh").marching_cubes
 
     if np.any(lattice.spacing == 0) or not np.any(feasible):
@@ -131,7 +135,7 @@ def _maps(result: SweepResult, per_point: dict[str, np.ndarray], folder: Path, h
         if canvas is None:  # every section of the lattice has the same axes
             canvas = SectionMaps(grid.x, grid.y, region=robot.workspace, dpi=dpi)
 
-        def image(name: str) -> np.ndarray:
+        def image(name: str, grid=grid, ids=ids) -> np.ndarray:
             return grid.to_image(np.asarray(per_point[name][ids], dtype=float))
 
         z = grid.z
@@ -160,7 +164,8 @@ def _maps(result: SweepResult, per_point: dict[str, np.ndarray], folder: Path, h
 def _aws_meshes(result: SweepResult, summary: dict, notes: list[str]) -> list[tuple[str, trimesh.Trimesh]]:
     """The AWS at the worst and the best pose (by capacity margin): as it is for
     a 3-DOF robot, its slice at zero moment (the available force set) for a
-    spatial one."""
+    spatial one.
+    """
     from ..aws import available_wrench_set, wrench_set_view
 
     out = []
@@ -277,7 +282,8 @@ def write_workspace_report(result: SweepResult, out: str | Path, *, heights=None
 def workspace_figure(result: SweepResult, per_point: dict[str, np.ndarray], boundary: trimesh.Trimesh | None,
                      max_points: int = _MAX_POINTS_3D):
     """Plotly 3-D view: the feasible workspace's boundary and the lattice points
-    coloured by capacity margin (or by largest tension when it is unknown)."""
+    coloured by capacity margin (or by largest tension when it is unknown).
+    """
     go = require("plotly.graph_objects", "report", "the report's interactive views")
 
     lattice = result.plan.lattice

@@ -28,12 +28,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..aws import capacity_margin
 from ..cables.catenary import catenary_given_tau_x, catenary_state
+from ..distribution import DistributionStatus, distribute
 from ..geometry import ChordGeometry, chord_geometry
 from ..poses import Poses
 from ..robot import Robot
-from ..aws import capacity_margin
-from ..distribution import DistributionStatus, distribute
 from ..status import labels_of
 
 __all__ = ["check_columns", "column_kinds", "evaluate_poses", "sample_mask", "per_cable_columns"]
@@ -177,9 +177,9 @@ def evaluate_poses(robot: Robot, poses: Poses, index: np.ndarray, total: int, el
         validity = np.fmin(validity, np.where(dist.ok, dist.validity.min(axis=1), np.nan))
         peak = np.where(dist.ok[:, None], dist.tension_max, np.nan)
         cols[f"tension_peak_{tag}"] = _nanmax_rows(peak)
-        for name, values in zip(per_cable_columns(f"tension_{tag}", m), dist.tension_max.T):
+        for name, values in zip(per_cable_columns(f"tension_{tag}", m), dist.tension_max.T, strict=True):
             cols[name] = values
-        for name, values in zip(per_cable_columns(f"length_{tag}", m), dist.length.T):
+        for name, values in zip(per_cable_columns(f"length_{tag}", m), dist.length.T, strict=True):
             cols[name] = values
         if tag == "heavy":
             heavy = dist
@@ -215,7 +215,7 @@ def _guarded(compute, poses: Poses, failed):
             outs.append(tuple(np.asarray(v)[0] for v in compute(poses[p])))
         except Exception:  # noqa: BLE001
             outs.append(failed)
-    return tuple(np.array(v) for v in zip(*outs))
+    return tuple(np.array(v) for v in zip(*outs, strict=True))
 
 
 # --------------------------------------------------------------------------- measures
@@ -251,7 +251,8 @@ def _status_labels(status) -> np.ndarray:
 
 def _elastic_errors(robot: Robot, geometry: ChordGeometry, heavy: _Distribution, rows: np.ndarray):
     """Relative errors of the parabolic maximal tension and length against the
-    elastic catenary carrying the same tau_x; the largest over the cables."""
+    elastic catenary carrying the same tau_x; the largest over the cables.
+    """
     tau_x = heavy.tau_x[rows]
     w = robot.weight_per_length
     ea = robot.axial_stiffness

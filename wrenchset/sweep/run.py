@@ -38,9 +38,9 @@ import re
 import signal
 import threading
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable
 
 import numpy as np
 
@@ -101,9 +101,11 @@ class SweepPlan:
 
     @property
     def chunks(self) -> int:
+        """Number of chunks of the sweep (at least 1)."""
         return max(1, math.ceil(self.total / self.settings.chunk_size))
 
     def chunk_range(self, chunk: int) -> tuple[int, int]:
+        """The poses ``start:stop`` of chunk number ``chunk``."""
         start = chunk * self.settings.chunk_size
         return start, min(self.total, start + self.settings.chunk_size)
 
@@ -209,7 +211,8 @@ def stored_settings(folder: str | Path) -> SweepSettings | None:
 
 def _claim(store: ChunkStore, plan: SweepPlan) -> dict[int, str]:
     """Make ``store`` the plan's, or refuse when it holds another sweep; returns the content hashes
-    of the chunks the manifest records (chunk id to SHA-256), which may be reused."""
+    of the chunks the manifest records (chunk id to SHA-256), which may be reused.
+    """
     old = store.read_manifest()
     new = plan.manifest()
     if old is None:
@@ -251,7 +254,8 @@ def _refuse_another_sweep(store: ChunkStore, old: dict, new: dict) -> None:
 
 def _recorded_hashes(manifest: dict, chunks: int) -> dict[int, str]:
     """The manifest's content hashes of chunks ``0`` to ``chunks - 1`` (entries of another form are left
-    out: their chunks are computed again)."""
+    out: their chunks are computed again).
+    """
     recorded = manifest.get("chunk_sha256")
     hashes = {}
     for key, value in (recorded.items() if isinstance(recorded, dict) else ()):
@@ -288,7 +292,8 @@ def _verified_chunk(store: ChunkStore, plan: SweepPlan, chunk: int, hashes: dict
 
 def _reusable(store: ChunkStore, plan: SweepPlan, hashes: dict[int, str]) -> list[int]:
     """The chunks stored and verified (:func:`_verified_chunk`); each other chunk file found is named in a
-    warning, with why, and its hash dropped from ``hashes``."""
+    warning, with why, and its hash dropped from ``hashes``.
+    """
     reused = []
     for chunk in range(plan.chunks):
         try:
@@ -316,7 +321,8 @@ def compile_seconds() -> float:
 def _evaluate_chunk(robot: Robot, chunk: int, position: np.ndarray, rpy: np.ndarray, start: int, total: int,
                     samples: int):
     """The task a worker runs: evaluate one chunk; return its columns, its time [s]
-    and the part of it spent compiling kernels [s]."""
+    and the part of it spent compiling kernels [s].
+    """
     from ..poses import Poses
 
     c0, t0 = compile_seconds(), time.perf_counter()
@@ -338,7 +344,8 @@ def _init_worker(threads: int, lifeline) -> None:
     """Set up a local worker process: its share of the cores, and its watch on the sweep's process.
 
     Ctrl-C reaches the workers too (a terminal signals the whole process group): they ignore it,
-    and end when the sweep's process, which handles it, closes their lifeline."""
+    and end when the sweep's process, which handles it, closes their lifeline.
+    """
     from ..parallel import set_threads
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -350,7 +357,8 @@ def _init_worker(threads: int, lifeline) -> None:
 def _exit_with_driver(lifeline, parent: int) -> None:
     """In a worker: end the process as soon as the process that runs the sweep closes its end of the
     ``lifeline`` pipe (it does when it stops) or dies (the system closes it then; a SIGKILL too),
-    or when the worker's parent process changes (then it died, whatever holds the pipe)."""
+    or when the worker's parent process changes (then it died, whatever holds the pipe).
+    """
     try:
         while True:
             if lifeline.poll(_WATCH_SECONDS):
@@ -364,7 +372,8 @@ def _exit_with_driver(lifeline, parent: int) -> None:
 
 def _worker_main(conn, lifeline, threads: int) -> None:
     """A local worker process: evaluate the chunks that come on ``conn`` and send back each one's
-    ``(True, result)``, or ``(False, exception)``, until ``conn`` is closed."""
+    ``(True, result)``, or ``(False, exception)``, until ``conn`` is closed.
+    """
     _init_worker(threads, lifeline)
     while True:
         try:
@@ -543,14 +552,15 @@ class _Interrupts:
     by either keeps its finished chunks and ends its workers; inside :meth:`deferred` both wait until
     its end, so that a chunk is never stored without its hash recorded.  Only in the main thread
     (where Python runs signal handlers), and only for a signal at its default action (SIGINT at
-    Python's): a program's own handlers are kept."""
+    Python's): a program's own handlers are kept.
+    """
 
     def __init__(self) -> None:
         self._previous: dict[int, object] = {}
         self._deferring = 0
         self._pending: int | None = None
 
-    def __enter__(self) -> "_Interrupts":
+    def __enter__(self) -> _Interrupts:
         if threading.current_thread() is threading.main_thread():
             for signum, default in ((signal.SIGTERM, signal.SIG_DFL), (signal.SIGINT, signal.default_int_handler)):
                 if signal.getsignal(signum) is default:
@@ -692,7 +702,8 @@ def _gather(store: ChunkStore, plan: SweepPlan, hashes: dict[int, str], load: bo
 
 def _check_pose_ids(ids: np.ndarray, total: int, store: ChunkStore) -> None:
     """Raise unless ``ids`` holds every pose id ``0`` to ``total - 1`` once (a guard against a bug of the
-    sweep: each chunk's ids were checked before)."""
+    sweep: each chunk's ids were checked before).
+    """
     ids = np.asarray(ids, dtype=np.int64)
     inside = (ids >= 0) & (ids < total)
     counts = np.bincount(ids[inside], minlength=total)

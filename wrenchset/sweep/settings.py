@@ -61,10 +61,11 @@ class SweepSettings:
         parse_orientations(self.orientations)  # refuse a bad text before any work
 
     def to_dict(self) -> dict:
+        """The settings as a plain dict, the inverse of :meth:`from_dict`."""
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, data: dict) -> "SweepSettings":
+    def from_dict(cls, data: dict) -> SweepSettings:
         """The settings of a mapping such as :meth:`to_dict` gives (a sweep manifest's ``settings``).
 
         Raises
@@ -87,14 +88,16 @@ class SweepSettings:
 
 def evaluation_sources() -> list[Path]:
     """The package's modules whose code can change what a chunk holds, sorted: every module but those
-    of the command line (``cli/``) and of the report's writing (``report/``)."""
+    of the command line (``cli/``) and of the report's writing (``report/``).
+    """
     return sorted(p for p in _PACKAGE.rglob("*.py") if p.relative_to(_PACKAGE).parts[0] not in _NOT_EVALUATION)
 
 
 @functools.lru_cache(maxsize=1)
 def code_version() -> str:
     """The version of the code that evaluates a sweep's poses: wrenchset's version, ``+``, and 16 hex
-    digits of the SHA-256 of :func:`evaluation_sources` (their paths and bytes)."""
+    digits of the SHA-256 of :func:`evaluation_sources` (their paths and bytes).
+    """
     from .._jit import source_digest  # here: a module importing from _jit at its top is a kernel module
 
     return f"{__version__}+{source_digest(evaluation_sources())[:16]}"

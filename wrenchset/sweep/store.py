@@ -26,9 +26,9 @@ import hashlib
 import io
 import json
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -46,7 +46,8 @@ _CHUNK_NAME = re.compile(r"chunk-\d{6}\.npz")
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` so that readers see all of it or nothing, flushed to disk before the
-    rename (:func:`wrenchset._files.write_bytes` with ``fsync=True``)."""
+    rename (:func:`wrenchset._files.write_bytes` with ``fsync=True``).
+    """
     write_bytes(path, data, fsync=True)
 
 
@@ -90,6 +91,7 @@ class ChunkStore:
     # ------------------------------------------------------------- manifest
     @property
     def manifest_path(self) -> Path:
+        """The manifest file in the folder."""
         return self.folder / self.MANIFEST
 
     def read_manifest(self) -> dict | None:
@@ -113,11 +115,13 @@ class ChunkStore:
         return manifest
 
     def write_manifest(self, manifest: dict) -> None:
+        """Write ``manifest`` as the folder's manifest (JSON, by atomic replace), making the folder."""
         self.folder.mkdir(parents=True, exist_ok=True)
         atomic_write_bytes(self.manifest_path, json.dumps(manifest, indent=1, sort_keys=True).encode())
 
     # ------------------------------------------------------------- chunks
     def chunk_path(self, chunk: int) -> Path:
+        """The file of chunk number ``chunk``, ``chunk-NNNNNN.npz``."""
         return self.folder / f"chunk-{chunk:06d}.npz"
 
     def chunk_files(self) -> list[Path]:

@@ -12,7 +12,8 @@ the solver calls it optimal, leaves a relative equilibrium residual above
 from __future__ import annotations
 
 import time
-from typing import Callable, Protocol
+from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 
@@ -47,7 +48,8 @@ class PoseBackend(Protocol):
 def prepared_solve(backend: PoseBackend, data) -> Callable[[np.ndarray | None], tuple]:
     """``solve(initvals) -> (status, u, iterations, message)`` on the program of ``data``
     (a :class:`~wrenchset.distribution.pose_data.PoseData`): the backend's ``prepare`` when it has one,
-    else its :meth:`PoseBackend.solve` on the program's buffers."""
+    else its :meth:`PoseBackend.solve` on the program's buffers.
+    """
     prepare = getattr(backend, "prepare", None)
     if prepare is not None:
         return prepare(data)

@@ -19,7 +19,7 @@ problems.
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 import qpsolvers
