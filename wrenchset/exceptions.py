@@ -114,8 +114,8 @@ class MissingSolverError(MissingDependencyError, DistributionError):
 SHORT = 60
 
 
-def shorten(text: str, limit: int = SHORT) -> str:
-    """``text`` cut to at most ``limit`` characters (the cut marked by ``...``).
+def shorten(text: object, limit: int = SHORT) -> str:
+    """``text`` (made a string) cut to at most ``limit`` characters (the cut marked by ``...``).
 
     Every value an error message shows goes through here or :func:`short_repr`,
     so that no message grows with its input (a huge key, tag or string).
@@ -126,8 +126,8 @@ def shorten(text: str, limit: int = SHORT) -> str:
     return text[: max(limit - 3, 0)] + "..."
 
 
-def one_line(text: str, limit: int = SHORT) -> str:
-    """``text`` with its whitespace runs (line breaks included) made single spaces, then
+def one_line(text: object, limit: int = SHORT) -> str:
+    """``text`` (made a string) with its whitespace runs (line breaks included) made single spaces, then
     :func:`shorten`: a message that stays on one line.
     """
     return shorten(" ".join(str(text).split()), limit)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Annotated, Any, Literal
 
@@ -60,7 +60,7 @@ def _finite(v: Any) -> float:
     try:
         x = float(v)
     except OverflowError:
-        n = abs(int(v))  # an int, or a Fraction or Decimal too large for float64
+        n = abs(int(math.trunc(v)))  # an int, or a Fraction or Decimal too large for float64
         digits = len(str(n)) if n.bit_length() < 10_000 else int(n.bit_length() * math.log10(2)) + 1
         kind = "an integer" if isinstance(v, numbers.Integral) else "a number"
         raise ValueError(f"expected a finite number, got {kind} of {digits} digits") from None
@@ -505,7 +505,7 @@ def _span(a: np.ndarray) -> str:
 
 
 # --------------------------------------------------------------------------- validation of a Robot
-_VECTOR_OK = {
+_VECTOR_OK: dict[Callable[[Any], float], Callable[[np.ndarray], np.ndarray]] = {
     _finite: np.isfinite,
     _positive: lambda a: np.isfinite(a) & (a > 0),
     _non_negative: lambda a: np.isfinite(a) & (a >= 0),
@@ -716,7 +716,7 @@ def _consistency_problems(v: Mapping[str, Any], keys: _RobotKeys) -> list[tuple[
         centre = region.centroid
         with np.errstate(over="ignore", invalid="ignore"):  # points near 1e308 m: an infinite gap is no coincidence
             gap = np.linalg.norm(anchors - (centre + attachments), axis=1)
-        for i in np.flatnonzero(gap <= tol.coincide):
+        for i in np.flatnonzero(gap <= tol.coincide).tolist():
             problems.append((keys.point("attachment", i),
                              f"coincides with its anchor when the platform is at the workspace centre "
                              f"{np.round(centre, 6).tolist()} m: the cable has no length there"))
@@ -728,7 +728,7 @@ def _motion_problems(motion: str, keys: _RobotKeys, anchors: np.ndarray, attachm
     """What a point-mass or planar platform forbids: off-origin attachments, points out of the plane."""
     problems: list[tuple[str, str]] = []
     if motion == "point":
-        for i in np.flatnonzero(np.any(attachments != 0.0, axis=1)):
+        for i in np.flatnonzero(np.any(attachments != 0.0, axis=1)).tolist():
             problems.append((keys.point("attachment", i),
                              "a point-mass platform has every cable at its origin: use [0, 0, 0] or omit it"))
         if np.any(com != 0.0):
@@ -736,8 +736,9 @@ def _motion_problems(motion: str, keys: _RobotKeys, anchors: np.ndarray, attachm
                              "a point-mass platform carries its mass at its origin: use [0, 0, 0] or omit it"))
     elif motion == "planar":
         out_of_plane = "a planar robot lies in the x-z plane: y must be 0"
-        problems += [(keys.point("anchor", i), out_of_plane) for i in np.flatnonzero(anchors[:, 1] != 0.0)]
-        problems += [(keys.point("attachment", i), out_of_plane) for i in np.flatnonzero(attachments[:, 1] != 0.0)]
+        problems += [(keys.point("anchor", i), out_of_plane) for i in np.flatnonzero(anchors[:, 1] != 0.0).tolist()]
+        problems += [(keys.point("attachment", i), out_of_plane)
+                     for i in np.flatnonzero(attachments[:, 1] != 0.0).tolist()]
         if com[1] != 0.0:
             problems.append((keys.center_of_mass, out_of_plane))
         if isinstance(region, CylinderRegion):
@@ -862,7 +863,7 @@ def _build(spec: _RobotSpec, raw: dict, source: str) -> Robot:
     ea = np.array([o.axial_stiffness or dflt.axial_stiffness or np.nan for o in overrides])
     t_min, t_max = _tension_limits(dflt.tension, overrides, where, problems)
     disturbance_min, disturbance_max, required = _required(spec.required)
-    values = dict(
+    values: dict[str, Any] = dict(
         name=spec.name,
         motion=spec.motion,
         gravity=float(spec.gravity),

@@ -85,7 +85,8 @@ def _as_written(loader: yaml.SafeLoader, node: ScalarNode) -> str:
 
 def _plain(base: type) -> type:
     """``base`` (a safe loader class) with the float forms above and timestamps kept as text."""
-    cls = type(f"_Plain{base.__name__}", (base,), {"__doc__": f"{base.__name__} reading ``7.85e6`` as a number."})
+    doc = f"{base.__name__} reading ``7.85e6`` as a number."
+    cls: Any = type(f"_Plain{base.__name__}", (base,), {"__doc__": doc})  # made at run time
     cls.add_implicit_resolver(_YAML_CORE + "float", _FLOAT_12, list("-+0123456789"))
     cls.add_constructor(_YAML_CORE + "timestamp", _as_written)
     return cls

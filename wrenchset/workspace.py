@@ -8,6 +8,7 @@ lattice spans the region's bounding box (for a section, its bounding square).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -161,12 +162,14 @@ def region_lattice(robot: Robot, resolution: int | tuple[int, int, int] = 11) ->
         No workspace in the robot file, or a bad resolution.
     """
     region = require_workspace(robot)
-    res = (resolution,) * 3 if np.ndim(resolution) == 0 else tuple(resolution)
-    if len(res) != 3:
+    given: Any = resolution  # one number or three, each checked below
+    values = (given,) * 3 if np.ndim(given) == 0 else tuple(given)
+    if len(values) != 3:
         raise PoseError(f"resolution: expected one number or three, got {resolution!r}")
-    res = tuple(_check_resolution(r) for r in res)
+    res = [_check_resolution(r) for r in values]
     lo, hi = region.bounds
-    axes = tuple(np.linspace(lo[k], hi[k], res[k]) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3))
+    x, y, z = (np.linspace(lo[k], hi[k], res[k]) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3))
+    axes = (x, y, z)
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
     inside = region.contains(grid)
     return RegionLattice(axes, inside, grid[inside], np.argwhere(inside))

@@ -17,6 +17,7 @@ import importlib
 import logging
 import os
 import sys
+from typing import NoReturn
 
 from ..exceptions import WrenchsetError, one_line
 
@@ -29,7 +30,7 @@ COMMANDS = ("check", "statics", "compare", "distribute", "aws", "report", "warmu
 class _Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line, as every other error of the command line."""
 
-    def error(self, message: str):  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
@@ -65,7 +66,7 @@ class _StderrHandler(logging.StreamHandler):
     """A handler that writes to the ``sys.stderr`` of the moment (it may be replaced between calls)."""
 
     @property
-    def stream(self):  # type: ignore[override]
+    def stream(self):
         return sys.stderr
 
     @stream.setter
@@ -119,7 +120,7 @@ def environment_error(exc: BaseException) -> str:
     where = exc.filename if exc.filename is not None else None
     if exc.filename2 is not None:
         where = f"{exc.filename} -> {exc.filename2}"
-    hint = _HINTS.get(exc.errno)
+    hint = _HINTS.get(exc.errno) if exc.errno is not None else None
     text = f"{where}: {cause}" if where is not None else cause
     return one_line(text + (f" ({hint})" if hint else ""), _LINE)
 

@@ -42,7 +42,7 @@ def slice_moment(text: str) -> tuple[float, float, float]:
     if key.strip() != "moment" or not sep or len(numbers) != 3 or not all(map(math.isfinite, numbers)):
         raise argparse.ArgumentTypeError(f"expected moment=MX,MY,MZ with three finite numbers [N m] "
                                          f"(for example moment=0,0,0), got {text!r}")
-    return numbers  # type: ignore[return-value]
+    return numbers
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -40,9 +40,9 @@ class ProgressReporter:
         self.bar = self.stream.isatty() if bar is None else bar
         self._tqdm = None
         self._t0 = time.perf_counter()
-        self._start = None
+        self._start: int | None = None
         self._last_line = -float("inf")
-        self._last_done = None
+        self._last_done: int | None = None
 
     def __call__(self, done: int, total: int) -> None:
         """Report ``done`` of ``total`` items finished."""
@@ -68,6 +68,7 @@ class ProgressReporter:
             return
         self._last_line = now
         elapsed = now - self._t0
+        assert self._start is not None  # set by the first call
         new = done - self._start
         rate = new / elapsed if elapsed > 0 and new > 0 else 0.0
         eta = f", ETA {(total - done) / rate:.0f} s" if rate > 0 and done < total else ""

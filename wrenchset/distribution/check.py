@@ -21,7 +21,7 @@ import numpy as np
 
 from .._json import finite_or_none
 from ..cables import get_model
-from ..cables.catenary import catenary_given_tau_x, equilibrium_columns
+from ..cables.catenary import CatenaryCable, catenary_given_tau_x, equilibrium_columns
 from ..exceptions import DistributionError
 from ..tolerances import tol
 from .solution import DistributionResult
@@ -99,7 +99,9 @@ def check_distribution(problem, result: DistributionResult, model: str = "elasti
         raise DistributionError(f"check: unknown model {model!r}; choose one of {', '.join(CHECK_MODELS)}")
     robot = problem.robot
     geometry = problem.geometry
-    compliance = get_model(model).compliance(robot)
+    cable = get_model(model)
+    assert isinstance(cable, CatenaryCable)  # as every model of CHECK_MODELS
+    compliance = cable.compliance(robot)
     w = robot.weight_per_length
     ok = result.has_forces
     tau_x = np.where(ok[:, None], result.tau_x, np.nan)

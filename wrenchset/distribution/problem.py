@@ -26,7 +26,7 @@ sin of beta_0; the backend turns those arrays into a
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -70,14 +70,14 @@ class DistributionProblem:
     robot: Robot
     poses: Poses
     wrench: np.ndarray
-    objective: str = "min-norm"
-    weights: np.ndarray = field(default=None)
-    reference: np.ndarray = field(default=None)
-    validity: float = 0.0
-    A_eq: np.ndarray = field(default=None)
-    b_eq: np.ndarray = field(default=None)
-    G: np.ndarray = field(default=None)
-    h: np.ndarray = field(default=None)
+    objective: str
+    weights: np.ndarray
+    reference: np.ndarray
+    validity: float
+    A_eq: np.ndarray
+    b_eq: np.ndarray
+    G: np.ndarray
+    h: np.ndarray
 
     def __len__(self) -> int:
         return len(self.poses)

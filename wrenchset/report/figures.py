@@ -25,6 +25,7 @@ from ..workspace import SectionGrid
 require("matplotlib", "report", "wrenchset.report.figures")
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
+from matplotlib.contour import QuadContourSet  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.image import imsave  # noqa: E402
 
@@ -138,7 +139,7 @@ class SectionMaps:
                  dpi: int = DEFAULT_DPI):
         self.dpi = dpi
         fig = Figure(figsize=_MAP_SIZE, dpi=dpi)
-        FigureCanvasAgg(fig)
+        self._canvas = FigureCanvasAgg(fig)  # fig.canvas, with the Agg buffer's methods
         ax = fig.add_axes((0, 0, 1, 1))
         self._x, self._y = x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         self._mesh = ax.pcolormesh(x, y, np.ma.masked_all((len(y), len(x))), shading="nearest",
@@ -168,14 +169,14 @@ class SectionMaps:
         # [figure fraction] where the legend hangs: below the x labels
         self._legend_at = (box.x0 + box.width / 2, box.y0 - 0.5 / height)
         self._fig, self._ax, self._cax = fig, ax, cax
-        self._contours = None
+        self._contours: QuadContourSet | None = None
         # ticks outside the axes, so that a map drawn over the frame hides none
         ax.tick_params(direction="out")
         changing = self._changing()
         for artist in changing:
             artist.set_visible(False)
-        fig.canvas.draw()
-        self._frame = fig.canvas.copy_from_bbox(fig.bbox)
+        self._canvas.draw()
+        self._frame = self._canvas.copy_from_bbox(fig.bbox)
         for artist in changing:
             artist.set_visible(True)
 
@@ -238,10 +239,10 @@ class SectionMaps:
         if handles:
             ax.legend(handles=handles, loc="upper center", bbox_to_anchor=self._legend_at,
                       bbox_transform=self._fig.transFigure, ncol=2, fontsize=7, frameon=False)
-        elif ax.get_legend() is not None:
-            ax.get_legend().remove()
+        elif (legend := ax.get_legend()) is not None:
+            legend.remove()
         ax.set_title(title, fontsize=10)
-        canvas = self._fig.canvas
+        canvas = self._canvas
         canvas.restore_region(self._frame)
         for artist in self._changing():
             self._fig.draw_artist(artist)

@@ -14,6 +14,7 @@ import base64
 import gzip
 import html
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from string import Template
@@ -160,7 +161,7 @@ def sections_html(sections: list[Section]) -> str:
     return "\n".join(parts)
 
 
-def page_html(*, title: str, summary_md: str, body: str, files: list[str], notes: list[str] = (),
+def page_html(*, title: str, summary_md: str, body: str, files: list[str], notes: Sequence[str] = (),
               plotlyjs: str | None = None) -> str:
     """The whole page around sections already made (:func:`sections_html`).
 
@@ -179,7 +180,7 @@ def page_html(*, title: str, summary_md: str, body: str, files: list[str], notes
 
 
 def write_html(path: str | Path, *, title: str, summary_md: str, sections: list[Section], files: list[str],
-               notes: list[str] = ()) -> Path:
+               notes: Sequence[str] = ()) -> Path:
     """Write the page to ``path`` atomically; plotly.js is embedded (compressed) when a section has figures."""
     plotlyjs = packed_plotlyjs() if any(s.figures for s in sections) else None
     page = page_html(title=title, summary_md=summary_md, body=sections_html(sections), files=files, notes=notes,

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..sweep import SweepResult
-from ..workspace import RegionLattice
+from ..workspace import RegionLattice, require_workspace
 
 __all__ = ["summarize", "summary_markdown", "position_aggregates", "region_measure", "run_times"]
 
@@ -87,7 +87,7 @@ def _stats(values: np.ndarray) -> dict[str, Any]:
 
 
 def _region_text(result: SweepResult) -> str:
-    w = result.plan.robot.workspace
+    w = require_workspace(result.plan.robot)
     from ..robot import CylinderRegion
 
     if isinstance(w, CylinderRegion):

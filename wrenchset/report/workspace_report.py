@@ -31,6 +31,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import trimesh
@@ -141,7 +142,7 @@ def _maps(result: SweepResult, per_point: dict[str, np.ndarray], folder: Path, h
         z = grid.z
         tag = f"z{z:+.2f}".replace(".", "p")
         disagree = np.asarray(per_point["models_disagree"][ids], dtype=bool)
-        maps = {
+        maps: dict[str, dict[str, Any]] = {
             "validity": dict(image=image("validity_min"), contours=(1.0,), cmap="viridis",
                              title=f"minimal validity ratio tau_x/(rho g L), z = {z:g} m{orient}",
                              label="ratio (Eq 13) [-]"),

@@ -117,7 +117,8 @@ class ReportLimits:
 def _box_axes(robot: Robot, resolution: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The lattice axes of :func:`wrenchset.workspace.region_lattice` (small: ``resolution`` each)."""
     lo, hi = require_workspace(robot).bounds
-    return tuple(np.linspace(lo[k], hi[k], resolution) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3))
+    x, y, z = (np.linspace(lo[k], hi[k], resolution) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3))
+    return x, y, z
 
 
 def _layer_points(region, x: np.ndarray, y: np.ndarray) -> int:

@@ -38,9 +38,10 @@ import re
 import signal
 import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 
@@ -241,7 +242,9 @@ def _refuse_another_sweep(store: ChunkStore, old: dict, new: dict) -> None:
                     f"not {new['robot_file']!r} ({new['robot_name']})")
     elif old.get("robot_sha256", new["robot_sha256"]) != new["robot_sha256"]:
         what.append("the same robot file name, but its contents changed")
-    stored = old.get("settings") if isinstance(old.get("settings"), dict) else {}
+    stored = old.get("settings")
+    if not isinstance(stored, dict):
+        stored = {}
     diff = [f"{k} {repr(stored.get(k))[:30]} (asked: {v!r})" for k, v in new["settings"].items()
             if stored.get(k) != v]
     if diff:
@@ -392,7 +395,7 @@ def _worker_main(conn, lifeline, threads: int) -> None:
             conn.send((False, SweepError(f"a worker cannot send back its chunk: {_first_line(exc)}")))
 
 
-def _run_serial(plan: SweepPlan, todo: list[int]) -> Iterable[tuple]:
+def _run_serial(plan: SweepPlan, todo: list[int]) -> Generator[tuple, None, None]:
     for chunk in todo:
         yield _evaluate_chunk(*_chunk_args(plan, chunk))
 
@@ -406,7 +409,7 @@ class _LocalWorker:
     chunk: int | None = None
 
 
-def _run_local_pool(plan: SweepPlan, todo: list[int], workers: int) -> Iterable[tuple]:
+def _run_local_pool(plan: SweepPlan, todo: list[int], workers: int) -> Generator[tuple, None, None]:
     """Chunks on ``workers`` local processes, one chunk at a time each; a worker that dies is replaced
     and its chunk computed again.
 
@@ -455,7 +458,7 @@ def _run_local_pool(plan: SweepPlan, todo: list[int], workers: int) -> Iterable[
                 try:
                     ok, result = worker.conn.recv()  # what it sent before it died is still read
                 except (EOFError, OSError):
-                    chunk = worker.chunk
+                    chunk = cast(int, worker.chunk)  # a busy worker's
                     worker.process.join()
                     worker.conn.close()
                     pool.remove(worker)
@@ -511,9 +514,9 @@ def _dask_client(address: str, workers: int):
             client = Client(address)
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             cause = _first_line(exc)
-            root = exc
-            while root.__cause__ is not None or root.__context__ is not None:
-                root = root.__cause__ or root.__context__
+            root: BaseException = exc
+            while (parent := root.__cause__ or root.__context__) is not None:
+                root = parent
             if root is not exc and str(root).strip():
                 cause += f" ({type(root).__name__}: {_first_line(root)})"
             raise SweepError(f"cannot reach a Dask scheduler at {address[:80]!r}: {cause}. Check the address "
@@ -532,7 +535,7 @@ def _first_line(exc: BaseException) -> str:
     return (str(exc).strip().splitlines() or [type(exc).__name__])[0][:100]
 
 
-def _run_dask(plan: SweepPlan, todo: list[int], client) -> Iterable[tuple]:
+def _run_dask(plan: SweepPlan, todo: list[int], client) -> Generator[tuple, None, None]:
     """Chunks as tasks of a Dask distributed cluster, through ``client``."""
     from distributed import as_completed
 
@@ -556,7 +559,7 @@ class _Interrupts:
     """
 
     def __init__(self) -> None:
-        self._previous: dict[int, object] = {}
+        self._previous: dict[int, Any] = {}
         self._deferring = 0
         self._pending: int | None = None
 

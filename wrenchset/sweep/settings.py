@@ -65,7 +65,7 @@ class SweepSettings:
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, data: dict) -> SweepSettings:
+    def from_dict(cls, data: object) -> SweepSettings:
         """The settings of a mapping such as :meth:`to_dict` gives (a sweep manifest's ``settings``).
 
         Raises

@@ -29,6 +29,7 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -162,9 +163,10 @@ class ChunkStore:
             whose hash is another, never there with its hash unrecorded.
         """
         buffer = io.BytesIO()
-        np.savez(buffer, **{_SECONDS: np.float64(seconds), _COMPILE_SECONDS: np.float64(compile_seconds),
-                            _FINGERPRINT: np.str_(fingerprint), _FIRST: np.int64(first),
-                            _STOP: np.int64(first + len(columns["pose"]))}, **columns)
+        arrays: dict[str, Any] = {_SECONDS: np.float64(seconds), _COMPILE_SECONDS: np.float64(compile_seconds),
+                                  _FINGERPRINT: np.str_(fingerprint), _FIRST: np.int64(first),
+                                  _STOP: np.int64(first + len(columns["pose"])), **columns}
+        np.savez(buffer, **arrays)
         data = buffer.getvalue()
         digest = hashlib.sha256(data).hexdigest()
         if record is not None:

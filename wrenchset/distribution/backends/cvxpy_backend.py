@@ -59,6 +59,9 @@ class CvxpyBackend:
         A cvxpy solver name (``cvxpy.installed_solvers()``).
     """
 
+    #: the solution used last, the next pose's warm start
+    last: np.ndarray | None = None
+
     def __init__(self, m: int, n: int, n_eq: int, n_ineq: int, objective: str, solver: str = DEFAULT_SOLVER):
         self.name = f"cvxpy:{solver}"
         self.solver = solver
@@ -102,10 +105,10 @@ class CvxpyBackend:
             self.q.value = program.q
         if self.sqrt_p is not None:
             self.sqrt_p.value = np.sqrt(program.P)
-        if self.A is not None:
+        if self.A is not None and self.beq is not None:
             self.A.value = program.A
             self.beq.value = program.beq
-        if self.G is not None:
+        if self.G is not None and self.h is not None:
             self.G.value = program.G
             self.h.value = program.h
         if initvals is not None:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import Protocol
+from typing import Protocol, cast
 
 import numpy as np
 
@@ -37,6 +37,8 @@ class PoseBackend(Protocol):
     """A solver built once for a problem structure, called once per pose."""
 
     name: str
+    #: the solution used last, the next pose's warm start (set by :func:`solve_each_pose`)
+    last: np.ndarray | None
 
     def solve(self, program: PoseProgram, initvals: np.ndarray | None) -> tuple[int, np.ndarray | None, int, str]:
         """Returns (status, u or None, iterations, message) for one pose."""
@@ -54,7 +56,11 @@ def prepared_solve(backend: PoseBackend, data) -> Callable[[np.ndarray | None], 
     if prepare is not None:
         return prepare(data)
     program = data.program
-    return lambda initvals=None: backend.solve(program, initvals)
+
+    def solve(initvals: np.ndarray | None = None) -> tuple:
+        return backend.solve(program, initvals)
+
+    return solve
 
 
 def rank_ratio(W: np.ndarray) -> np.ndarray:
@@ -97,6 +103,7 @@ def solve_each_pose(problem, backend: PoseBackend, solver: str, warm_start: bool
         status[p] = st
         iterations[p] = its
         if st == DistributionStatus.OPTIMAL:
+            u = cast(np.ndarray, u)  # an optimal solve returns its solution
             t[p] = u[:m] * program.scale
             res = equilibrium_residual(problem.chord_matrix[p:p + 1], t[p:p + 1], problem.cable_wrench[p:p + 1],
                                        problem.wrench[p:p + 1])[0]

@@ -63,6 +63,9 @@ def _accuracy_options(solver: str) -> dict:
 class QpsolversBackend:
     """Distributions of one objective through the qpsolvers solver ``solver``."""
 
+    #: the solution used last, the next pose's warm start
+    last: np.ndarray | None = None
+
     def __init__(self, objective: str, solver: str):
         if solver in EXTRA_SOLVERS:
             require(EXTRA_SOLVERS[solver], "solvers", f"solver 'qpsolvers:{solver}'", MissingSolverError)
@@ -97,12 +100,11 @@ class QpsolversBackend:
             ub = np.append(program.hi, 1.0)  # r <= 1 is implied by u <= hi
         else:
             P, q, lb, ub = np.diag(program.P), program.q, program.lo, program.hi
-        if G.shape[0] == 0:
-            G = h = None
         if self.sparse:
             P, A = sp.csc_matrix(P), sp.csc_matrix(A)
-            G = None if G is None else sp.csc_matrix(G)
-        return P, q, G, h, A, b, lb, ub
+        if G.shape[0] == 0:
+            return P, q, None, None, A, b, lb, ub
+        return P, q, sp.csc_matrix(G) if self.sparse else G, h, A, b, lb, ub
 
     def solve(self, program: PoseProgram, initvals=None):
         """(status, u, iterations, message) of one pose."""
@@ -141,8 +143,8 @@ class _QpsolversPose:
             self.q = np.zeros(m + 1)
             self.q[m] = 1.0
             self.A = np.zeros((n, m + 1))
-            self.G = np.hstack([np.eye(m), np.zeros((m, 1))])
-            self.h = np.zeros(m)
+            self.G: np.ndarray | None = np.hstack([np.eye(m), np.zeros((m, 1))])
+            self.h: np.ndarray | None = np.zeros(m)
             self.lb = np.zeros(m + 1)
             self.ub = np.ones(m + 1)
         else:
@@ -152,7 +154,7 @@ class _QpsolversPose:
     def _refresh(self) -> None:
         pr = self.program
         m = pr.m
-        if self.min_max:
+        if self.min_max and self.G is not None:  # G is the min-max one's (u_i <= r hi_i)
             self.A[:, :m] = pr.W
             self.G[:, m] = -pr.hi
             self.lb[:m] = pr.lo
