@@ -86,7 +86,7 @@ def pycapacity_facets(robot: ws.Robot, position):
     from pycapacity.algorithms import hyper_plane_shift_method
 
     aws = available_wrench_set(robot, position)
-    W, lo, hi = aws.wrench_matrix, aws.t_min, aws.t_max
+    W, lo, hi = aws.wrench_matrix, aws.t_lo, aws.t_hi
     return lambda: hyper_plane_shift_method(W, lo, hi)
 
 

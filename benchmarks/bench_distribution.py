@@ -47,8 +47,10 @@ from wrenchset.bounds import tension_bounds
 from wrenchset.distribution import TensionSolver
 from wrenchset.bounds import cable_bounds_into
 from wrenchset.distribution import _kernels as K
-from wrenchset.distribution.native import (LANES, SPECIALIZE_BATCH, _robot_arrays, _unconstrained_minimum,
-                                           _work_arrays, solve_native)
+from wrenchset.distribution.native import LANES, SPECIALIZE_BATCH, solve_native
+from wrenchset.distribution.native_kernel import unconstrained_minimum
+from wrenchset.distribution.native_layout import carve_work, work_sizes
+from wrenchset.distribution.native_pose import robot_arrays
 from wrenchset._jit import njit
 from wrenchset.pose_core import balance_residual, columns_into, pose_chords
 
@@ -84,8 +86,8 @@ def pose_programs(robot, poses, fe):
     rhs = fe - ws.cable_weight_wrench(robot, geometry=g)
     b = tension_bounds(robot, g)
     c = g.cos_beta
-    ref = c * 0.5 * (b.t_min + b.t_max)
-    return W, rhs, b.t_min, b.t_max, 2.0 * c * c, -2.0 * c * ref, c
+    ref = c * 0.5 * (b.t_lo + b.t_hi)
+    return W, rhs, b.t_lo, b.t_hi, 2.0 * c * c, -2.0 * c * ref, c
 
 
 def cvxpy_loop(programs, count: int, scale: float):
@@ -154,7 +156,6 @@ import tracemalloc
 import numpy as np, wrenchset as ws
 from wrenchset.bounds import cable_bounds_into
 from wrenchset.distribution import _kernels as K
-from wrenchset.distribution.native import _robot_arrays, _unconstrained_minimum, _work_arrays, solve_native
 from wrenchset.pose_core import balance_residual, columns_into, pose_chords
 
 
@@ -180,19 +181,21 @@ _FIRST_CALL_SCRIPT = """
 import time
 start = time.perf_counter()
 import numpy as np, wrenchset as ws
-from wrenchset.distribution.native import _solve_block, solve_pose_into, solve_native, PoseSolver
+from wrenchset.distribution.native import solve_native, PoseSolver
+from wrenchset.distribution.native_kernel import solve_block
+from wrenchset.distribution.native_pose import solve_pose_into
 robot = ws.load_robot({config!r})
 solve_native(robot, ws.as_poses([[0.0, 0.0, 10.0]]), specialize=False)
 solve_native(robot, ws.as_poses([[0.0, 0.0, 10.0]]), specialize=True)
 PoseSolver(robot).solve(np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.0]))
 elapsed = time.perf_counter() - start
-misses = sum(_solve_block.stats.cache_misses.values()) + sum(solve_pose_into.stats.cache_misses.values())
+misses = sum(solve_block.stats.cache_misses.values()) + sum(solve_pose_into.stats.cache_misses.values())
 print({{"seconds": elapsed, "cache_misses": misses}})
 """
 
 
 @njit(parallel=True)
-def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, upto, block):
+def _stage_kernel(position, rpy, fe, anchors, attachments, w, tension_min, tension_max, rows, upto, block, sizes):
     """The stages of the native pose solve, cumulatively up to ``upto`` (0: geometry and W_u;
     1: + bounds, a group at a time; 2: + elimination, a group of LANES poses at a time; 3: + reduced QP and its
     Cholesky; 4: + dual active set; 5: + residual, a group at a time), in the kernel's own loop
@@ -200,12 +203,18 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
     P, m, n = position.shape[0], anchors.shape[0], rows.shape[0]
     sink = np.zeros(P)
     for blk in numba.prange((P + block - 1) // block):
-        ((R3, arm, chord, W, rhs, L, c, s, lo, hi, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active,
-          in_set, _, _), (U, b, perm, X, ratio, big, factor, pivot, mask, W_l, rhs_l, fe_l, t_l, res, bounds_l,
-                          cable_l, bcode_l)) = _work_arrays(m, n, LANES)
+        (pw, gw), _ = carve_work(np.zeros(sizes[0]), np.zeros(sizes[1], dtype=np.int64),
+                                 np.zeros(sizes[2], dtype=np.int8), m, n, LANES)
+        R3, arm, chord, W, rhs, L, c, s, lo, hi = pw.R3, pw.arm, pw.chord, pw.W, pw.rhs, pw.L, pw.c, pw.s, pw.lo, pw.hi
+        h, g, Z, t0, G, a, J, Rg, y, t = pw.h, pw.g, pw.Z, pw.t0, pw.G, pw.a, pw.J, pw.Rg, pw.y, pw.t
+        dv, z, r, u, active, in_set = pw.dv, pw.z, pw.r, pw.u, pw.active, pw.in_set
+        U, b, perm, X, ratio, big, factor, pivot, mask = gw.U, gw.b, gw.perm, gw.X, gw.ratio, gw.big, gw.factor, \
+            gw.pivot, gw.mask
+        W_l, rhs_l, fe_l, t_l, res = gw.W_l, gw.rhs_l, gw.fe_l, gw.t_l, gw.lane_res
+        bounds_l, cable_l, bcode_l = gw.bounds_l, gw.cable_l, gw.bcode_l
         for i in range(m):
             for l in range(LANES):
-                cable_l[0, i, l], cable_l[1, i, l], cable_l[2, i, l] = w[i], tmin[i], tmax[i]
+                cable_l[0, i, l], cable_l[1, i, l], cable_l[2, i, l] = w[i], tension_min[i], tension_max[i]
         flat = m * LANES
         for group in range(blk * block, min(P, (blk + 1) * block), LANES):
             count = min(LANES, P - group, (blk + 1) * block - group)
@@ -240,7 +249,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tmin, tmax, rows, 
                         g[i] = -ci * ci * 0.5 * (lo[i] + hi[i])
                     K.reduced_objective(Z, t0, h, g, G, a)
                     K.inverse_cholesky(G, J, 1e-12)
-                    _unconstrained_minimum(J, a, y)
+                    unconstrained_minimum(J, a, y)
                     x += y[0]
                 if upto >= 4:
                     K.dual_active_set(Z, t0, lo, hi, J, Rg, y, t, dv, z, r, u, active, in_set, 1e-9 * hi[0], 100)
@@ -267,16 +276,17 @@ def stage_costs(robot, poses, fe, repeat: int) -> tuple[list[float], float]:
     the full solve_native on one thread beside them (both with m read at run time, as
     ``specialize=False``)."""
     args = (np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), np.ascontiguousarray(fe),
-            *_robot_arrays(robot)[:5], np.array(robot.wrench_rows, dtype=np.int64))
+            *robot_arrays(robot), np.array(robot.wrench_rows, dtype=np.int64))
+    sizes = work_sizes(robot.m, robot.n, LANES)
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
         for upto in range(len(STAGES)):
-            _stage_kernel(*(a[:64] if k < 3 else a for k, a in enumerate(args)), upto, 256)
+            _stage_kernel(*(a[:64] if k < 3 else a for k, a in enumerate(args)), upto, 256, sizes)
         runs = [[] for _ in range(len(STAGES) + 1)]
         for _ in range(repeat):
             for upto in range(len(STAGES)):
-                runs[upto].append(time_batch(lambda: _stage_kernel(*args, upto, 256), 1)[1])
+                runs[upto].append(time_batch(lambda: _stage_kernel(*args, upto, 256, sizes), 1)[1])
             runs[-1].append(time_batch(lambda: solve_native(robot, poses, fe, specialize=False), 1)[1])
     finally:
         numba.set_num_threads(threads)

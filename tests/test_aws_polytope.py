@@ -98,7 +98,7 @@ def test_every_facet_holds_its_vertices_and_no_other(suspended):
 def test_vertices_are_the_wrenches_of_their_chord_forces(suspended):
     aws = available_wrench_set(suspended, [0.0, 0.0, 15.0])
     t = aws.vertex_chord_forces
-    assert np.all((np.isclose(t, aws.t_min) | np.isclose(t, aws.t_max)))
+    assert np.all((np.isclose(t, aws.t_lo) | np.isclose(t, aws.t_hi)))
     assert np.allclose(aws.cable_weight + t @ aws.wrench_matrix.T, aws.vertices, rtol=0, atol=1e-9 * 1e4)
     # tau_x = t cos(beta_0): the paper's variable and the chord force give the same set
     Wx, fcab, lo, hi = statics(suspended, [0.0, 0.0, 15.0])

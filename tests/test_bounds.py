@@ -166,10 +166,10 @@ def test_the_robot_sag_limit_applies_by_default(suspended):
     poses = ws.as_poses([[0.0, 0.0, 10.0], [5.0, -3.0, 15.0]])
     b = tension_bounds(slack, poses)
     L = ws.chord_geometry(slack, poses).length
-    np.testing.assert_allclose(b.t_min, slack.weight_per_length * L / 8.0, rtol=1e-15)
+    np.testing.assert_allclose(b.t_lo, slack.weight_per_length * L / 8.0, rtol=1e-15)
     assert b.sag == 0.125 and b.feasible.all()
     off = tension_bounds(slack.with_changes(max_sag_ratio=np.inf), poses)
-    assert off.sag == 0.0 and (off.t_min < 0.05 * b.t_min).all()
+    assert off.sag == 0.0 and (off.t_lo < 0.05 * b.t_lo).all()
 
 
 def test_batched_bounds_from_poses_and_geometry(suspended):
@@ -177,16 +177,16 @@ def test_batched_bounds_from_poses_and_geometry(suspended):
     poses = ws.as_poses(rng.uniform([-15, -10, 3], [15, 10, 20], (50, 3)), rng.uniform(-0.2, 0.2, (50, 3)))
     b = tension_bounds(suspended, poses)
     g = tension_bounds(suspended, ws.chord_geometry(suspended, poses))
-    np.testing.assert_allclose(b.t_max, g.t_max, rtol=1e-13)
-    np.testing.assert_allclose(b.t_min, g.t_min, rtol=1e-13)
+    np.testing.assert_allclose(b.t_hi, g.t_hi, rtol=1e-13)
+    np.testing.assert_allclose(b.t_lo, g.t_lo, rtol=1e-13)
     geo = ws.chord_geometry(suspended, poses)
-    np.testing.assert_allclose(b.tau_x_max, b.t_max * geo.cos_beta, rtol=1e-13)
-    assert b.t_max.shape == (50, suspended.m) and b.feasible.all() and (b.reasons == "").all()
+    np.testing.assert_allclose(b.tau_x_max, b.t_hi * geo.cos_beta, rtol=1e-13)
+    assert b.t_hi.shape == (50, suspended.m) and b.feasible.all() and (b.reasons == "").all()
     w = suspended.weight_per_length
     for p in range(0, 50, 7):
         for i in range(suspended.m):
             c, s, L = geo.cos_beta[p, i], geo.sin_beta[p, i], geo.length[p, i]
-            assert max_tension(b.t_max[p, i], c, s, L, w[i]) == pytest.approx(suspended.tension_max[i], rel=1e-9)
+            assert max_tension(b.t_hi[p, i], c, s, L, w[i]) == pytest.approx(suspended.tension_max[i], rel=1e-9)
 
 
 def test_empty_bounds_and_reasons(suspended):
@@ -198,10 +198,47 @@ def test_empty_bounds_and_reasons(suspended):
     assert b.reasons[0] == "cable 0: " + BoundCode.WEIGHT.message
     crossing = suspended.with_changes(tension_min=np.full(8, 17990.0))
     assert (tension_bounds(crossing, pose).code == BoundCode.CROSSING).any()
-    b = tension_bounds(suspended, pose, validity=True, k=1e4)
+    b = tension_bounds(suspended, pose, validity=1e4)
     assert (b.code == BoundCode.VALIDITY).all() and not b.feasible[0]
     b = tension_bounds(suspended.with_changes(max_sag_ratio=1e-4), pose)
     assert (b.code == BoundCode.SAG).all() and b.reasons[0] == "cable 0: " + BoundCode.SAG.message
     on_anchor = ws.as_poses([suspended.anchors[0] - suspended.attachments[0]])
     b = tension_bounds(suspended, on_anchor)
     assert b.code[0, 0] == BoundCode.ZERO_CHORD and "zero chord" in b.reasons[0]
+
+
+def test_the_older_names_of_the_bounds_and_of_the_validity_factor_still_work_with_a_warning(suspended):
+    """t_min/t_max are t_lo/t_hi, and validity=True, k=K is validity=K, each with a DeprecationWarning."""
+    pose = ws.as_poses([[2.0, -1.0, 9.0]])
+    b = tension_bounds(suspended, pose, validity=2.5)
+    with pytest.warns(DeprecationWarning, match="t_lo"):
+        assert b.t_min is b.t_lo
+    with pytest.warns(DeprecationWarning, match="t_hi"):
+        assert b.t_max is b.t_hi
+    with pytest.warns(DeprecationWarning, match="validity=k"):
+        old = tension_bounds(suspended, pose, validity=True, k=2.5)
+    np.testing.assert_array_equal(old.t_lo, b.t_lo)
+    assert old.validity == b.validity == 2.5
+    with pytest.warns(DeprecationWarning):
+        assert tension_bounds(suspended, pose, validity=False, k=2.5).validity == 0.0
+    aws = ws.available_wrench_set(suspended, [2.0, -1.0, 9.0], validity=2.5)
+    np.testing.assert_array_equal(aws.t_lo, b.t_lo[0])
+    with pytest.warns(DeprecationWarning, match="t_hi"):
+        assert aws.t_max is aws.t_hi
+
+
+@pytest.mark.parametrize("validity, factor", [(False, 0.0), (None, 0.0), (True, 1.0), (0, 0.0), (1, 1.0), (2.5, 2.5),
+                                              (np.True_, 1.0), (np.float64(0.5), 0.5)])
+def test_one_validity_option_gives_the_factor_of_eq_13(validity, factor):
+    from wrenchset.bounds import validity_factor
+
+    assert validity_factor(validity) == factor
+
+
+@pytest.mark.parametrize("bad", [-1.0, float("nan"), float("inf"), "high", [1.0]])
+def test_a_bad_validity_option_is_one_error_naming_it(bad):
+    from wrenchset.bounds import validity_factor
+    from wrenchset.exceptions import DistributionError
+
+    with pytest.raises(DistributionError, match="validity: expected True, False or a factor k >= 0"):
+        validity_factor(bad)

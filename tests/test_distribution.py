@@ -39,17 +39,17 @@ def kkt_residual(problem, result, p: int, active_rtol: float = 1e-6) -> float:
     c = g.cos_beta[p]
     W = problem.chord_matrix[p]
     if problem.objective == "min-norm":
-        ref = np.where(np.isnan(problem.reference[p]), c * 0.5 * (b.t_min[p] + b.t_max[p]), problem.reference[p])
+        ref = np.where(np.isnan(problem.reference[p]), c * 0.5 * (b.t_lo[p] + b.t_hi[p]), problem.reference[p])
         grad = 2 * problem.weights * c * (c * t - ref)
     else:
         grad = c.copy()
-    scale = b.t_max[p]
+    scale = b.t_hi[p]
     # primal feasibility
-    assert np.all(t >= b.t_min[p] - 1e-9 * scale) and np.all(t <= b.t_max[p] + 1e-9 * scale)
+    assert np.all(t >= b.t_lo[p] - 1e-9 * scale) and np.all(t <= b.t_hi[p] + 1e-9 * scale)
     assert result.residual[p] < 1e-9
-    lower = t - b.t_min[p] <= active_rtol * scale
-    upper = b.t_max[p] - t <= active_rtol * scale
-    errors = kkt_errors(t, W, problem.wrench[p] - problem.cable_wrench[p], b.t_min[p], b.t_max[p], grad, lower, upper)
+    lower = t - b.t_lo[p] <= active_rtol * scale
+    upper = b.t_hi[p] - t <= active_rtol * scale
+    errors = kkt_errors(t, W, problem.wrench[p] - problem.cable_wrench[p], b.t_lo[p], b.t_hi[p], grad, lower, upper)
     return float(errors["stationarity"])
 
 
@@ -68,7 +68,7 @@ def test_min_norm_active_bounds_shift_the_solution(suspended):
     problem = distribution_problem(suspended, [[0, 0, 10]], payload=0, objective="min-norm",
                                    reference=np.r_[-1e4, -1e4, np.zeros(suspended.m - 2)])
     result = solve_problem(problem, "native")
-    np.testing.assert_allclose(result.chord_force[0, :2], problem.bounds.t_min[0, :2], rtol=1e-12)
+    np.testing.assert_allclose(result.chord_force[0, :2], problem.bounds.t_lo[0, :2], rtol=1e-12)
     assert set(np.flatnonzero(result.active[0])) <= {0, 1, 4, 5}  # 4 and 5 sit there by symmetry
     assert kkt_residual(problem, result, 0) < 1e-9
 
@@ -92,7 +92,7 @@ def _installed_solvers(objective):
 
 
 def minmax_ratio(result, problem):
-    return np.max(result.chord_force / problem.bounds.t_max, axis=1)
+    return np.max(result.chord_force / problem.bounds.t_hi, axis=1)
 
 
 @pytest.mark.parametrize("objective", ["min-norm", "min-sum", "min-max"])

@@ -43,8 +43,8 @@ def pose_data(robot, poses, fe, validity=0.0):
     g = ws.chord_geometry(robot, poses)
     W = ws.wrench_matrix(robot, geometry=g, basis="chord")
     rhs = fe - ws.cable_weight_wrench(robot, geometry=g)
-    b = tension_bounds(robot, g, validity=validity > 0, k=validity)
-    return W, rhs, b.t_min, b.t_max, g.cos_beta, b.code
+    b = tension_bounds(robot, g, validity=validity)
+    return W, rhs, b.t_lo, b.t_hi, g.cos_beta, b.code
 
 
 def gradient(objective, t, c, weights, ref):
@@ -527,9 +527,9 @@ def test_chunks_and_threads_do_not_change_the_results(suspended):
 
 def test_the_batch_kernel_releases_the_gil():
     """run_chunks shares a batch between threads only if the compiled block solve drops the GIL."""
-    from wrenchset.distribution import native
+    from wrenchset.distribution import native_kernel
 
-    assert native._solve_block.targetoptions.get("nogil") is True
+    assert native_kernel.solve_block.targetoptions.get("nogil") is True
 
 
 @pytest.mark.parametrize("block", [0, -5, 2.5, "64", True])
@@ -601,19 +601,25 @@ def test_null_space_of_zero_square_matrices():
     assert perm.min() >= 0 and perm.max() < 4
 
 
-@pytest.mark.parametrize("m, n", [(8, 6), (6, 6), (4, 3), (12, 6)])
-def test_pose_work_is_the_one_lane_work_arrays(m, n):
-    """The buffers of the one-pose call, cut by _carve_work, have the arrays of _work_arrays for one
-    lane: the same shapes and dtypes, none overlapping another (every entry written is read back)."""
-    from wrenchset.distribution import native
+@pytest.mark.parametrize("m, n, lanes", [(8, 6, 1), (8, 6, 64), (6, 6, 1), (4, 3, 7), (12, 6, 64)])
+def test_work_buffers_hold_the_carved_work_arrays_exactly(m, n, lanes):
+    """The buffers of work_buffers, cut by carve_work, give the documented shapes and dtypes, none
+    overlapping another (every entry written is read back), and fill the buffers exactly."""
+    from wrenchset.distribution.native_layout import carve_work, work_buffers
 
-    fbuf, ibuf, bbuf = native.pose_work(m, n)[:3]
-    carved = native._carve_work(fbuf, ibuf, bbuf, m, n)[0]
-    allocated = native._work_arrays(m, n, 1)
-    for part_c, part_a in zip(carved, allocated, strict=True):
-        for x, y in zip(part_c, part_a, strict=True):
-            assert (x.shape, x.dtype) == (y.shape, y.dtype)
-    views = [x for part in carved for x in part]
+    d = m - n
+    fbuf, ibuf, bbuf = work_buffers(m, n, lanes)
+    (pose, group), used = getattr(carve_work, "py_func", carve_work)(fbuf, ibuf, bbuf, m, n, lanes)
+    assert used == (fbuf.size, ibuf.size, bbuf.size)
+    shapes = {"R3": (3, 3), "arm": (m, 3), "W": (n, m), "Z": (m, d), "G": (d, d), "u": (d + 1,), "active": (d + 1,),
+              "in_set": (2 * m,), "U": (n, m, lanes), "X": (n, d + 1, lanes), "ratio": (lanes,),
+              "bounds_l": (5, m, lanes), "bcode_l": (m, lanes)}
+    named = {**pose._asdict(), **group._asdict()}
+    for name, shape in shapes.items():
+        assert named[name].shape == shape, name
+    assert (named["active"].dtype, named["perm"].dtype, named["in_set"].dtype, named["bcode_l"].dtype) == \
+        (np.int64, np.int64, np.int8, np.int8)
+    views = list(named.values())
     for k, x in enumerate(views):
         x[...] = k + 1
     for k, x in enumerate(views):

@@ -73,7 +73,7 @@ def _batch_calls(robot, poses):
 
     return {
         "geometry": ws.chord_geometry(robot, poses).length,
-        "bounds": ws.tension_bounds(robot, poses).t_max,
+        "bounds": ws.tension_bounds(robot, poses).t_hi,
         "margin": capacity_margin(robot, poses).margin,
         "distribution": ws.distribute(robot, poses).tau_x,
     }

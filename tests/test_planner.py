@@ -124,7 +124,7 @@ def test_one_pose_solve_matches_the_batch(request, config, name, objective):
     assert (batch.status == OPTIMAL).sum() >= 24 and batch.status[4] == INFEASIBLE and batch.status[7] == INFEASIBLE
     problem = distribution_problem(robot, position, rpy)
     with np.errstate(invalid="ignore"):  # the zero chord of pose 7
-        t_max, cos_beta = problem.bounds.t_max, problem.geometry.cos_beta
+        t_max, cos_beta = problem.bounds.t_hi, problem.geometry.cos_beta
     rtol = 1e-10 if name == "qpsolvers:daqp" and objective == "min-norm" else 1e-6
     solver = TensionSolver(robot, objective, name)
     for p, (xyz, angles) in enumerate(zip(position, rpy)):

@@ -34,11 +34,14 @@ tension limits ``tension.min <= T(s) <= tension.max`` anywhere along the cable
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
+
 import numpy as np
 
 from ._jit import njit
 
+from .exceptions import DistributionError, WrenchsetError, short_repr
 from .cables.parabolic import ASINHC_SERIES_MAX, asinhc_series, length_ratio_from, parabolic_cable, same_sign_terms
 from .geometry import ChordGeometry
 from .pose_core import chord_frame, pose_chords
@@ -47,8 +50,8 @@ from .poses import Poses
 from .robot import DEFAULT_MAX_SAG_RATIO, Robot
 from .status import BOUND_CROSSING, BOUND_SAG, BOUND_VALIDITY, BOUND_WEIGHT, BOUND_ZERO_CHORD, OK, StatusCode
 
-__all__ = ["DEFAULT_MAX_SAG_RATIO", "Bounds", "BoundCode", "cable_bound", "chord_force_bounds", "model_limits",
-           "sag_factor", "tension_bounds"]
+__all__ = ["DEFAULT_MAX_SAG_RATIO", "Bounds", "BoundCode", "cable_bound", "chord_force_bounds", "deprecated_alias",
+           "model_limits", "sag_factor", "tension_bounds", "validity_factor"]
 
 # DEFAULT_MAX_SAG_RATIO (1.0): a sag as deep as the chord is long, a validity ratio (Eq 13) of 1/8
 # for a level chord.  The shipped robots stay below 0.53 at their lower bounds (sampled over their
@@ -104,6 +107,29 @@ def sag_factor(max_sag_ratio: float) -> float:
     """q of the sag limit t >= q rho g L, q = 1 / (8 max_sag_ratio); 0 (off) for an infinite ratio."""
     r = float(max_sag_ratio)
     return 0.0 if r == np.inf else 1.0 / (8.0 * r)
+
+
+def validity_factor(validity: bool | float, k: float | None = None,
+                    error: type[WrenchsetError] = DistributionError) -> float:
+    """The factor k of Eq 13 (tau_x >= k rho g L) that a ``validity`` option asks for: ``True`` gives
+    1, ``False``, ``None`` or 0 give 0 (the criterion off), a number k >= 0 that factor.
+
+    ``k`` is the separate factor of the older signature ``validity=True, k=...``: still taken,
+    with a :class:`DeprecationWarning` (pass ``validity=k``).  A bad value raises ``error``.
+    """
+    if k is not None:
+        warnings.warn("the k= argument is deprecated: pass the factor as validity=k", DeprecationWarning,
+                      stacklevel=3)
+        validity = float(k) if validity else 0.0
+    if validity is None or isinstance(validity, (bool, np.bool_)):
+        return 1.0 if validity else 0.0
+    try:
+        factor = float(validity)
+    except (TypeError, ValueError):
+        factor = float("nan")
+    if not (np.isfinite(factor) and factor >= 0):
+        raise error(f"validity: expected True, False or a factor k >= 0 of Eq 13, got {short_repr(validity)}")
+    return factor
 
 
 def model_limits(robot: Robot, validity_k: float = 0.0) -> tuple[float, float]:
@@ -281,17 +307,17 @@ def _upper(L, c, s, w, tension_max):
     if disc < 0.0:
         return np.nan
     root = np.sqrt(disc)
-    t_b = root - h * s  # T_B^2 = (t + h s)^2 + (h c)^2, closed form
+    t_cap = root - h * s  # the chord force where T_B = tension_max: T_B^2 = (t + h s)^2 + (h c)^2
     if w == 0.0:
-        return t_b
+        return t_cap
     if s <= 0.0:
         # T_A >= T_B here; T_A with l = L, (t - h s)^2 + (h c)^2, starts Newton right of the root
         return _convex_anchor_root(tension_max, root + h * s, c, s, L, w, 1.0)
-    if t_b <= 0.0:
+    if t_cap <= 0.0:
         return np.nan
-    if parabolic_cable(t_b, c, s, L, w)[3] <= tension_max:
-        return t_b
-    return _convex_anchor_root(tension_max, t_b, c, s, L, w, 1.0)
+    if parabolic_cable(t_cap, c, s, L, w)[3] <= tension_max:
+        return t_cap
+    return _convex_anchor_root(tension_max, t_cap, c, s, L, w, 1.0)
 
 
 @njit(inline="always")
@@ -417,7 +443,7 @@ def _hanging_bound(L, c, s, w, tension_min, tension_max, k, q):
 
 
 @njit(inline="always")
-def cable_bounds_into(L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code):
+def cable_bounds_into(L, c, s, w, tension_min, tension_max, limits, t_lo, t_hi, code):
     """Bounds and :class:`BoundCode` of the m cables of one pose (arrays (m,)).
 
     ``limits`` = (k, q), the model's lower limits of :func:`model_limits`.
@@ -431,16 +457,16 @@ def cable_bounds_into(L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code):
     k, q = limits
     # the trip count from the robot's array, whose size is never a compile-time constant: a loop of
     # a known small count is unrolled rather than vectorised
-    for i in range(tmax.shape[0]):
-        t_lo[i], t_hi[i], done = _hanging_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k, q)
+    for i in range(tension_max.shape[0]):
+        t_lo[i], t_hi[i], done = _hanging_bound(L[i], c[i], s[i], w[i], tension_min[i], tension_max[i], k, q)
         code[i] = OK if done else _UNDONE
-    for i in range(tmax.shape[0]):
+    for i in range(tension_max.shape[0]):
         if code[i] == _UNDONE:
-            t_lo[i], t_hi[i], code[i] = cable_bound(L[i], c[i], s[i], w[i], tmin[i], tmax[i], k, q)
+            t_lo[i], t_hi[i], code[i] = cable_bound(L[i], c[i], s[i], w[i], tension_min[i], tension_max[i], k, q)
 
 
 @njit(nogil=True)
-def _bounds_from_poses(first, last, position, rpy, anchors, attachments, w, tmin, tmax, limits, t_lo, t_hi, cos_beta,
+def _bounds_from_poses(first, last, position, rpy, anchors, attachments, w, tension_min, tension_max, limits, t_lo, t_hi, cos_beta,
                        code) -> None:
     m = anchors.shape[0]
     R = np.empty((3, 3))
@@ -452,13 +478,13 @@ def _bounds_from_poses(first, last, position, rpy, anchors, attachments, w, tmin
         pose_chords(position[p], rpy[p], anchors, attachments, R, arm, chord)
         for i in range(m):
             L[i], cos_beta[p, i], s[i] = chord_frame(chord[i, 0], chord[i, 1], chord[i, 2])
-        cable_bounds_into(L, cos_beta[p], s, w, tmin, tmax, limits, t_lo[p], t_hi[p], code[p])
+        cable_bounds_into(L, cos_beta[p], s, w, tension_min, tension_max, limits, t_lo[p], t_hi[p], code[p])
 
 
 @njit(nogil=True)
-def _bounds_from_chords(first, last, L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code) -> None:
+def _bounds_from_chords(first, last, L, c, s, w, tension_min, tension_max, limits, t_lo, t_hi, code) -> None:
     for p in range(first, last):
-        cable_bounds_into(L[p], c[p], s[p], w, tmin, tmax, limits, t_lo[p], t_hi[p], code[p])
+        cable_bounds_into(L[p], c[p], s[p], w, tension_min, tension_max, limits, t_lo[p], t_hi[p], code[p])
 
 
 @dataclass(frozen=True, eq=False)
@@ -467,8 +493,9 @@ class Bounds:
 
     Attributes
     ----------
-    t_min, t_max : ndarray (P, m)
-        [N] bounds on the chord force t = tau_x / cos(beta_0).
+    t_lo, t_hi : ndarray (P, m)
+        [N] bounds on the chord force t = tau_x / cos(beta_0) (``t_min`` and
+        ``t_max`` are deprecated names of the same arrays).
     tau_x_min, tau_x_max : ndarray (P, m)
         [N] the same bounds on the horizontal force tau_x (the paper's
         variable; zero-width at a vertical cable).
@@ -481,8 +508,8 @@ class Bounds:
         :func:`sag_factor`), 0 when it was off.
     """
 
-    t_min: np.ndarray
-    t_max: np.ndarray
+    t_lo: np.ndarray
+    t_hi: np.ndarray
     tau_x_min: np.ndarray
     tau_x_max: np.ndarray
     code: np.ndarray
@@ -512,10 +539,28 @@ class Bounds:
         return out
 
     def __len__(self) -> int:
-        return self.t_min.shape[0]
+        return self.t_lo.shape[0]
+
+    @property
+    def t_min(self) -> np.ndarray:
+        """Deprecated name of :attr:`t_lo`."""
+        return deprecated_alias(self.t_lo, "Bounds.t_min", "t_lo")
+
+    @property
+    def t_max(self) -> np.ndarray:
+        """Deprecated name of :attr:`t_hi`."""
+        return deprecated_alias(self.t_hi, "Bounds.t_max", "t_hi")
 
 
-def tension_bounds(robot: Robot, poses: Poses | ChordGeometry, validity: bool = False, k: float = 1.0) -> Bounds:
+def deprecated_alias(value, old: str, new: str):
+    """``value``, with a :class:`DeprecationWarning` that ``old`` is now called ``new``."""
+    warnings.warn(f"{old} is deprecated: use {new} (the same chord-force bounds [N])", DeprecationWarning,
+                  stacklevel=3)
+    return value
+
+
+def tension_bounds(robot: Robot, poses: Poses | ChordGeometry, validity: bool | float = False,
+                   k: float | None = None) -> Bounds:
     """Bounds on every cable's force from its tension limits, batched over poses.
 
     Parameters
@@ -526,9 +571,11 @@ def tension_bounds(robot: Robot, poses: Poses | ChordGeometry, validity: bool = 
         :class:`~wrenchset.poses.Poses`, or a precomputed
         :class:`~wrenchset.geometry.ChordGeometry`.
     validity
-        Also require the validity criterion of Eq 13, tau_x >= k rho g L.
+        Also require the validity criterion of Eq 13, tau_x >= k rho g L
+        (``True``: k = 1, as in the paper; a number: k).
     k
-        The factor of Eq 13 (1 in the paper).
+        Deprecated: the factor of Eq 13 with ``validity=True``; pass
+        ``validity=k`` instead.
 
     Returns
     -------
@@ -536,10 +583,10 @@ def tension_bounds(robot: Robot, poses: Poses | ChordGeometry, validity: bool = 
         See :func:`chord_force_bounds` for the rule of each bound; the sag
         limit of ``robot.max_sag_ratio`` always applies.
     """
-    limits = model_limits(robot, float(k) if validity else 0.0)
+    limits = model_limits(robot, validity_factor(validity, k))
     w = np.ascontiguousarray(robot.weight_per_length, dtype=float)
-    tmin = np.ascontiguousarray(robot.tension_min, dtype=float)
-    tmax = np.ascontiguousarray(robot.tension_max, dtype=float)
+    tension_min = np.ascontiguousarray(robot.tension_min, dtype=float)
+    tension_max = np.ascontiguousarray(robot.tension_max, dtype=float)
     if isinstance(poses, ChordGeometry):
         L = np.ascontiguousarray(poses.length)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -547,11 +594,11 @@ def tension_bounds(robot: Robot, poses: Poses | ChordGeometry, validity: bool = 
             s = np.ascontiguousarray(poses.sin_beta)
         P = L.shape[0]
         t_lo, t_hi, code = np.empty((P, robot.m)), np.empty((P, robot.m)), np.zeros((P, robot.m), dtype=np.int8)
-        run_batch(_bounds_from_chords, P, L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code)
+        run_batch(_bounds_from_chords, P, L, c, s, w, tension_min, tension_max, limits, t_lo, t_hi, code)
     else:
         P = len(poses)
         t_lo, t_hi, c = np.empty((P, robot.m)), np.empty((P, robot.m)), np.empty((P, robot.m))
         code = np.zeros((P, robot.m), dtype=np.int8)
         run_batch(_bounds_from_poses, P, np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy),
-                  robot.anchors, robot.attachments, w, tmin, tmax, limits, t_lo, t_hi, c, code)
+                  robot.anchors, robot.attachments, w, tension_min, tension_max, limits, t_lo, t_hi, c, code)
     return Bounds(t_lo, t_hi, t_lo * c, t_hi * c, code, *limits)

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..bounds import BoundCode, model_limits
+from ..bounds import BoundCode, deprecated_alias, model_limits, validity_factor
 from ..exceptions import PoseError, WrenchSetError
 from ..poses import as_poses
 from ..robot import Robot
@@ -74,8 +74,9 @@ class AvailableWrenchSet:
         W_u, unit-chord columns ``[e_i; Q b_i x e_i]``.
     cable_weight : ndarray (n,)
         [N, N m] f_cab (Eqs 21, 25).
-    t_min, t_max : ndarray (m,)
-        [N] chord-force bounds.
+    t_lo, t_hi : ndarray (m,)
+        [N] chord-force bounds (``t_min`` and ``t_max`` are deprecated names
+        of the same arrays).
     tau_x_min, tau_x_max : ndarray (m,)
         [N] the same bounds on tau_x (the paper's variable).
     bound_codes : ndarray (m,) int8
@@ -91,8 +92,8 @@ class AvailableWrenchSet:
     characteristic_length: float
     wrench_matrix: np.ndarray = field(repr=False)
     cable_weight: np.ndarray = field(repr=False)
-    t_min: np.ndarray = field(repr=False)
-    t_max: np.ndarray = field(repr=False)
+    t_lo: np.ndarray = field(repr=False)
+    t_hi: np.ndarray = field(repr=False)
     tau_x_min: np.ndarray = field(repr=False)
     tau_x_max: np.ndarray = field(repr=False)
     bound_codes: np.ndarray = field(repr=False)
@@ -102,6 +103,16 @@ class AvailableWrenchSet:
     @property
     def n(self) -> int:
         return self.wrench_matrix.shape[0]
+
+    @property
+    def t_min(self) -> np.ndarray:
+        """Deprecated name of :attr:`t_lo`."""
+        return deprecated_alias(self.t_lo, "AvailableWrenchSet.t_min", "t_lo")
+
+    @property
+    def t_max(self) -> np.ndarray:
+        """Deprecated name of :attr:`t_hi`."""
+        return deprecated_alias(self.t_hi, "AvailableWrenchSet.t_max", "t_hi")
 
     @property
     def empty(self) -> bool:
@@ -116,13 +127,13 @@ class AvailableWrenchSet:
 
     @property
     def centre(self) -> np.ndarray:
-        """(n,) [N, N m] ``f_cab + W_u (t_min + t_max) / 2``."""
-        return self.cable_weight + self.wrench_matrix @ (0.5 * (self.t_min + self.t_max))
+        """(n,) [N, N m] ``f_cab + W_u (t_lo + t_hi) / 2``."""
+        return self.cable_weight + self.wrench_matrix @ (0.5 * (self.t_lo + self.t_hi))
 
     @property
     def generators(self) -> np.ndarray:
-        """(n, m) [N, N m] half-generators ``W_u[:, i] (t_max - t_min)_i / 2``."""
-        return self.wrench_matrix * (0.5 * (self.t_max - self.t_min))
+        """(n, m) [N, N m] half-generators ``W_u[:, i] (t_hi - t_lo)_i / 2``."""
+        return self.wrench_matrix * (0.5 * (self.t_hi - self.t_lo))
 
     def _z(self) -> Zonotope:
         if self.zonotope is None:
@@ -171,7 +182,7 @@ class AvailableWrenchSet:
     @property
     def vertex_chord_forces(self) -> np.ndarray:
         """(V, m) [N] the chord forces t that produce each vertex."""
-        mid, half = 0.5 * (self.t_min + self.t_max), 0.5 * (self.t_max - self.t_min)
+        mid, half = 0.5 * (self.t_lo + self.t_hi), 0.5 * (self.t_hi - self.t_lo)
         return mid + self.vertex_signs * half
 
     @property
@@ -226,7 +237,7 @@ def _wrenches(wrench, n: int) -> np.ndarray:
     return w
 
 
-def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool = False, k: float = 1.0,
+def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool | float = False, k: float | None = None,
                          characteristic_length: float | None = None) -> AvailableWrenchSet:
     """The available wrench set of ``robot`` at one pose.
 
@@ -237,9 +248,13 @@ def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool = F
         [m] platform position (or a :class:`~wrenchset.poses.Poses` of one pose).
     rpy : array_like (3,), optional
         [rad] roll, pitch, yaw; zero by default.
-    validity, k
+    validity
         Also bound the forces by the validity criterion of Eq 13,
-        tau_x >= k rho g L (see :func:`wrenchset.bounds.tension_bounds`).
+        tau_x >= k rho g L (``True``: k = 1; a number: k; see
+        :func:`wrenchset.bounds.tension_bounds`).
+    k
+        Deprecated: the factor of Eq 13 with ``validity=True``; pass
+        ``validity=k`` instead.
     characteristic_length
         [m] moments are divided by it in margins; default the platform radius.
 
@@ -260,7 +275,7 @@ def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool = F
     W, fcab, cos_beta, t_lo, t_hi, codes = pose_aws(
         poses.position[0], poses.rpy[0], robot.anchors, robot.attachments,
         np.ascontiguousarray(robot.weight_per_length, dtype=float), np.ascontiguousarray(robot.tension_min, dtype=float),
-        np.ascontiguousarray(robot.tension_max, dtype=float), model_limits(robot, float(k) if validity else 0.0),
+        np.ascontiguousarray(robot.tension_max, dtype=float), model_limits(robot, validity_factor(validity, k, WrenchSetError)),
         np.array(robot.wrench_rows, dtype=np.int64))
     ell = characteristic_length_for(robot, characteristic_length)
     zono = None

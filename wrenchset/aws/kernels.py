@@ -219,7 +219,7 @@ def hyperplane_normals(directions, rank_tol, Jall, Joff, rowsets, drop, counts):
 
 
 @njit
-def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, limits, rows,
+def pose_cables(position, rpy, anchors, attachments, w, tension_min, tension_max, limits, rows,
                 R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code) -> bool:
     """One pose's unit-chord wrench matrix W (n, m), f_cab (n,), chords
     (L, cos and sin of beta_0) and chord-force bounds with their codes;
@@ -230,7 +230,7 @@ def pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, limits, rows
     columns_into(arm, chord, w, rows, W, fcab, L, c, s)
     for r in range(fcab.shape[0]):
         fcab[r] = -fcab[r]  # columns_into subtracts f_cab from a right-hand side
-    cable_bounds_into(L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code)
+    cable_bounds_into(L, c, s, w, tension_min, tension_max, limits, t_lo, t_hi, code)
     for i in range(code.shape[0]):
         if code[i] != OK:
             return False
@@ -245,11 +245,11 @@ def cable_scratch(m, n):
 
 
 @njit
-def pose_aws(position, rpy, anchors, attachments, w, tmin, tmax, limits, rows):
+def pose_aws(position, rpy, anchors, attachments, w, tension_min, tension_max, limits, rows):
     """W_u (n, m), f_cab (n,), cos(beta_0) (m,), t_lo, t_hi (m,) [N] and the
     bound codes (m,) of one pose (a scalar path: no thread start-up)."""
     R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = cable_scratch(anchors.shape[0], rows.shape[0])
-    pose_cables(position, rpy, anchors, attachments, w, tmin, tmax, limits, rows,
+    pose_cables(position, rpy, anchors, attachments, w, tension_min, tension_max, limits, rows,
                 R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code)
     return W, fcab, c, t_lo, t_hi, code
 
@@ -438,7 +438,7 @@ def rows_times_y(nf, rf, y, TN, acc) -> None:
 
 
 @njit(nogil=True)
-def margin_kernel(first, last, position, rpy, anchors, attachments, w, tmin, tmax, limits, rows, dscale,
+def margin_kernel(first, last, position, rpy, anchors, attachments, w, tension_min, tension_max, limits, rows, dscale,
                   Jall, Joff, rowsets, drop, counts, req_centre, req_gens, req_verts, req_box, force_centre, force_gens,
                   force_point, rank_tol, margin, status, size) -> None:
     """Capacity margin of a required set at every pose, in the scaled wrench space.
@@ -482,7 +482,7 @@ def margin_kernel(first, last, position, rpy, anchors, attachments, w, tmin, tma
         row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = tableau_scratch(m, n, rowsets.shape[1])
         TN, weight, acc, rf = facet_scratch(m, n, extra)
         # thread-owned copies: a count of references on them per pose stays off the cache line both threads read
-        w_, tmin_, tmax_ = w.copy(), tmin.copy(), tmax.copy()
+        w_, tension_min_, tension_max_ = w.copy(), tension_min.copy(), tension_max.copy()
         w6 = np.empty(6)
         box = np.empty(n)
         for r in range(n):
@@ -500,7 +500,7 @@ def margin_kernel(first, last, position, rpy, anchors, attachments, w, tmin, tma
             columns_into(arm, chord, w_, rows, W, fcab, L, c, s)
             for r in range(n):
                 fcab[r] = -fcab[r]
-            cable_bounds_into(L, c, s, w_, tmin_, tmax_, limits, t_lo, t_hi, code)
+            cable_bounds_into(L, c, s, w_, tension_min_, tension_max_, limits, t_lo, t_hi, code)
             empty = False
             for i in range(m):
                 empty |= code[i] != OK

@@ -28,7 +28,8 @@ import numpy as np
 
 from ..parallel import run_batch
 from ..poses import Poses, as_poses
-from ..bounds import model_limits
+from ..bounds import model_limits, validity_factor
+from ..exceptions import WrenchSetError
 from ..robot import Robot
 from ..statics import require_in_plane
 from .. import status as codes
@@ -82,8 +83,8 @@ class MarginResult:
 
 
 def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, rpy=None,
-                    characteristic_length: float | None = None, validity: bool = False,
-                    k: float = 1.0) -> MarginResult:
+                    characteristic_length: float | None = None, validity: bool | float = False,
+                    k: float | None = None) -> MarginResult:
     """Capacity margin of a required wrench set at every pose, batched.
 
     Parameters
@@ -98,8 +99,12 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     characteristic_length : float, optional
         [m] moments are divided by it; default the platform radius max |b_i|
         (1 m when every b_i is 0).
-    validity, k
-        Bound the forces by Eq 13 too (tau_x >= k rho g L).
+    validity
+        Bound the forces by Eq 13 too (tau_x >= k rho g L; ``True``: k = 1;
+        a number: k).
+    k
+        Deprecated: the factor of Eq 13 with ``validity=True``; pass
+        ``validity=k`` instead.
 
     Returns
     -------
@@ -118,7 +123,8 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     R = as_required(robot, required)
     ell = characteristic_length_for(robot, characteristic_length)
     n, m = robot.n, robot.m
-    kk = model_limits(robot, float(k) if validity else 0.0)
+    factor = validity_factor(validity, k, WrenchSetError)
+    kk = model_limits(robot, factor)
     rows = np.array(robot.wrench_rows, dtype=np.int64)
     sets = index_sets(m, n)
     margin, status, size = _run(robot, poses, R, ell, kk, rows, sets)
@@ -126,7 +132,7 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     bad = ~poses.finite
     status[bad], margin[bad], feasible[bad] = MarginStatus.INVALID, np.nan, False
     for p in np.flatnonzero(status == FLAT):
-        aws = available_wrench_set(robot, poses.position[p], poses.rpy[p], validity=validity, k=k,
+        aws = available_wrench_set(robot, poses.position[p], poses.rpy[p], validity=factor,
                                    characteristic_length=ell)
         margin[p] = aws.margin(R)
         feasible[p] = aws.feasible(R)

@@ -95,7 +95,7 @@ class TensionSolver:
         self._sag_q = sag_factor(robot.max_sag_ratio)
         if name == "native":
             from .backends.native_backend import STATUS_OF_NATIVE, check_native
-            from .native import PoseSolver
+            from .native_pose import PoseSolver
 
             check_native(objective, False)
             self._native = PoseSolver(robot, objective, weights=weights, reference=reference, validity=validity,
@@ -138,12 +138,12 @@ class TensionSolver:
     def reason(self) -> str:
         """Why the last :meth:`solve` found no distribution ("" when it found one)."""
         if self._native is not None:
-            from .native import NativeStatus, _reason_of
+            from .native_kernel import NativeStatus, reason_of
 
             info = self._native.info
             if int(info[0]) == NativeStatus.INFEASIBLE:
                 return OUTSIDE_AWS
-            return _reason_of(int(info[0]), int(info[1]), int(info[2]))
+            return reason_of(int(info[0]), int(info[1]), int(info[2]))
         return self._message
 
     def solve(self, pose, wrench=None, payload: float | None = None) -> int:
@@ -212,7 +212,7 @@ class TensionSolver:
         (:func:`~wrenchset.distribution.solution.sag_limited`, as the batch)."""
         p = np.asarray(pose, dtype=float).ravel()
         geometry = chord_geometry(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None))
-        upper = tension_bounds(self.robot, geometry).t_max
+        upper = tension_bounds(self.robot, geometry).t_hi
         at = sag_limited(self.robot, geometry.length, upper, self.chord_force[None], self.active[None])[0]
         if at.any():
             self._status = int(DistributionStatus.SAG_LIMIT)

@@ -30,7 +30,8 @@ from ..pose_core import columns_into, pose_chords
 from ..robot import Robot
 from ..status import INFEASIBLE, OK, OPTIMAL, SINGULAR
 from ..tolerances import tol
-from .native import _WEIGHT, _take, model_arrays, pack_model
+from .native_layout import MODEL_TAIL, TAIL, model_arrays, model_size, take
+from .native_pose import pack_model
 from .objectives import OBJECTIVES, PoseProgram
 
 __all__ = ["PoseData", "pose_program_into", "pose_solution_into"]
@@ -157,18 +158,16 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
         if not np.isfinite(wrench[k]):
             return BAD_INPUT
     m, n = code.shape[0], rows.shape[0]
-    anchors, attachments, w, tmin, tmax, weights, ref, com, o = model_arrays(model, m)
-    # the tail of pack_model: weight, validity k, objective code, feasibility, pivot and singular tolerances, cap,
-    # sag factor
-    weight, objective, singular_tol = model[o], model[o + 2], model[o + 5]
-    limits = (model[o + 1], model[o + 7])
+    anchors, attachments, w, tension_min, tension_max, weights, ref, com, o = model_arrays(model, m)
+    weight, objective, singular_tol = model[o + TAIL.weight], model[o + TAIL.objective], model[o + TAIL.singular]
+    limits = (model[o + TAIL.validity_k], model[o + TAIL.sag_q])
     o = 0
-    R, o = _take(work, o, 9)
-    arm, o = _take(work, o, 3 * m)
-    chord, o = _take(work, o, 3 * m)
-    L, o = _take(work, o, m)
-    s, o = _take(work, o, m)
-    gram, o = _take(work, o, n * n)
+    R, o = take(work, o, 9)
+    arm, o = take(work, o, 3 * m)
+    chord, o = take(work, o, 3 * m)
+    L, o = take(work, o, m)
+    s, o = take(work, o, m)
+    gram, o = take(work, o, n * n)
     W, rhs, fe, c, t_lo, t_hi, H, hess, grad, lo, hi, b = _views(data, m, n)
     R2, arm2, chord2 = R.reshape((3, 3)), arm.reshape((m, 3)), chord.reshape((m, 3))
     pose_chords(pose[:3], pose[3:], anchors, attachments, R2, arm2, chord2)
@@ -182,7 +181,7 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
         fe[k] = g + wrench[k]
         rhs[k] = fe[k]
     columns_into(arm2, chord2, w, rows, W, rhs, L, c, s)
-    cable_bounds_into(L, c, s, w, tmin, tmax, limits, t_lo, t_hi, code)
+    cable_bounds_into(L, c, s, w, tension_min, tension_max, limits, t_lo, t_hi, code)
     for i in range(m):
         if code[i] != OK:
             return EMPTY_BOUNDS
@@ -314,7 +313,8 @@ class PoseData:
 
     def set_payload(self, payload: float) -> None:
         """[kg] the payload from the next :meth:`build` on (validated by the caller)."""
-        self.model[_WEIGHT] = (self.robot.mass + float(payload)) * self.robot.gravity
+        self.model[model_size(self.robot.m) - len(MODEL_TAIL) + TAIL.weight] = \
+            (self.robot.mass + float(payload)) * self.robot.gravity
 
     def build(self, pose, wrench=None) -> int:
         """Build the program of one pose.

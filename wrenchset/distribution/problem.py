@@ -31,13 +31,14 @@ from functools import cached_property
 
 import numpy as np
 
-from ..bounds import Bounds, tension_bounds
+from ..bounds import Bounds, tension_bounds, validity_factor
 from ..exceptions import DistributionError
 from ..geometry import ChordGeometry, chord_geometry
 from ..poses import Poses, as_poses, real_array
 from ..robot import Robot
 from ..statics import cable_weight_wrench, external_wrench, require_in_plane, wrench_matrix
 from .objectives import PoseProgram, check_objective
+from .validation import check_redundant, min_norm_reference, min_norm_weights
 
 __all__ = ["DistributionProblem", "distribution_problem", "objective_terms"]
 
@@ -102,7 +103,7 @@ class DistributionProblem:
     @cached_property
     def bounds(self) -> Bounds:
         """Bounds on every cable's chord force (:func:`wrenchset.bounds.tension_bounds`)."""
-        return tension_bounds(self.robot, self.geometry, validity=self.validity > 0, k=self.validity)
+        return tension_bounds(self.robot, self.geometry, validity=self.validity)
 
     @cached_property
     def geometry(self) -> ChordGeometry:
@@ -127,8 +128,8 @@ class DistributionProblem:
         rhs = self.wrench[p] - self.cable_wrench[p]
         # the force unit of the solver's variables: the size of the wrench to balance (or of the forces the
         # lower bounds impose), so that interior-point tolerances are relative to the forces that matter
-        scale = float(max(np.abs(rhs).max(initial=0.0), b.t_min[p].max(initial=0.0), 1.0))
-        return PoseProgram.build(self.objective, scale, self.chord_matrix[p], rhs, b.t_min[p], b.t_max[p], c,
+        scale = float(max(np.abs(rhs).max(initial=0.0), b.t_lo[p].max(initial=0.0), 1.0))
+        return PoseProgram.build(self.objective, scale, self.chord_matrix[p], rhs, b.t_lo[p], b.t_hi[p], c,
                                  self.weights, self.reference[p], self.A_eq, self.b_eq[p], self.G, self.h[p])
 
 
@@ -174,7 +175,7 @@ def distribution_problem(robot: Robot, position, rpy=None, *, payload=None, wren
         non-finite value does not raise: it gets status ``invalid``.
     """
     check_objective(objective)
-    _check_robot(robot)
+    check_redundant(robot)
     poses = as_poses(position, rpy)
     require_in_plane(robot, poses)
     P, m, n = len(poses), robot.m, robot.n
@@ -211,31 +212,11 @@ def objective_terms(robot: Robot, objective: str, weights=None, reference=None, 
         shape or value.
     """
     check_objective(objective)
-    _check_robot(robot)
-    m = robot.m
-    wt = _vector(1.0 if weights is None else weights, "weights", m)
-    if not np.all(wt > 0):
-        raise DistributionError("weights: every weight must be > 0")
-    ref = np.full((P, m), np.nan) if reference is None else _matrix(reference, "reference", (P, m), broadcast=True)
-    k = 1.0 if validity is True else float(validity or 0.0)
-    if not (np.isfinite(k) and k >= 0):
-        raise DistributionError(f"validity: expected True, False or a factor k >= 0 of Eq 13, got {validity!r}")
-    return wt, ref, k
-
-
-def _check_robot(robot: Robot) -> None:
-    if robot.m < robot.n:
-        raise DistributionError(f"{robot.name} has {robot.m} cables for {robot.n} DOF: a tension distribution "
-                                "needs at least as many cables as degrees of freedom")
-
-
-def _vector(value, name: str, m: int) -> np.ndarray:
-    v = real_array(value, name, DistributionError)
-    v = np.full(m, float(v)) if v.ndim == 0 else v
-    if v.shape != (m,) or not np.all(np.isfinite(v)):
-        raise DistributionError(f"{name}: expected a number or {m} finite values (one per cable), got shape "
-                                f"{np.shape(value)}")
-    return np.array(v, order="C")
+    check_redundant(robot)
+    ref = min_norm_reference(robot, reference, P)
+    if ref.shape[0] != P:
+        ref = np.array(np.broadcast_to(ref, (P, robot.m)))
+    return min_norm_weights(robot, weights), ref, validity_factor(validity)
 
 
 def _matrix(value, name: str, shape: tuple[int, int], broadcast: bool) -> np.ndarray:

@@ -291,7 +291,7 @@ def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult
     if rows.size == 0:
         return result
     # the problem's own geometry and bounds, which the solve computed already
-    at = sag_limited(robot, problem.geometry.length[rows], problem.bounds.t_max[rows], result.chord_force[rows],
+    at = sag_limited(robot, problem.geometry.length[rows], problem.bounds.t_hi[rows], result.chord_force[rows],
                      result.active[rows])
     hit = at.any(axis=1)
     if not hit.any():
@@ -308,8 +308,8 @@ def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult
 
 def _active_bounds(t: np.ndarray, bounds) -> np.ndarray:
     """-1 / +1 where t is within ``tol.distribution_active`` (relative) of a bound."""
-    scale = np.maximum(np.abs(bounds.t_max), 1.0)
+    scale = np.maximum(np.abs(bounds.t_hi), 1.0)
     with np.errstate(invalid="ignore"):
-        lower = t - bounds.t_min <= tol.distribution_active * scale
-        upper = bounds.t_max - t <= tol.distribution_active * scale
+        lower = t - bounds.t_lo <= tol.distribution_active * scale
+        upper = bounds.t_hi - t <= tol.distribution_active * scale
     return np.where(lower, -1, np.where(upper, 1, 0)).astype(np.int8)

@@ -121,9 +121,9 @@ def _square(problem: DistributionProblem, solver: str) -> DistributionResult:
     bounds = problem.bounds
     status = np.full(len(problem), DistributionStatus.OPTIMAL, dtype=np.int8)
     reason = np.full(len(problem), "", dtype=object)
-    slack = tol.distribution_feasibility * np.nanmax(np.abs(bounds.t_max), axis=1, initial=1.0)[:, None]
+    slack = tol.distribution_feasibility * np.nanmax(np.abs(bounds.t_hi), axis=1, initial=1.0)[:, None]
     with np.errstate(invalid="ignore"):
-        outside = ((t < bounds.t_min - slack) | (t > bounds.t_max + slack)).any(axis=1)
+        outside = ((t < bounds.t_lo - slack) | (t > bounds.t_hi + slack)).any(axis=1)
     status[outside] = DistributionStatus.INFEASIBLE
     reason[outside] = OUTSIDE_AWS
     empty = ~bounds.feasible

@@ -1,0 +1,248 @@
+"""The native tension distribution at one pose per call, for planning code.
+
+:class:`PoseSolver` packs the robot once (:func:`pack_model`), allocates its
+work buffers once (:func:`pose_work`) and runs the compiled single-pose kernel
+:func:`solve_pose_into`, which is the batch kernel
+(:func:`~wrenchset.distribution.native_kernel.solve_block`) inlined for one
+pose: the same arithmetic, the same results to the bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._jit import bound_call, njit
+from ..bounds import model_limits, validity_factor
+from ..exceptions import DistributionError, short_repr
+from ..poses import real_array
+from ..robot import Robot
+from ..tolerances import tol
+from .native_kernel import BAD_INPUT, NativeStatus, solve_one_block
+from .native_layout import MODEL_TAIL, TAIL, model_arrays, model_size, view, work_buffers
+from .validation import check_redundant, min_norm_reference, min_norm_weights
+
+__all__ = ["NATIVE_OBJECTIVES", "PoseSolver", "objective_code", "pack_model", "pose_work", "robot_arrays",
+           "solve_pose_into", "tolerances"]
+
+#: Objectives of the native solver and their kernel codes.
+NATIVE_OBJECTIVES: dict[str, int] = {"min-norm": 0, "min-sum": 1}
+
+
+def objective_code(objective: str) -> int:
+    """The kernel code of a native objective; :class:`~wrenchset.exceptions.DistributionError` for another."""
+    try:
+        return NATIVE_OBJECTIVES[objective]
+    except KeyError:
+        raise DistributionError(f"the native solver handles objective {' or '.join(map(repr, NATIVE_OBJECTIVES))}, "
+                                f"not {objective!r}: use solver='cvxpy' or 'qpsolvers:...' for it") from None
+
+
+def robot_arrays(robot: Robot) -> tuple[np.ndarray, ...]:
+    """anchors, attachments (m, 3) [m], rho g, tension_min, tension_max (m,) [N/m, N, N], as the kernels take them."""
+    return (np.ascontiguousarray(robot.anchors, dtype=float), np.ascontiguousarray(robot.attachments, dtype=float),
+            np.ascontiguousarray(robot.weight_per_length, dtype=float),
+            np.ascontiguousarray(robot.tension_min, dtype=float),
+            np.ascontiguousarray(robot.tension_max, dtype=float))
+
+
+def tolerances() -> tuple[float, float, float, int, float]:
+    """(feasibility, pivot, singular, iteration cap, accepted residual) of the native solver, from ``tol``."""
+    return (float(tol.distribution_feasibility), float(tol.distribution_pivot), float(tol.singular),
+            int(tol.distribution_max_iter), float(tol.residual_accept))
+
+
+def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.ndarray, validity_k: float,
+               weight: float) -> np.ndarray:
+    """Everything :func:`solve_pose_into` needs of a robot, in one float64 array (the layout of
+    :mod:`wrenchset.distribution.native_layout`): the robot's arrays, the min-norm ``weights`` and
+    ``reference`` (m,) [N, NaN: the middle of the bounds], then the scalars of ``MODEL_TAIL``."""
+    anchors, attachments, w, tension_min, tension_max = robot_arrays(robot)
+    feasibility, pivot, singular, max_iter, accept = tolerances()
+    k, q = model_limits(robot, validity_k)
+    tail = {"weight": weight, "validity_k": k, "objective": objective, "feasibility": feasibility, "pivot": pivot,
+            "singular": singular, "max_iter": max_iter, "sag_q": q, "accept": accept}
+    model = np.concatenate([anchors.ravel(), attachments.ravel(), w, tension_min, tension_max, weights, reference,
+                            np.asarray(robot.center_of_mass, dtype=float), [tail[name] for name in MODEL_TAIL]])
+    assert model.shape == (model_size(robot.m),)
+    return model
+
+
+def pose_work(m: int, n: int) -> tuple[np.ndarray, ...]:
+    """Work arrays of :func:`solve_pose_into`: the three buffers of one lane's work arrays
+    (:func:`~wrenchset.distribution.native_layout.work_buffers`) and the one-pose outputs.  A few
+    buffers rather than some forty arrays, because each array passed from Python costs the call
+    its unboxing."""
+    return (*work_buffers(m, n, 1), np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1))
+
+
+@njit
+def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
+    """The single-pose entry point for planning code: compiled, allocation-free.
+
+    Parameters
+    ----------
+    pose : float64 (6,)
+        [m, rad] x, y, z, roll, pitch, yaw of the platform.
+    wrench : float64 (n,)
+        [N, N m] wrench applied at O_B besides gravity, the robot's rows of
+        [F; M] (:attr:`~wrenchset.robot.Robot.wrench_rows`).
+    model : float64 (11 m + 12,)
+        The robot, objective and tolerances, from :func:`pack_model`; the
+        gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, is
+        added to ``wrench``.
+    rows : int64 (n,)
+        The robot's wrench rows.
+    work : tuple
+        Work arrays from :func:`pose_work`, allocated once and reused.
+    out : float64 (2, m)
+        Receives the chord forces t [N] (row 0) and tau_x [N] (row 1); NaN
+        unless the status is optimal.
+    active : int8 (m,)
+        Receives -1 / 0 / +1: at the lower bound / free / at the upper bound.
+    info : float64 (5,)
+        Receives status, code, cable, iterations and the relative residual.
+
+    Returns
+    -------
+    int
+        The status, a :class:`~wrenchset.distribution.native_kernel.NativeStatus`
+        code, or -1 (nothing written) when the pose or the wrench has a
+        non-finite value.
+    """
+    for k in range(6):
+        if not np.isfinite(pose[k]):
+            return BAD_INPUT
+    for k in range(wrench.shape[0]):
+        if not np.isfinite(wrench[k]):
+            return BAD_INPUT
+    m = out.shape[1]
+    n = rows.shape[0]
+    anchors, attachments, w, tension_min, tension_max, weights, ref, com, o = model_arrays(model, m)
+    fbuf, ibuf, bbuf, codes, counts, residual = work
+    status, code, cable, iterations = codes[0:1], codes[1:2], counts[0:1], counts[1:2]
+    no_geometry, no_state = view(residual, 0, (0, m)), view(residual, 0, (9, 0, m))
+    solve_one_block(0, 1, view(pose, 0, (1, 3)), view(pose, 3, (1, 3)), view(wrench, 0, (1, n)),
+                    model[o + TAIL.weight], com, (anchors, attachments, w, tension_min, tension_max, w),
+                    (model[o + TAIL.validity_k], model[o + TAIL.sag_q]), rows, int(model[o + TAIL.objective]),
+                    weights, view(ref, 0, (1, m)),
+                    (model[o + TAIL.feasibility], model[o + TAIL.pivot], model[o + TAIL.singular],
+                     int(model[o + TAIL.max_iter]), model[o + TAIL.accept]),
+                    (fbuf, ibuf, bbuf, 1),
+                    (view(out, 0, (1, m)), view(out, m, (1, m)), status, code, cable, view(active, 0, (1, m)),
+                     iterations, residual), (no_geometry, no_geometry, no_geometry, no_state, no_geometry),
+                    ((), (), (0,)))
+    info[0] = status[0]
+    info[1] = code[0]
+    info[2] = cable[0]
+    info[3] = iterations[0]
+    info[4] = residual[0]
+    return status[0]
+
+
+class PoseSolver:
+    """The native distribution at one pose per call, with little overhead.
+
+    Built once for a robot and an objective; each :meth:`solve` runs the
+    compiled single-pose kernel :func:`solve_pose_into` (W_u, f_cab and the
+    bounds included) and writes into buffers owned by the object:
+    ``chord_force`` and ``tau_x`` (m,) [N], ``active`` (m,) int8 and
+    ``info`` (status, code, cable, iterations, residual).  They are
+    overwritten by the next call: copy what you keep.
+
+    Parameters
+    ----------
+    robot
+        A robot with m >= n cables.
+    objective, weights, validity
+        As in :func:`~wrenchset.distribution.native.solve_native`.
+    reference : array_like (m,), optional
+        [N] min-norm reference on tau_x (default the middle of the bounds).
+    payload : float, optional
+        [kg] payload carried at the centre of mass (default the robot's
+        minimal payload); change it with :meth:`set_payload`.
+
+    Examples
+    --------
+    >>> solver = PoseSolver(robot)                        # doctest: +SKIP
+    >>> solver.solve(np.array([0., 0., 10., 0., 0., 0.]))  # doctest: +SKIP
+    0
+    >>> solver.tau_x                                       # doctest: +SKIP
+    """
+
+    def __init__(self, robot: Robot, objective: str = "min-norm", *, weights=None, reference=None,
+                 validity: bool | float = False, payload: float | None = None):
+        check_redundant(robot)
+        self.robot = robot
+        self.objective = objective
+        m, n = robot.m, robot.n
+        ref = min_norm_reference(robot, reference, 1)[0].copy()
+        self._out = np.empty((2, m))
+        self.chord_force = self._out[0]
+        self.tau_x = self._out[1]
+        self.active = np.zeros(m, dtype=np.int8)
+        self.info = np.zeros(5)
+        self._zero_wrench = np.zeros(n)
+        self._pose = np.zeros(6)
+        self._rows = list(robot.wrench_rows)
+        self._model = pack_model(robot, objective_code(objective), min_norm_weights(robot, weights), ref,
+                                 validity_factor(validity), 0.0)
+        self._weight_at = model_size(m) - len(MODEL_TAIL) + TAIL.weight
+        self._args = (self._model, np.array(robot.wrench_rows, dtype=np.int64), pose_work(m, n), self._out,
+                      self.active, self.info)
+        self.set_payload(robot.payload_min if payload is None else payload)
+        self._call = self._compiled_call()
+
+    def _compiled_call(self):
+        """The compiled :func:`solve_pose_into` for this object's argument types, called
+        without numba's type dispatch (a float64 C-contiguous pose and wrench: see
+        :meth:`_as_pose` and :meth:`_as_wrench`)."""
+        return bound_call(solve_pose_into, (self._pose, self._zero_wrench, *self._args))
+
+    def set_payload(self, payload: float) -> None:
+        """[kg] the payload carried from the next :meth:`solve` on."""
+        mp = float(real_array(payload, "payload", DistributionError)) if np.ndim(payload) == 0 else np.nan
+        if not (np.isfinite(mp) and mp >= 0):
+            raise DistributionError(f"payload: expected a mass >= 0 [kg], got {short_repr(payload)}")
+        self._model[self._weight_at] = (self.robot.mass + mp) * self.robot.gravity
+
+    def solve(self, pose: np.ndarray, wrench: np.ndarray | None = None) -> int:
+        """Distribution at one pose; returns the :class:`~wrenchset.distribution.native_kernel.NativeStatus` code.
+
+        Parameters
+        ----------
+        pose : ndarray (6,) or (3,)
+            [m, rad] x, y, z and optionally roll, pitch, yaw (float64).
+        wrench : ndarray (6,) or (n,), optional
+            [N, N m] wrench applied at O_B besides gravity.
+        """
+        pose = self._as_pose(pose)
+        w = self._zero_wrench if wrench is None else self._as_wrench(wrench)
+        status = self._call(pose, w, *self._args)
+        if status < 0:
+            raise DistributionError(f"pose {pose.tolist()} or wrench {w.tolist()}: non-finite value")
+        return status
+
+    @property
+    def status(self) -> NativeStatus:
+        """Status of the last :meth:`solve`."""
+        return NativeStatus(int(self.info[0]))
+
+    def _as_pose(self, pose) -> np.ndarray:
+        if (type(pose) is np.ndarray and pose.shape == (6,) and pose.dtype == np.float64
+                and pose.flags.c_contiguous and pose.flags.writeable):
+            return pose  # the compiled call checks that it is finite
+        p = np.asarray(pose, dtype=float).ravel()
+        if p.shape not in ((3,), (6,)):
+            raise DistributionError(f"pose: expected 3 or 6 finite numbers (x, y, z [, roll, pitch, yaw]), got {short_repr(pose)}")
+        self._pose[:] = 0.0
+        self._pose[: p.shape[0]] = p
+        return self._pose
+
+    def _as_wrench(self, wrench) -> np.ndarray:
+        n = self.robot.n
+        w = np.asarray(wrench, dtype=float)
+        if w.shape == (6,) and n != 6:
+            w = w[self._rows]
+        if w.shape != (n,):
+            raise DistributionError(f"wrench: expected 6 or {n} finite numbers [N, N m], got {short_repr(wrench)}")
+        return np.require(w, np.float64, ("C", "W"))  # the types the compiled call was bound to
