@@ -15,7 +15,7 @@ import wrenchset as ws
 from wrenchset.cli import main
 from wrenchset.cli.compare import default_out
 from wrenchset.report import compare_models
-from wrenchset.robot import CylinderRegion
+from wrenchset.regions import CylinderRegion
 
 from test_cli_statics import run_error, write_robot  # robot-file and error-run helpers shared by the CLI tests
 

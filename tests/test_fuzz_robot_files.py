@@ -29,9 +29,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from timeouts import time_limit
-from wrenchset import robot_file
+from wrenchset._validate import MAX_PROBLEMS
 from wrenchset.cli import main
-from wrenchset.robot import MAX_PROBLEMS
+from wrenchset.exchange import robot_file
 
 CONFIGS = sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.yaml"))
 SHIPPED = {p.stem: robot_file.load_robot_data(p)[0] for p in CONFIGS}

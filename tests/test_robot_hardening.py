@@ -18,10 +18,11 @@ from timeouts import time_limit
 
 import wrenchset as ws
 from conftest import ROOT
-from wrenchset import robot_file
+from wrenchset._validate import MAX_PROBLEMS
 from wrenchset.cli import main
 from wrenchset.exceptions import short_repr, shorten
-from wrenchset.robot import BoxRegion, CylinderRegion
+from wrenchset.exchange import robot_file
+from wrenchset.regions import BoxRegion, CylinderRegion
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 ROBOCRANE = ROOT / "configs" / "robocrane_6x6.yaml"
@@ -332,7 +333,7 @@ def test_every_message_line_is_bounded_whatever_the_value(edit):
     with pytest.raises(ws.ConfigError) as info:
         ws.robot_from_mapping(data, source="f.yaml")
     lines = str(info.value).splitlines()
-    assert 1 <= len(lines) <= ws.robot.MAX_PROBLEMS + 1
+    assert 1 <= len(lines) <= MAX_PROBLEMS + 1
     assert max(map(len, lines)) <= LINE_LIMIT, max(lines, key=len)[:400]
 
 
@@ -342,9 +343,9 @@ def test_many_problems_are_cut_to_a_count():
     with pytest.raises(ws.ConfigError) as info:
         ws.robot_from_mapping(data, source="f.yaml")
     problems = info.value.problems
-    assert len(problems) == ws.robot.MAX_PROBLEMS + 1
+    assert len(problems) == MAX_PROBLEMS + 1
     assert problems[0] == ("cables[0].anchor", "expected 3 numbers, got 'up'")
-    assert problems[-1] == ("", f"{30 - ws.robot.MAX_PROBLEMS} more problem(s) not shown: fix these first")
+    assert problems[-1] == ("", f"{30 - MAX_PROBLEMS} more problem(s) not shown: fix these first")
 
 
 @pytest.mark.parametrize("text", [

@@ -27,7 +27,8 @@ if TYPE_CHECKING:
                                distribution_problem)
     from .geometry import ChordGeometry, chord_geometry
     from .poses import Poses, as_poses, read_poses_csv, rotation_matrices
-    from .robot import Robot, load_robot, robot_from_mapping
+    from .exchange.robot_reader import load_robot, robot_from_mapping
+    from .robot import Robot
     from .statics import cable_weight_wrench, external_wrench, solve_statics, wrench_matrix
     from .warmup import warm_up
 
@@ -62,8 +63,8 @@ _LAZY = {
     "read_poses_csv": ".poses",
     "rotation_matrices": ".poses",
     "Robot": ".robot",
-    "load_robot": ".robot",
-    "robot_from_mapping": ".robot",
+    "load_robot": ".exchange.robot_reader",
+    "robot_from_mapping": ".exchange.robot_reader",
     "cable_weight_wrench": ".statics",
     "external_wrench": ".statics",
     "solve_statics": ".statics",

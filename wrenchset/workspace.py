@@ -13,7 +13,8 @@ import numpy as np
 
 from .exceptions import PoseError
 from .poses import Poses, as_poses
-from .robot import CylinderRegion, Robot, Workspace
+from .regions import CylinderRegion, Workspace
+from .robot import Robot
 from .tolerances import tol
 
 __all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace", "RegionLattice", "region_lattice",

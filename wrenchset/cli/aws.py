@@ -75,7 +75,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..aws import available_wrench_set, required_wrench_set
     from ..exchange.export import file_format
-    from ..robot import load_robot
+    from ..exchange.robot_reader import load_robot
 
     robot = load_robot(args.config)
     if robot.n != 6 and (args.moment is not None or args.project is not None):

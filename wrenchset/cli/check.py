@@ -16,7 +16,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..robot import load_robot
+    from ..exchange.robot_reader import load_robot
 
     try:
         robot = load_robot(args.config)

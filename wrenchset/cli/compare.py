@@ -68,7 +68,7 @@ def default_out(config: str, height: float, payload: float) -> Path:
 def run(args: argparse.Namespace) -> int:
     check_extra("report", "wrenchset compare", ["matplotlib"])
     from ..report.compare import compare_models, write_comparison
-    from ..robot import load_robot
+    from ..exchange.robot_reader import load_robot
 
     from ..sweep.estimate import check_limits, default_limits, estimate_comparison
     from ..workspace import section_grid

@@ -50,7 +50,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..distribution import distribute
-    from ..robot import load_robot
+    from ..exchange.robot_reader import load_robot
 
     robot = load_robot(args.config)
     payload = robot.payload_min if args.payload is None else args.payload

@@ -110,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
     check_extra("report", "wrenchset report")
     if args.dask is not None:
         check_extra("dask", "wrenchset report --dask")
-    from ..robot import load_robot
+    from ..exchange.robot_reader import load_robot
     from ..sweep.estimate import check_limits, default_limits, estimate_report
 
     robot = load_robot(args.config)

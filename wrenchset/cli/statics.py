@@ -52,7 +52,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..robot import load_robot
+    from ..exchange.robot_reader import load_robot
     from ..statics import solve_statics
 
     robot = load_robot(args.config)

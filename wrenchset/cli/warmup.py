@@ -22,7 +22,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from .._files import write_text
     from .._jit import cache_dir
-    from ..robot import load_robot
+    from ..exchange.robot_reader import load_robot
     from ..warmup import marker_path, warm_up
 
     robots = [load_robot(path) for path in args.configs]

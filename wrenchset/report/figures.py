@@ -18,7 +18,7 @@ import numpy as np
 
 from .._files import atomic_path
 from .._optional import require
-from ..robot import BoxRegion, CylinderRegion, Workspace
+from ..regions import BoxRegion, CylinderRegion, Workspace
 from ..workspace import SectionGrid
 
 # matplotlib comes with the [report] extra: without it, say what to install rather than fail deep inside

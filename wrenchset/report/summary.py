@@ -88,7 +88,7 @@ def _stats(values: np.ndarray) -> dict[str, Any]:
 
 def _region_text(result: SweepResult) -> str:
     w = result.plan.robot.workspace
-    from ..robot import CylinderRegion
+    from ..regions import CylinderRegion
 
     if isinstance(w, CylinderRegion):
         return (f"cylinder r = {w.radius:g} m, z = {w.z_range[0]:g}..{w.z_range[1]:g} m, "
@@ -103,7 +103,7 @@ def _measure_name(lattice: RegionLattice) -> tuple[str, str]:
 
 def region_measure(region) -> float:
     """[m^3] volume of the region ([m^2] area of a flat one, [m] length of a line)."""
-    from ..robot import CylinderRegion
+    from ..regions import CylinderRegion
 
     if isinstance(region, CylinderRegion):
         return float(np.pi * region.radius**2 * (region.height if region.height > 0 else 1.0))

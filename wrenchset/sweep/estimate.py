@@ -23,7 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..robot import CylinderRegion, Robot
+from ..regions import CylinderRegion
+from ..robot import Robot
 from ..tolerances import tol
 from ..workspace import parse_orientations, require_workspace
 from .settings import SweepSettings

@@ -47,9 +47,10 @@ import numpy as np
 from .. import __version__
 from .._optional import check_extra, require
 from ..exceptions import SweepError
+from ..exchange.robot_file import parse_robot_yaml, read_robot_file
+from ..exchange.robot_reader import robot_from_mapping
 from ..poses import Poses
-from ..robot import Robot, robot_from_mapping
-from ..robot_file import parse_robot_yaml, read_robot_file
+from ..robot import Robot
 from ..statics import require_in_plane
 from ..workspace import RegionLattice, lattice_poses, parse_orientations, region_lattice
 from .evaluate import check_columns, evaluate_poses
