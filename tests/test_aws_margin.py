@@ -10,9 +10,9 @@ from hypothesis import strategies as st
 import wrenchset as ws
 from aws_cases import hull_facets, corners, lp_feasible, point_robot, robot, singular_cube_robot, statics, twelve_robot
 from conftest import CONFIGS
-from wrenchset.aws import (MarginStatus, RequiredWrenchSet, available_wrench_set, capacity_margin,
-                           required_wrench_set)
-from wrenchset.exceptions import WrenchSetError
+from wrenchset.aws import (MarginStatus, RequiredWrenchSet, Zonotope, available_wrench_set, capacity_margin,
+                           required_wrench_set, worst_required_wrench)
+from wrenchset.exceptions import EmptySetError, WrenchError
 
 TMIN, TMAX = 100.0, 1000.0
 
@@ -143,6 +143,24 @@ def test_default_required_set_of_the_robot_file(suspended):
     assert bare.generators.shape == (6, 1) and len(bare.vertices) == 0
 
 
+def test_worst_required_wrench_is_the_corner_nearest_the_boundary(axes_robot):
+    aws = available_wrench_set(axes_robot, [0.0, 0.0, 0.0])  # the box [100, 1000]^3
+    required = RequiredWrenchSet.box([400.0, 300.0, 150.0], [600.0, 700.0, 800.0])
+    margin, worst = worst_required_wrench(aws, required)
+    # the nearest faces: z = 100 (50 N below the set), then x = 1000 (200 N), y = 1000 (300 N)
+    assert margin == pytest.approx(50.0, abs=1e-6) and margin == pytest.approx(aws.margin(required), abs=1e-9)
+    assert worst[2] == pytest.approx(150.0) and aws.margin(worst) == pytest.approx(50.0, abs=1e-6)
+    assert any(np.allclose(worst, c) for c in required.reduced(axes_robot).corners())
+
+
+def test_worst_required_wrench_needs_a_non_empty_available_set(robocrane):
+    with pytest.raises(WrenchError, match="worst_required_wrench: expected an available wrench set, got Zonotope"):
+        worst_required_wrench(Zonotope(np.zeros(3), np.eye(3)))
+    weak = robocrane.with_changes(tension_min=1.0, tension_max=2.0)  # below the cables' own weight
+    with pytest.raises(EmptySetError, match=r"empty at this pose \(cable 0: .*none is the worst"):
+        worst_required_wrench(available_wrench_set(weak, [0.0, 0.0, 2.0]))
+
+
 # --------------------------------------------------------------------------- invariance
 @pytest.mark.parametrize("angle, shift", [(0.7, [3.0, -2.0, 1.5]), (-2.1, [-10.0, 4.0, -3.0])])
 def test_margin_unchanged_by_a_rigid_motion_of_the_whole_robot(suspended, angle, shift):
@@ -196,21 +214,21 @@ def test_empty_and_flat_poses_in_a_batch(suspended):
 
 # --------------------------------------------------------------------------- errors
 def test_bad_required_sets(suspended, axes_robot):
-    with pytest.raises(WrenchSetError, match=r"lower corner above upper corner in component\(s\) \[1\]"):
+    with pytest.raises(WrenchError, match=r"lower corner above upper corner in component\(s\) \[1\]"):
         RequiredWrenchSet.box([0, 5, 0], [1, 1, 1])
-    with pytest.raises(WrenchSetError, match="4 components for a robot of 6 DOF"):
+    with pytest.raises(WrenchError, match="4 components for a robot of 6 DOF"):
         capacity_margin(suspended, [[0, 0, 10.0]], [1.0, 2.0, 3.0, 4.0])
-    with pytest.raises(WrenchSetError, match=r"expected shape \(k, 6\) or \(k, n\)"):
+    with pytest.raises(WrenchError, match=r"expected shape \(k, 6\) or \(k, n\)"):
         RequiredWrenchSet.from_vertices([1.0, 2.0, 3.0])
-    with pytest.raises(WrenchSetError, match="at least one wrench"):
+    with pytest.raises(WrenchError, match="at least one wrench"):
         RequiredWrenchSet.from_vertices(np.zeros((0, 6)))
-    with pytest.raises(WrenchSetError, match="non-finite"):
+    with pytest.raises(WrenchError, match="non-finite"):
         RequiredWrenchSet.point([0, 0, np.nan, 0, 0, 0])
-    with pytest.raises(WrenchSetError, match=r"expected 0 <= min <= max \[kg\]"):
+    with pytest.raises(WrenchError, match=r"expected 0 <= min <= max \[kg\]"):
         required_wrench_set(suspended, payload=(200.0, 100.0))
-    with pytest.raises(WrenchSetError, match="positive length"):
+    with pytest.raises(WrenchError, match="positive length"):
         capacity_margin(suspended, [[0, 0, 10.0]], characteristic_length=0.0)
-    with pytest.raises(WrenchSetError, match="give both with 6 components"):
+    with pytest.raises(WrenchError, match="give both with 6 components"):
         RequiredWrenchSet.point([0, 0, 1.0]) + RequiredWrenchSet.point(np.zeros(6))
-    with pytest.raises(WrenchSetError, match="take it at an orientation first"):
+    with pytest.raises(WrenchError, match="take it at an orientation first"):
         required_wrench_set(axes_robot).support(np.eye(3))

@@ -19,7 +19,6 @@ from wrenchset.aws import available_wrench_set
 from wrenchset.aws._polytope_kernels import facet_mesh
 from wrenchset.aws.mesh import (
     axis_metadata,
-    chebyshev_center,
     convex_hull_mesh,
     force_slice,
     halfspace_mesh,
@@ -29,8 +28,9 @@ from wrenchset.aws.mesh import (
     zonotope_mesh,
 )
 from wrenchset.aws.mesh import _slice_mesh
+from wrenchset.aws.polytope import chebyshev_center
 from wrenchset.aws.zonotope import Zonotope
-from wrenchset.exceptions import EmptySetError, ExportError, FlatSetError, WrenchSetError
+from wrenchset.exceptions import EmptySetError, ExportError, FlatSetError, WrenchError
 from wrenchset.exchange import FORMATS, export_mesh, export_scene, units_line
 
 
@@ -421,15 +421,15 @@ def test_facet_mesh_refuses_what_is_not_the_polytope(case):
 def test_views_refuse_what_they_cannot_show():
     rng = np.random.default_rng(2)
     Z6, Z3 = Zonotope(np.zeros(6), rng.normal(size=(6, 8))), Zonotope(np.zeros(3), rng.normal(size=(3, 4)))
-    with pytest.raises(WrenchSetError, match="not both"):
+    with pytest.raises(WrenchError, match="not both"):
         wrench_set_view(Z6, moment=(0, 0, 0), project=True)
-    with pytest.raises(WrenchSetError, match="meshed as it is"):
+    with pytest.raises(WrenchError, match="meshed as it is"):
         wrench_set_view(Z3, project=True)
-    with pytest.raises(WrenchSetError, match="6-D set through force_slice"):
+    with pytest.raises(WrenchError, match="6-D set through force_slice"):
         wrench_set_mesh(Z6)
-    with pytest.raises(WrenchSetError, match="needs the 6-D available wrench set"):
+    with pytest.raises(WrenchError, match="needs the 6-D available wrench set"):
         force_slice(Z3)
-    with pytest.raises(WrenchSetError, match="3 finite numbers"):
+    with pytest.raises(WrenchError, match="3 finite numbers"):
         force_slice(Z6, (0.0, np.nan, 0.0))
     assert wrench_set_view(Z6).metadata["view"] == "force slice"
     assert wrench_set_view(Z6, project=True).metadata["view"] == "force projection"

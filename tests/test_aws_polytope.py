@@ -19,7 +19,7 @@ from aws_cases import (corners, hull_facets, lp_feasible, point_robot, robot, sa
                        statics, twelve_robot)
 from conftest import CONFIGS
 from wrenchset.aws import Zonotope, available_wrench_set
-from wrenchset.exceptions import PoseError, WrenchSetError
+from wrenchset.exceptions import PoseError, WrenchError
 
 
 @pytest.fixture(scope="module")
@@ -127,7 +127,7 @@ def test_contains_takes_batches_and_checks_shapes(suspended):
     aws = available_wrench_set(suspended, [0.0, 0.0, 12.0])
     w = np.array([aws.centre, aws.centre + 1e6])
     assert aws.contains(w).tolist() == [True, False]
-    with pytest.raises(WrenchSetError, match=r"expected shape \(6,\) or \(K, 6\)"):
+    with pytest.raises(WrenchError, match=r"expected shape \(6,\) or \(K, 6\)"):
         aws.contains(np.zeros(5))
 
 
@@ -238,7 +238,7 @@ def test_empty_set_when_a_cable_cannot_carry_its_weight(suspended):
     aws = available_wrench_set(weak, [0.0, 0.0, 10.0])
     assert aws.empty and aws.dimension == -1 and "cable 0" in aws.reason
     assert not aws.contains(aws.centre) and aws.margin() == -np.inf and not aws.feasible()
-    with pytest.raises(WrenchSetError, match="empty at this pose"):
+    with pytest.raises(WrenchError, match="empty at this pose"):
         aws.normals
 
 
@@ -248,9 +248,9 @@ def test_one_pose_only(suspended):
 
 
 def test_bad_zonotope_input():
-    with pytest.raises(WrenchSetError, match=r"centre \(n,\) and generators \(n, k\)"):
+    with pytest.raises(WrenchError, match=r"centre \(n,\) and generators \(n, k\)"):
         Zonotope(np.zeros(3), np.zeros((4, 2)))
-    with pytest.raises(WrenchSetError, match="scale must be 3 positive numbers"):
+    with pytest.raises(WrenchError, match="scale must be 3 positive numbers"):
         Zonotope(np.zeros(3), np.eye(3), scale=[1.0, 0.0, 1.0])
 
 

@@ -138,7 +138,7 @@ def test_submodules_and_unknown_names():
     assert set(ws.__all__) <= set(dir(ws))
 
 
-@pytest.mark.parametrize("package", ["wrenchset.distribution", "wrenchset.report"])
+@pytest.mark.parametrize("package", ["wrenchset.distribution", "wrenchset.report", "wrenchset.exchange", "wrenchset.aws"])
 def test_subpackage_names_resolve(package):
     import importlib
 
@@ -148,6 +148,45 @@ def test_subpackage_names_resolve(package):
         assert value is not None and name in dir(module)
         if hasattr(value, "__module__") and hasattr(value, "__name__"):
             assert getattr(sys.modules[value.__module__], name) is value
+
+
+def test_the_robot_module_gives_the_readers_of_robot_files():
+    from wrenchset.exchange import robot_reader
+    from wrenchset.robot import load_robot, robot_from_mapping
+
+    assert load_robot is robot_reader.load_robot is ws.load_robot is ws.exchange.load_robot
+    assert robot_from_mapping is robot_reader.robot_from_mapping is ws.robot_from_mapping
+    assert {"load_robot", "robot_from_mapping", "Robot", "CylinderRegion"} <= set(ws.robot.__all__)
+    assert ws.robot.CylinderRegion is ws.regions.CylinderRegion
+    with pytest.raises(AttributeError, match="module 'wrenchset.robot' has no attribute 'no_such_name'"):
+        ws.robot.no_such_name  # noqa: B018
+
+
+def test_the_former_robot_file_module_is_the_exchange_one(monkeypatch):
+    import importlib
+
+    from wrenchset.exchange import robot_file
+
+    monkeypatch.delitem(sys.modules, "wrenchset.robot_file", raising=False)
+    with pytest.warns(DeprecationWarning, match="wrenchset.robot_file is deprecated: import "
+                                                "wrenchset.exchange.robot_file instead"):
+        old = importlib.import_module("wrenchset.robot_file")
+    assert old is robot_file and old.MAX_FILE_BYTES == 16 * 2**20  # the same module: the same limits
+
+
+@pytest.mark.parametrize("module", ["wrenchset", "wrenchset.exceptions"])
+def test_the_former_name_of_wrench_error_warns_and_is_the_same_class(module):
+    import importlib
+
+    namespace = importlib.import_module(module)
+    with pytest.warns(DeprecationWarning, match=rf"^{module}.WrenchSetError is deprecated: use "
+                                                rf"{module}.WrenchError, the same class$") as record:
+        assert namespace.WrenchSetError is ws.WrenchError
+    assert record[0].filename == __file__  # the warning points at the code that used the name
+    assert "WrenchSetError" not in ws.__all__ and "WrenchSetError" not in namespace.__dir__()
+    assert issubclass(ws.WrenchError, ws.WrenchsetError) and issubclass(ws.WrenchError, ValueError)
+    with pytest.raises(AttributeError, match=f"module '{module}' has no attribute 'NoSuchError'"):
+        namespace.NoSuchError  # noqa: B018
 
 
 def test_distribution_objectives_are_light():
@@ -277,6 +316,11 @@ def test_import_graph_reads_the_imports_run_at_import(tmp_path):
 
 def test_the_package_has_no_import_cycle():
     graph = import_graph(ROOT / "wrenchset")
-    assert {"wrenchset", "wrenchset.distribution", "wrenchset.distribution.planner"} <= set(graph)
+    assert {"wrenchset", "wrenchset.distribution", "wrenchset.distribution.planner", "wrenchset.robot",
+            "wrenchset.regions", "wrenchset._validate", "wrenchset.exchange.robot_file", "wrenchset.exchange.robot_schema",
+            "wrenchset.exchange.robot_reader", "wrenchset.aws.polytope", "wrenchset.aws.required"} <= set(graph)
+    # the readers of robot files import the Robot, never the other way round at import time
+    assert "wrenchset.robot" in graph["wrenchset.exchange.robot_reader"]
+    assert not any(m.startswith("wrenchset.exchange") for m in graph["wrenchset.robot"])
     cycle = find_cycle(graph)
     assert cycle is None, "import cycle: " + " -> ".join(cycle)

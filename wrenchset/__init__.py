@@ -13,9 +13,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from . import exceptions as _exceptions
 from ._lazy import attach
 from .exceptions import (ConfigError, DistributionError, EmptySetError, ExportError, FlatSetError, MissingDependencyError,
-                         MissingSolverError, ModelError, PoseError, SweepError, WrenchsetError, WrenchSetError)
+                         MissingSolverError, ModelError, PoseError, SweepError, WrenchError, WrenchsetError)
 from .tolerances import Tolerances, tol
 
 if TYPE_CHECKING:
@@ -84,7 +85,7 @@ __all__ = sorted([
     "PoseError",
     "SweepError",
     "Tolerances",
-    "WrenchSetError",
+    "WrenchError",
     "WrenchsetError",
     "tol",
     *_LAZY,
@@ -92,4 +93,10 @@ __all__ = sorted([
 
 # The computations need numba and large libraries; they are imported when a name that needs them is
 # first used, so that `import wrenchset` and the command line's start stay light.
-__getattr__, __dir__ = attach(__name__, _LAZY)
+_lazy_getattr, __dir__ = attach(__name__, _LAZY)
+
+
+def __getattr__(name: str):
+    if name in _exceptions.RENAMED:  # a former name of an error: the same class, with a DeprecationWarning
+        return _exceptions.renamed(__name__, name)
+    return _lazy_getattr(name)

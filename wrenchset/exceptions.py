@@ -8,6 +8,7 @@ value (``configs/x.yaml: cables[3].anchor: expected 3 numbers, got 2``).
 from __future__ import annotations
 
 import reprlib
+import warnings
 
 __all__ = [
     "one_line",
@@ -21,7 +22,7 @@ __all__ = [
     "FlatSetError",
     "ExportError",
     "SweepError",
-    "WrenchSetError",
+    "WrenchError",
     "DistributionError",
     "MissingDependencyError",
     "MissingSolverError",
@@ -78,7 +79,7 @@ class SweepError(WrenchsetError):
     another sweep's results); the message says what to do."""
 
 
-class WrenchSetError(WrenchsetError, ValueError):
+class WrenchError(WrenchsetError, ValueError):
     """A wrench, a required wrench set or a polytope given in a shape, or
     with values, that cannot be used (the message gives the expected shape)."""
 
@@ -101,6 +102,27 @@ class MissingDependencyError(WrenchsetError, ImportError):
 class MissingSolverError(MissingDependencyError, DistributionError):
     """A tension-distribution solver whose package is not installed (a
     :class:`DistributionError` too, as every unavailable solver is)."""
+
+
+# --------------------------------------------------------------------------- renamed errors
+#: Former name -> the error's name now.  The former name still gives the same class, with a
+#: DeprecationWarning (here and in the ``wrenchset`` namespace).
+RENAMED: dict[str, str] = {"WrenchSetError": "WrenchError"}
+
+
+def renamed(module: str, name: str) -> type[WrenchsetError]:
+    """The error once called ``name`` (a key of :data:`RENAMED`), after a DeprecationWarning
+    naming ``module.name`` and its new name; for a module ``__getattr__``."""
+    new = RENAMED[name]
+    warnings.warn(f"{module}.{name} is deprecated: use {module}.{new}, the same class", DeprecationWarning,
+                  stacklevel=3)  # the code that looked the name up (through the module's __getattr__)
+    return globals()[new]
+
+
+def __getattr__(name: str) -> type[WrenchsetError]:
+    if name in RENAMED:
+        return renamed(__name__, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 # --------------------------------------------------------------------------- message text

@@ -25,23 +25,21 @@ and, for a slice, the moment it was cut at.
 
 from __future__ import annotations
 
-from ctypes import c_int
 from typing import Any, Sequence
 
 import numpy as np
 import trimesh
-from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
-from ..exceptions import EmptySetError, FlatSetError, WrenchSetError
+from ..exceptions import EmptySetError, FlatSetError, WrenchError
 from ..tolerances import tol
 from ._polytope_kernels import facet_mesh, outward_faces, polygon_fans, slice_polytope
+from .polytope import chebyshev_center
 
 __all__ = [
     "AXES",
     "AXIS_UNITS",
     "axis_metadata",
-    "chebyshev_center",
     "convex_hull_mesh",
     "force_projection",
     "force_slice",
@@ -50,7 +48,6 @@ __all__ = [
     "slice_halfspaces",
     "wrench_set_mesh",
     "wrench_set_view",
-    "worst_required_wrench",
     "zonotope_mesh",
 ]
 
@@ -63,58 +60,6 @@ def axis_metadata(rows: Sequence[int], view: str, **extra: Any) -> dict[str, Any
     """Metadata of a mesh whose coordinates are the wrench components ``rows``."""
     return {"view": view, "axes": [AXES[r] for r in rows], "axis_units": [AXIS_UNITS[r] for r in rows],
             **extra}
-
-
-def chebyshev_center(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, float]:
-    """Centre and radius of the largest ball in ``{x : normals x <= offsets}``.
-
-    Parameters
-    ----------
-    normals : ndarray (K, d)
-        Rows of the halfspaces (any scale; zero rows are not allowed).
-    offsets : ndarray (K,)
-
-    Returns
-    -------
-    center : ndarray (d,)
-    radius : float
-        Negative when the set is empty (then minus the smallest uniform
-        relaxation that would make it non-empty), zero when it is flat.
-
-    Notes
-    -----
-    The linear program ``max r  s.t.  a_k . x + r |a_k| <= d_k`` is solved
-    with DAQP (tens of microseconds for the sizes met here) when it is
-    installed (the ``[solvers]`` extra), and with HiGHS if it is not or if
-    DAQP reports a failure.
-    """
-    A = np.asarray(normals, dtype=float)
-    d = np.asarray(offsets, dtype=float)
-    scale = np.linalg.norm(A, axis=1)
-    A, d = A / scale[:, None], d / scale
-    K, dim = A.shape
-    lp = np.hstack([A, np.ones((K, 1))])
-    cost = np.zeros(dim + 1)
-    cost[-1] = -1.0
-    daqp = _daqp()
-    if daqp is not None:
-        inf = 1e30  # DAQP's "no bound"
-        x, _, flag, _ = daqp.solve(np.zeros((dim + 1, dim + 1)), cost, lp, np.r_[np.full(dim + 1, inf), d],
-                                   np.r_[np.full(dim + 1, -inf), np.full(K, -inf)],
-                                   np.zeros(dim + 1 + K, dtype=c_int))
-        if flag > 0:
-            return np.asarray(x[:dim]), float(x[dim])
-    res = linprog(cost, A_ub=lp, b_ub=d, bounds=[(None, None)] * (dim + 1), method="highs")
-    return res.x[:dim], float(res.x[dim])
-
-
-def _daqp():
-    """The daqp module, or None when it is not installed (HiGHS then solves the same LPs, slower)."""
-    try:
-        import daqp
-    except ImportError:
-        return None
-    return daqp
 
 
 def convex_hull_mesh(points: np.ndarray, metadata: dict[str, Any] | None = None) -> trimesh.Trimesh:
@@ -252,7 +197,7 @@ def zonotope_mesh(center: np.ndarray, generators: np.ndarray,
 
     G = np.asarray(generators, dtype=float)
     if G.ndim != 2 or G.shape[0] != 3:
-        raise WrenchSetError(f"zonotope_mesh: expected generators of shape (3, k), got {G.shape}")
+        raise WrenchError(f"zonotope_mesh: expected generators of shape (3, k), got {G.shape}")
     Z = Zonotope(np.asarray(center, dtype=float), G)
     if Z.dimension < 3:
         raise FlatSetError(f"the generators span {Z.dimension} of 3 dimensions: the zonotope is flat, "
@@ -274,7 +219,7 @@ def _as_zonotope(aws):
     if getattr(aws, "empty", False):
         raise EmptySetError(f"the available wrench set is empty at this pose ({aws.reason}): there is nothing "
                             "to mesh")
-    raise WrenchSetError(f"expected an available wrench set or a Zonotope, got {type(aws).__name__}")
+    raise WrenchError(f"expected an available wrench set or a Zonotope, got {type(aws).__name__}")
 
 
 def wrench_set_mesh(aws, rows: Sequence[int] = (0, 1, 2)) -> trimesh.Trimesh:
@@ -296,7 +241,7 @@ def wrench_set_mesh(aws, rows: Sequence[int] = (0, 1, 2)) -> trimesh.Trimesh:
     """
     Z = _as_zonotope(aws)
     if Z.n != 3:
-        raise WrenchSetError(f"wrench_set_mesh: the set is {Z.n}-D; mesh a 6-D set through force_slice "
+        raise WrenchError(f"wrench_set_mesh: the set is {Z.n}-D; mesh a 6-D set through force_slice "
                          "or force_projection")
     return zonotope_mesh(Z.centre, Z.generators, axis_metadata(rows, "available wrench set"))
 
@@ -352,7 +297,7 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
     _need_spatial(Z, "force_slice")
     M0 = np.asarray(moment, dtype=float)
     if M0.shape != (3,) or not np.all(np.isfinite(M0)):
-        raise WrenchSetError(f"force_slice: moment must be 3 finite numbers [N m], got {moment!r}")
+        raise WrenchError(f"force_slice: moment must be 3 finite numbers [N m], got {moment!r}")
     meta = axis_metadata((0, 1, 2), "force slice", moment=M0.tolist(), moment_units="N m")
     mesh = None if Z.flat else _slice_mesh(Z, M0, meta)
     if mesh is not None:
@@ -393,7 +338,7 @@ def _force_extent(Z) -> float:
 
 def _need_spatial(Z, name: str) -> None:
     if Z.n != 6:
-        raise WrenchSetError(f"{name}: needs the 6-D available wrench set of a spatial robot, got a {Z.n}-D set "
+        raise WrenchError(f"{name}: needs the 6-D available wrench set of a spatial robot, got a {Z.n}-D set "
                          "(a 3-D set is meshed as it is, with wrench_set_mesh)")
 
 
@@ -407,43 +352,10 @@ def wrench_set_view(aws, moment: Sequence[float] | None = None, project: bool = 
     rows = getattr(getattr(aws, "robot", None), "wrench_rows", tuple(range(Z.n)))
     if Z.n == 3:
         if moment is not None or project:
-            raise WrenchSetError("a 3-D available wrench set is meshed as it is: it has no slice nor projection")
+            raise WrenchError("a 3-D available wrench set is meshed as it is: it has no slice nor projection")
         return wrench_set_mesh(Z, rows)
     if project:
         if moment is not None:
-            raise WrenchSetError("give a slice moment or the projection, not both")
+            raise WrenchError("give a slice moment or the projection, not both")
         return force_projection(Z)
     return force_slice(Z, (0.0, 0.0, 0.0) if moment is None else moment)
-
-
-def worst_required_wrench(aws, required=None) -> tuple[float, np.ndarray]:
-    """The capacity margin of a required set and the required wrench that sets it.
-
-    Parameters
-    ----------
-    aws : AvailableWrenchSet
-        A non-empty available wrench set of one pose.
-    required
-        As for :meth:`~wrenchset.aws.AvailableWrenchSet.margin` (None: the
-        robot's default required set).
-
-    Returns
-    -------
-    margin : float
-        [N] the capacity margin (the same as ``aws.margin(required)``).
-    wrench : ndarray (n,)
-        [N, N m] a corner of the required set on which the margin is reached:
-        the point of worst margin.  The margin is the smallest over the set of
-        each wrench's own margin, and a linear function reaches its maximum
-        over a polytope at a corner, hence a corner.
-    """
-    from .required import as_required
-
-    Z = _as_zonotope(aws)
-    R = as_required(aws.robot, required).at(aws.robot, aws.rpy)
-    margins = Z.margins(R.support)
-    E, _ = Z.equalities
-    directions = np.vstack([Z.normals, E, -E]) if len(E) else Z.normals
-    j = int(np.argmin(margins))
-    corners = R.corners()
-    return float(margins[j]), corners[int(np.argmax(corners @ directions[j]))]

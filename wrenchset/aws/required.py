@@ -23,23 +23,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..exceptions import WrenchSetError
+from ..exceptions import EmptySetError, WrenchError
 from ..poses import rotation_matrices
 from ..robot import Robot
 
-__all__ = ["RequiredWrenchSet", "required_wrench_set", "as_required"]
+__all__ = ["RequiredWrenchSet", "required_wrench_set", "as_required", "worst_required_wrench"]
 
 
 def _array(value, name: str, ndim: int) -> np.ndarray:
     try:
         a = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise WrenchSetError(f"{name}: expected numbers, got {value!r}") from None
+        raise WrenchError(f"{name}: expected numbers, got {value!r}") from None
     if a.ndim != ndim:
         shape = "(k,)" if ndim == 1 else "(k, 6) or (k, n)"
-        raise WrenchSetError(f"{name}: expected shape {shape}, got {a.shape}")
+        raise WrenchError(f"{name}: expected shape {shape}, got {a.shape}")
     if not np.all(np.isfinite(a)):
-        raise WrenchSetError(f"{name}: non-finite value in {a.tolist()}")
+        raise WrenchError(f"{name}: non-finite value in {a.tolist()}")
     return a
 
 
@@ -91,10 +91,10 @@ class RequiredWrenchSet:
         lo = _array(lower, "box lower corner", 1)
         hi = _array(upper, "box upper corner", 1)
         if lo.shape != hi.shape:
-            raise WrenchSetError(f"box: lower corner has shape {lo.shape} but upper corner {hi.shape}")
+            raise WrenchError(f"box: lower corner has shape {lo.shape} but upper corner {hi.shape}")
         if np.any(lo > hi):
             bad = np.flatnonzero(lo > hi).tolist()
-            raise WrenchSetError(f"box: lower corner above upper corner in component(s) {bad}: swap them")
+            raise WrenchError(f"box: lower corner above upper corner in component(s) {bad}: swap them")
         half = 0.5 * (hi - lo)
         keep = half > 0
         return cls(0.5 * (lo + hi), np.diag(half)[:, keep], np.zeros((0, len(lo))), label="box")
@@ -104,18 +104,18 @@ class RequiredWrenchSet:
         """The convex hull of wrenches (k, 6) or (k, n) [N, N m]."""
         V = _array(vertices, "required vertices", 2)
         if len(V) == 0:
-            raise WrenchSetError("required vertices: give at least one wrench")
+            raise WrenchError("required vertices: give at least one wrench")
         return cls(np.zeros(V.shape[1]), np.zeros((V.shape[1], 0)), V, label=f"hull of {len(V)} wrenches")
 
     def __add__(self, other: "RequiredWrenchSet") -> "RequiredWrenchSet":
         if not isinstance(other, RequiredWrenchSet):
             return NotImplemented
         if self.width != other.width:
-            raise WrenchSetError(f"cannot add wrench sets of {self.width} and {other.width} components: "
+            raise WrenchError(f"cannot add wrench sets of {self.width} and {other.width} components: "
                                  "give both with 6 components")
         if self.force_generators.shape[1] and other.force_generators.shape[1] and \
                 not np.array_equal(self.force_point, other.force_point):
-            raise WrenchSetError("cannot add two sets of forces applied at different platform points")
+            raise WrenchError("cannot add two sets of forces applied at different platform points")
         mine, theirs = self.vertices, other.vertices
         if len(mine) and len(theirs):
             V = (mine[:, None, :] + theirs[None, :, :]).reshape(-1, self.width)
@@ -138,13 +138,13 @@ class RequiredWrenchSet:
 
         Raises
         ------
-        WrenchSetError
+        WrenchError
             The vectors have neither 6 nor n components.
         """
         if self.width == robot.n:
             return self
         if self.width != 6:
-            raise WrenchSetError(f"required wrench set: {self.width} components for a robot of "
+            raise WrenchError(f"required wrench set: {self.width} components for a robot of "
                                  f"{robot.n} DOF: give 6 components [Fx, Fy, Fz, Mx, My, Mz] or {robot.n}")
         rows = list(robot.wrench_rows)
         return RequiredWrenchSet(self.centre[rows], self.generators[rows], self.vertices[:, rows],
@@ -169,7 +169,7 @@ class RequiredWrenchSet:
         """``h_R(d) = max_{w in R} d . w`` for each row of ``directions`` (K, c)
         of a set without applied forces (see :meth:`at`)."""
         if self.force_generators.shape[1] or np.any(self.force_centre):
-            raise WrenchSetError("this required set has forces applied at a platform point: "
+            raise WrenchError("this required set has forces applied at a platform point: "
                                  "take it at an orientation first (set.at(robot, rpy))")
         D = np.atleast_2d(np.asarray(directions, dtype=float))
         h = D @ self.centre + np.abs(D @ self.generators).sum(axis=1)
@@ -226,7 +226,7 @@ def required_wrench_set(robot: Robot, payload=None, *, disturbance: bool = True,
 
     Raises
     ------
-    WrenchSetError
+    WrenchError
         A payload range whose minimum is above its maximum, or a negative
         payload.
     """
@@ -252,8 +252,51 @@ def required_wrench_set(robot: Robot, payload=None, *, disturbance: bool = True,
 def _payload_range(payload) -> tuple[float, float]:
     p = np.atleast_1d(np.asarray(payload, dtype=float))
     if p.shape not in ((1,), (2,)) or not np.all(np.isfinite(p)):
-        raise WrenchSetError(f"payload: expected a number or (min, max) [kg], got {payload!r}")
+        raise WrenchError(f"payload: expected a number or (min, max) [kg], got {payload!r}")
     lo, hi = float(p[0]), float(p[-1])
     if lo < 0 or lo > hi:
-        raise WrenchSetError(f"payload: expected 0 <= min <= max [kg], got {lo:g}..{hi:g}")
+        raise WrenchError(f"payload: expected 0 <= min <= max [kg], got {lo:g}..{hi:g}")
     return lo, hi
+
+
+def worst_required_wrench(aws, required=None) -> tuple[float, np.ndarray]:
+    """The capacity margin of a required set and the required wrench that sets it.
+
+    Parameters
+    ----------
+    aws : AvailableWrenchSet
+        A non-empty available wrench set of one pose.
+    required
+        As for :meth:`~wrenchset.aws.AvailableWrenchSet.margin` (None: the
+        robot's default required set).
+
+    Returns
+    -------
+    margin : float
+        [N] the capacity margin (the same as ``aws.margin(required)``).
+    wrench : ndarray (n,)
+        [N, N m] a corner of the required set on which the margin is reached:
+        the point of worst margin.  The margin is the smallest over the set of
+        each wrench's own margin, and a linear function reaches its maximum
+        over a polytope at a corner, hence a corner.
+
+    Raises
+    ------
+    WrenchError
+        ``aws`` is not an available wrench set.
+    EmptySetError
+        The available wrench set is empty.
+    """
+    if not (hasattr(aws, "zonotope") and hasattr(aws, "robot")):
+        raise WrenchError(f"worst_required_wrench: expected an available wrench set, got {type(aws).__name__}")
+    if aws.zonotope is None:
+        raise EmptySetError(f"the available wrench set is empty at this pose ({aws.reason}): no required wrench "
+                            "can be balanced, so none is the worst")
+    Z = aws.zonotope
+    R = as_required(aws.robot, required).at(aws.robot, aws.rpy)
+    margins = Z.margins(R.support)
+    E, _ = Z.equalities
+    directions = np.vstack([Z.normals, E, -E]) if len(E) else Z.normals
+    j = int(np.argmin(margins))
+    corners = R.corners()
+    return float(margins[j]), corners[int(np.argmax(corners @ directions[j]))]
