@@ -32,7 +32,8 @@ from wrenchset.exceptions import SweepError
 from wrenchset.sweep import ChunkStore, SweepSettings, evaluate_poses, plan_sweep, run_sweep, stored_settings
 from wrenchset.sweep import run as run_module
 from wrenchset.sweep import settings as settings_module
-from wrenchset.sweep.evaluate import check_columns, column_kinds
+from wrenchset.sweep.columns import column_kinds
+from wrenchset.sweep.evaluate import check_columns
 from wrenchset.sweep.settings import code_version, evaluation_sources, fingerprint
 from wrenchset.workspace import lattice_poses
 

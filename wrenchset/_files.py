@@ -32,8 +32,8 @@ from typing import Iterator
 
 from .exceptions import SweepError
 
-__all__ = ["atomic_path", "write_bytes", "write_text", "subfolder", "check_folder", "output_folder", "output_file",
-           "path_slug"]
+__all__ = ["atomic_path", "write_bytes", "write_text", "subfolder", "nearest_existing", "check_folder", "output_folder",
+           "output_file", "path_slug"]
 
 
 def _named(exc: OSError, path: Path) -> OSError:
@@ -129,6 +129,16 @@ def _probe(folder: Path) -> None:
         raise _named(exc, folder) from None
 
 
+def nearest_existing(path: str | Path) -> Path:
+    """``path`` when it exists (a symbolic link counts, even a broken one), else the nearest of its
+    parents that does (at worst the root of the file system)."""
+    path = Path(path)
+    for existing in (path, *Path(os.path.abspath(path)).parents):
+        if existing.exists() or existing.is_symlink():
+            break
+    return existing
+
+
 def check_folder(folder: str | Path) -> Path:
     """Check, without making anything, that ``folder`` is a folder that can be
     written, or can be made in one: meant to run before any computation whose
@@ -142,9 +152,7 @@ def check_folder(folder: str | Path) -> Path:
         read-only file system...); ``filename`` names it.
     """
     folder = Path(folder)
-    for existing in (folder, *Path(os.path.abspath(folder)).parents):
-        if existing.exists() or existing.is_symlink():
-            break
+    existing = nearest_existing(folder)
     if not existing.is_dir():
         raise NotADirectoryError(20, "exists and is not a folder", str(existing))
     _probe(existing)

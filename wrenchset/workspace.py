@@ -17,7 +17,7 @@ from .regions import CylinderRegion, Workspace
 from .robot import Robot
 from .tolerances import tol
 
-__all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace", "RegionLattice", "region_lattice",
+__all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace", "RegionLattice", "lattice_axes", "region_lattice",
            "parse_orientations", "lattice_poses"]
 
 
@@ -153,6 +153,13 @@ class RegionLattice:
         return out
 
 
+def lattice_axes(region: Workspace, resolution: tuple[int, int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """[m] The coordinates along x, y and z of the lattice over ``region``'s bounding box:
+    ``resolution[k]`` points along an axis the box spans, one along a flat one."""
+    lo, hi = region.bounds
+    return tuple(np.linspace(lo[k], hi[k], resolution[k]) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3))
+
+
 def region_lattice(robot: Robot, resolution: int | tuple[int, int, int] = 11) -> RegionLattice:
     """The points of :func:`region_grid` with the lattice they come from.
 
@@ -166,8 +173,7 @@ def region_lattice(robot: Robot, resolution: int | tuple[int, int, int] = 11) ->
     if len(res) != 3:
         raise PoseError(f"resolution: expected one number or three, got {resolution!r}")
     res = tuple(_check_resolution(r) for r in res)
-    lo, hi = region.bounds
-    axes = tuple(np.linspace(lo[k], hi[k], res[k]) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3))
+    axes = lattice_axes(region, res)
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
     inside = region.contains(grid)
     return RegionLattice(axes, inside, grid[inside], np.argwhere(inside))

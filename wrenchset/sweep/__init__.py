@@ -20,8 +20,9 @@ from typing import TYPE_CHECKING
 from .._lazy import attach
 
 if TYPE_CHECKING:
+    from .columns import column_kinds
     from .estimate import ReportEstimate, estimate_report
-    from .evaluate import check_columns, column_kinds, evaluate_poses, sample_mask
+    from .evaluate import check_columns, evaluate_poses, sample_mask
     from .run import Progress, SweepPlan, SweepResult, plan_sweep, run_sweep, stored_settings
     from .settings import SweepSettings, code_version, fingerprint
     from .store import BadChunk, ChunkStore, StoredChunk, atomic_write_bytes
@@ -63,7 +64,7 @@ __getattr__, __dir__ = attach(__name__, {
     "code_version": ".settings",
     "fingerprint": ".settings",
     "check_columns": ".evaluate",
-    "column_kinds": ".evaluate",
+    "column_kinds": ".columns",
     "evaluate_poses": ".evaluate",
     "sample_mask": ".evaluate",
     "ReportEstimate": ".estimate",

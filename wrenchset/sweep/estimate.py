@@ -23,10 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .._files import nearest_existing
 from ..regions import CylinderRegion
 from ..robot import Robot
 from ..tolerances import tol
-from ..workspace import parse_orientations, require_workspace
+from ..workspace import lattice_axes, parse_orientations, require_workspace
+from .columns import COLUMN_DTYPES, column_kinds
 from .settings import SweepSettings
 
 __all__ = ["ReportEstimate", "ReportLimits", "estimate_report", "estimate_comparison", "default_limits",
@@ -37,6 +39,8 @@ __all__ = ["ReportEstimate", "ReportLimits", "estimate_report", "estimate_compar
 PLAN_BYTES_PER_BOX_POINT = 64
 #: [B] memory per pose of the kept lattice points and their indices.
 PLAN_BYTES_PER_POINT = 48
+#: [B] per pose of a status column (its text label).
+STATUS_BYTES = 48
 #: memory per pose while the report is written, in units of the per-pose table's bytes: the chunks
 #: read back and their concatenation, the aggregates per lattice point, the tables' writers.
 MEMORY_TABLE_FACTOR = 3.0
@@ -115,12 +119,6 @@ class ReportLimits:
     seconds: float
 
 
-def _box_axes(robot: Robot, resolution: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The lattice axes of :func:`wrenchset.workspace.region_lattice` (small: ``resolution`` each)."""
-    lo, hi = require_workspace(robot).bounds
-    return tuple(np.linspace(lo[k], hi[k], resolution) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3))
-
-
 def _layer_points(region, x: np.ndarray, y: np.ndarray) -> int:
     """Lattice points of one horizontal layer inside ``region``, counted along each row."""
     if isinstance(region, CylinderRegion):
@@ -146,17 +144,19 @@ def sweep_size(robot: Robot, settings: SweepSettings) -> tuple[int, int, int]:
         No workspace region, or invalid settings.
     """
     region = require_workspace(robot)
-    x, y, z = _box_axes(robot, settings.resolution)
+    x, y, z = lattice_axes(region, (settings.resolution,) * 3)
     box = len(x) * len(y) * len(z)
     orientations = len(parse_orientations(settings.orientations))
     return _layer_points(region, x, y) * len(z) * orientations, box, orientations
 
 
 def _table_bytes(m: int) -> tuple[int, int, int]:
-    """Bytes per pose of the sweep's columns, float columns and other columns (:mod:`.evaluate`)."""
-    floats = 6 + 2 + 5 + 4 * m  # x..yaw, margins, peaks, validity, elastic errors; tension and length x2
-    others = 1 + 4 + 2  # pose; four flags; two status labels
-    return 8 * floats + 8 + 4 + 2 * 48, floats, others
+    """Bytes per pose of the sweep's columns (:func:`~.columns.column_kinds`), its float columns and its
+    other columns."""
+    kinds = list(column_kinds(m).values())
+    floats = sum(COLUMN_DTYPES.get(kind) == np.float64 for kind in kinds)
+    size = sum(STATUS_BYTES if kind == "status" else COLUMN_DTYPES[kind].itemsize for kind in kinds)
+    return size, floats, len(kinds) - floats
 
 
 def estimate_report(robot: Robot, settings: SweepSettings, workers: int | None = None) -> ReportEstimate:
@@ -221,7 +221,7 @@ def estimate_comparison(robot: Robot, resolution: int) -> ReportEstimate:
     point), disk ``0.5 MB + 180 B`` per pose, time ``5 s + 50 us`` per pose.
     """
     region = require_workspace(robot)
-    x, y, _ = _box_axes(robot, resolution)
+    x, y, _ = lattice_axes(region, (resolution,) * 3)
     box = len(x) * len(y)
     poses = _layer_points(region, x, y)
     memory = COMPARE_MEMORY_BASE + COMPARE_BYTES_PER_POSE * poses + PLAN_BYTES_PER_BOX_POINT * box
@@ -239,14 +239,10 @@ def _physical_memory() -> float | None:
 
 def _free_space(folder: Path) -> float | None:
     """[B] free on the file system of ``folder`` or of its nearest existing ancestor."""
-    path = Path(os.path.abspath(folder))
-    for candidate in (path, *path.parents):
-        if candidate.exists():
-            try:
-                return float(shutil.disk_usage(candidate).free)
-            except OSError:
-                return None
-    return None
+    try:
+        return float(shutil.disk_usage(nearest_existing(folder)).free)
+    except OSError:
+        return None
 
 
 def default_limits(out: str | Path, seconds: float = 3600.0) -> ReportLimits:

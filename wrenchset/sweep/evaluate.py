@@ -17,8 +17,8 @@ Per pose it computes
 
 A pose that fails gets its status; nothing is raised for it.
 
-:func:`column_kinds` lists the columns with what each may hold, and
-:func:`check_columns` says whether a stored chunk holds them.
+:func:`~wrenchset.sweep.columns.column_kinds` lists the columns with what each
+may hold, and :func:`check_columns` says whether a stored chunk holds them.
 """
 
 from __future__ import annotations
@@ -35,8 +35,9 @@ from ..robot import Robot
 from ..aws import capacity_margin
 from ..distribution import DistributionStatus, distribute
 from ..status import labels_of
+from .columns import COLUMN_DTYPES, column_kinds, per_cable_columns
 
-__all__ = ["check_columns", "column_kinds", "evaluate_poses", "sample_mask", "per_cable_columns"]
+__all__ = ["check_columns", "evaluate_poses", "sample_mask"]
 
 log = logging.getLogger(__name__)
 
@@ -69,39 +70,9 @@ def sample_mask(index: np.ndarray, total: int, samples: int) -> np.ndarray:
     return index % stride == 0
 
 
-def per_cable_columns(prefix: str, m: int) -> list[str]:
-    """Column names of a per-cable quantity: ``prefix_1 ... prefix_m``."""
-    return [f"{prefix}_{i + 1}" for i in range(m)]
-
-
-#: the dtype of each kind of column of :func:`evaluate_poses` (text for ``status``)
-_DTYPES = {"index": np.dtype(np.int64), "coordinate": np.dtype(np.float64), "flag": np.dtype(bool),
-           "value": np.dtype(np.float64)}
-
-
-def column_kinds(m: int) -> dict[str, str]:
-    """The columns of :func:`evaluate_poses` for a robot of ``m`` cables, in its order, each with its kind:
-
-    ``index`` (int64), ``coordinate`` (float64, finite), ``flag`` (bool), ``value`` (float64, NaN and
-    infinities allowed), ``status`` (text, a :class:`~wrenchset.distribution.DistributionStatus` label
-    or ``"error"``).
-    """
-    kinds = {"pose": "index", **dict.fromkeys(("x", "y", "z", "roll", "pitch", "yaw"), "coordinate"),
-             "feasible": "flag", "margin": "value", "feasible_massless": "flag", "margin_massless": "value",
-             "models_disagree": "flag"}
-    for tag in ("light", "heavy"):
-        kinds[f"status_{tag}"] = "status"
-        kinds[f"tension_peak_{tag}"] = "value"
-        kinds.update(dict.fromkeys(per_cable_columns(f"tension_{tag}", m), "value"))
-        kinds.update(dict.fromkeys(per_cable_columns(f"length_{tag}", m), "value"))
-    kinds.update({"validity_min": "value", "elastic_sampled": "flag", "elastic_tension_error": "value",
-                  "elastic_length_error": "value"})
-    return kinds
-
-
 def check_columns(columns: dict[str, np.ndarray], m: int, first: int, stop: int) -> str | None:
     """What is wrong with ``columns`` as the columns of the poses ``first`` to ``stop - 1`` of a sweep of a
-    robot of ``m`` cables (:func:`column_kinds`), in a few words; None when nothing is.
+    robot of ``m`` cables (:func:`~.columns.column_kinds`), in a few words; None when nothing is.
 
     Every column must be an array (stop - first,) of its kind's dtype, the coordinates finite, the
     statuses known ones, and the ``pose`` column ``first, ..., stop - 1``.
@@ -126,8 +97,8 @@ def check_columns(columns: dict[str, np.ndarray], m: int, first: int, stop: int)
             if unknown.size:
                 return f"column {name} holds an unknown status {str(unknown[0])[:30]!r}"
             continue
-        if values.dtype != _DTYPES[kind]:
-            return f"column {name} has dtype {values.dtype}, expected {_DTYPES[kind]}"
+        if values.dtype != COLUMN_DTYPES[kind]:
+            return f"column {name} has dtype {values.dtype}, expected {COLUMN_DTYPES[kind]}"
         if kind == "coordinate" and not np.all(np.isfinite(values)):
             return f"column {name} holds NaN or infinity"
     if not np.array_equal(columns["pose"], np.arange(first, stop)):
