@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import argparse
 import copy
 import errno
 import json
@@ -30,6 +31,8 @@ import wrenchset._files as files
 from conftest import CONFIGS
 from wrenchset.cli import environment_error, main
 from wrenchset.cli import _poses_args
+from wrenchset.cli._arg_types import finite_number, heights_list, payload_kg
+from wrenchset.cli.aws import slice_moment
 from wrenchset.cli.distribute import distribution_json
 from wrenchset.cli.statics import statics_json
 from wrenchset.poses import read_poses_csv
@@ -238,6 +241,44 @@ def test_out_of_memory_is_one_line(capsys, monkeypatch, tmp_path):
     refuse_in(monkeypatch, "plan_sweep", too_big)
     line = one_line_error(capsys, ["report", ROBOCRANE, "--out", str(tmp_path / "out"), *SMALL])
     assert line.startswith("wrenchset: error: out of memory; ask for less at once")
+
+
+@pytest.mark.parametrize("error, message", [
+    (MemoryError(), "out of memory; ask for less at once"),
+    (RecursionError("maximum recursion depth exceeded"), "an input is nested too deeply to handle"),
+])
+def test_a_robot_file_that_exhausts_the_reader_is_one_line(capsys, monkeypatch, error, message):
+    def exhausted(path):
+        raise error
+
+    monkeypatch.setattr("wrenchset.exchange.robot_reader.load_robot", exhausted)
+    assert one_line_error(capsys, ["check", ROBOCRANE]).startswith(f"wrenchset: error: {message}")
+
+
+@pytest.mark.parametrize("parse, text, message", [
+    (payload_kg, "heavy", "expected a mass in kg, got 'heavy'"),
+    (payload_kg, "-1", "expected a finite mass of at least 0 kg, got '-1'"),
+    (payload_kg, "inf", "expected a finite mass of at least 0 kg, got 'inf'"),
+    (payload_kg, "1,2", "expected a mass in kg, got '1,2'"),
+    (finite_number, "nan", "expected a finite number, got 'nan'"),
+    (finite_number, "x" * 60, f"expected a finite number, got '{'x' * 40}'"),  # the text cut
+    (heights_list, "1,,2", "expected heights in m separated by commas, such as 0,2.5,5, got '1,,2'"),
+    (heights_list, "", "expected heights in m separated by commas, such as 0,2.5,5, got ''"),
+    (slice_moment, "moment=1,2", "expected moment=MX,MY,MZ with three finite numbers [N m] (for example "
+                                 "moment=0,0,0), got 'moment=1,2'"),
+    (slice_moment, "moment=0,inf,0", "expected moment=MX,MY,MZ"),
+    (slice_moment, "torque=0,0,0", "expected moment=MX,MY,MZ"),
+])
+def test_number_arguments_are_refused_with_what_is_expected(parse, text, message):
+    with pytest.raises(argparse.ArgumentTypeError) as info:
+        parse(text)
+    assert str(info.value).startswith(message)
+
+
+def test_number_arguments_give_their_values():
+    assert payload_kg("0") == 0.0 and payload_kg(" 2.5e2 ") == 250.0 and finite_number("-3") == -3.0
+    assert heights_list("0,2.5,5") == [0.0, 2.5, 5.0] and heights_list("7") == [7.0]
+    assert slice_moment("moment=300,-200,1e2") == (300.0, -200.0, 100.0)
 
 
 def test_environment_error_lines():

@@ -5,8 +5,9 @@ which registers its sub-command and sets ``func(args) -> int`` on it.  Errors
 of the user's making (a bad robot file, bad poses) are printed as one line,
 ``wrenchset: error: ...``, with exit status 2; never a traceback.  So are
 the errors of the environment (:class:`OSError`: no permission, a read-only
-file system, no space left; and running out of memory): :func:`main` is the
-one place that turns them into that line, naming the path and the cause.
+file system, no space left; running out of memory or out of recursion depth):
+:func:`main` is the one place that turns them into that line, naming the path
+and the cause.
 """
 
 from __future__ import annotations
@@ -106,10 +107,12 @@ _LINE = 300
 
 def environment_error(exc: BaseException) -> str:
     """The one line (without the ``wrenchset: error:`` prefix) that describes an
-    :class:`OSError` or a :class:`MemoryError`: the path, the cause, what to do."""
+    :class:`OSError`, a :class:`MemoryError` or a :class:`RecursionError`: the path, the cause, what to do."""
     if isinstance(exc, MemoryError):
         return ("out of memory; ask for less at once (a lower --resolution, fewer orientations or poses, "
                 "a smaller --chunk-size)")
+    if isinstance(exc, RecursionError):
+        return "an input is nested too deeply to handle (Python's recursion limit): give a flatter one"
     if not isinstance(exc, OSError):
         return one_line(str(exc), _LINE)
     cause = exc.strerror or str(exc) or type(exc).__name__
@@ -143,7 +146,7 @@ def main(argv: list[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
-    except (OSError, MemoryError) as exc:
+    except (OSError, MemoryError, RecursionError) as exc:
         print(f"wrenchset: error: {environment_error(exc)}", file=sys.stderr)
         return 2
 

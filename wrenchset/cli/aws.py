@@ -10,8 +10,8 @@ the force projection for a 6-DOF robot.  ``--export`` writes that mesh
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
-import math
 import sys
 from typing import TYPE_CHECKING, Any
 
@@ -20,8 +20,8 @@ import numpy as np
 from .._files import output_file
 from .._json import finite_or_none
 from ..exceptions import EmptySetError, FlatSetError, ModelError
+from ._arg_types import number_type, payload_kg
 from ._output import stdout_errors
-from .statics import payload_kg
 
 if TYPE_CHECKING:
     import trimesh
@@ -31,18 +31,17 @@ if TYPE_CHECKING:
 __all__ = ["add_parser", "run", "slice_moment", "aws_json", "aws_text"]
 
 
+_MOMENT = "moment=MX,MY,MZ with three finite numbers [N m] (for example moment=0,0,0)"
+_moment_values = number_type(_MOMENT, count=3)
+
+
 def slice_moment(text: str) -> tuple[float, float, float]:
     """argparse type of ``--slice``: ``moment=MX,MY,MZ`` [N m]."""
     key, sep, values = text.partition("=")
-    parts = values.split(",")
-    try:
-        numbers = tuple(float(v) for v in parts)
-    except ValueError:
-        numbers = ()
-    if key.strip() != "moment" or not sep or len(numbers) != 3 or not all(map(math.isfinite, numbers)):
-        raise argparse.ArgumentTypeError(f"expected moment=MX,MY,MZ with three finite numbers [N m] "
-                                         f"(for example moment=0,0,0), got {text!r}")
-    return numbers  # type: ignore[return-value]
+    if key.strip() == "moment" and sep:
+        with contextlib.suppress(argparse.ArgumentTypeError):
+            return tuple(_moment_values(values))  # type: ignore[return-value]
+    raise argparse.ArgumentTypeError(f"expected {_MOMENT}, got {text[:40]!r}")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

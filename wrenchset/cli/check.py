@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..exceptions import ConfigError
-
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("check", help="validate a robot file and summarise the robot",
@@ -18,12 +16,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..exchange.robot_reader import load_robot
 
-    try:
-        robot = load_robot(args.config)
-    except (RecursionError, MemoryError) as exc:
-        # The reader's limits should make these unreachable; a file must still get one line, not a traceback.
-        raise ConfigError(args.config, [("", f"the file is too large or nested too deeply to check "
-                                             f"({type(exc).__name__})")]) from None
+    # The reader's limits make a RecursionError or a MemoryError unreachable; if one came, main
+    # would still print it as one line.
+    robot = load_robot(args.config)
     print(robot.summary())
     print(f"{args.config}: ok")
     return 0

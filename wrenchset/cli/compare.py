@@ -5,14 +5,13 @@ section (Section VI of the paper), written as maps, a CSV and ``summary.json``."
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 
 from .._files import check_folder, path_slug
 from .._optional import check_extra
 from ..exceptions import SweepError
-from .report import whole_number
-from .statics import payload_kg, require_square
+from ._arg_types import finite_number, payload_kg, whole_number
+from .statics import require_square
 
 __all__ = ["add_parser", "run", "default_out"]
 
@@ -46,17 +45,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--yes", action="store_true",
                    help="start even when the size estimate (memory, disk, time) is over the limits")
     p.set_defaults(func=run)
-
-
-def finite_number(text: str) -> float:
-    """argparse type: a finite number."""
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text[:40]!r}")
-    return value
 
 
 def default_out(config: str, height: float, payload: float) -> Path:

@@ -12,9 +12,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..distribution.objectives import OBJECTIVES
+from ._arg_types import payload_kg
 from ._output import JsonStream, cell, stdout_errors
 from ._poses_args import add_pose_arguments, pose_chunks_from_args
-from .statics import payload_kg
 
 if TYPE_CHECKING:
     from ..distribution import DistributionResult

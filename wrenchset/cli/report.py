@@ -15,7 +15,6 @@ report over the limits needs ``--yes``.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -23,36 +22,12 @@ from pathlib import Path
 from .._files import check_folder, output_folder, path_slug, subfolder
 from .._optional import check_extra
 from ..exceptions import SweepError
+from ._arg_types import heights_list, whole_number
 from .progress import ProgressReporter
 
-__all__ = ["add_parser", "run", "default_out", "heights_list", "whole_number"]
+__all__ = ["add_parser", "run", "default_out"]
 
 _SETTING_OPTIONS = ("resolution", "orientations", "chunk_size", "elastic_samples")
-
-
-def whole_number(minimum: int):
-    """argparse type: a whole number of at least ``minimum``."""
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a whole number, got {text[:40]!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"expected a whole number of at least {minimum}, got {value}")
-        return value
-    return parse
-
-
-def heights_list(text: str) -> list[float]:
-    """argparse type of ``--heights``: ``Z[,Z...]``, finite numbers [m]."""
-    try:
-        values = [float(v) for v in text.split(",")]
-    except ValueError:
-        values = []
-    if not values or not all(map(math.isfinite, values)):
-        raise argparse.ArgumentTypeError(f"expected heights in m separated by commas, such as 0,2.5,5, "
-                                         f"got {text[:40]!r}")
-    return values
 
 
 def default_out(robot_name: str) -> Path:

@@ -4,13 +4,13 @@ cable forces, tensions and lengths of a robot with as many cables as DOF."""
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..exceptions import ModelError
+from ._arg_types import payload_kg
 from ._output import JsonStream, cell, stdout_errors
 from ._poses_args import add_pose_arguments, pose_chunks_from_args
 
@@ -18,22 +18,11 @@ if TYPE_CHECKING:
     from ..cables import StaticsResult
     from ..robot import Robot
 
-__all__ = ["add_parser", "run", "payload_kg", "require_square", "statics_json", "statics_table", "MODEL_NAMES"]
+__all__ = ["add_parser", "run", "require_square", "statics_json", "statics_table", "MODEL_NAMES"]
 
 #: the names of ``wrenchset.cables.MODELS``, in its order: the parser lists them without importing the
 #: cable models and their kernels (the tests check that the two agree).
 MODEL_NAMES = ("massless", "parabolic", "catenary", "elastic-catenary")
-
-
-def payload_kg(text: str) -> float:
-    """argparse type of ``--payload``: a finite mass of at least 0 kg."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a mass in kg, got {text!r}") from None
-    if not math.isfinite(value) or value < 0.0:
-        raise argparse.ArgumentTypeError(f"expected a finite mass of at least 0 kg, got {text!r}")
-    return value
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
