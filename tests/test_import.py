@@ -138,7 +138,8 @@ def test_submodules_and_unknown_names():
     assert set(ws.__all__) <= set(dir(ws))
 
 
-@pytest.mark.parametrize("package", ["wrenchset.distribution", "wrenchset.report", "wrenchset.exchange", "wrenchset.aws"])
+@pytest.mark.parametrize("package", ["wrenchset.distribution", "wrenchset.report", "wrenchset.exchange",
+                                     "wrenchset.aws"])
 def test_subpackage_names_resolve(package):
     import importlib
 
@@ -317,8 +318,8 @@ def test_import_graph_reads_the_imports_run_at_import(tmp_path):
 def test_the_package_has_no_import_cycle():
     graph = import_graph(ROOT / "wrenchset")
     assert {"wrenchset", "wrenchset.distribution", "wrenchset.distribution.planner", "wrenchset.robot",
-            "wrenchset.regions", "wrenchset._validate", "wrenchset.exchange.robot_file", "wrenchset.exchange.robot_schema",
-            "wrenchset.exchange.robot_reader", "wrenchset.aws.polytope", "wrenchset.aws.required"} <= set(graph)
+            "wrenchset.regions", "wrenchset._validate", "wrenchset.exchange.robot_file",
+            "wrenchset.exchange.robot_schema", "wrenchset.exchange.robot_reader", "wrenchset.aws.polytope", "wrenchset.aws.required"} <= set(graph)
     # the readers of robot files import the Robot, never the other way round at import time
     assert "wrenchset.robot" in graph["wrenchset.exchange.robot_reader"]
     assert not any(m.startswith("wrenchset.exchange") for m in graph["wrenchset.robot"])

@@ -19,9 +19,9 @@ import numpy as np
 
 from .exceptions import ConfigError, short_repr, shorten
 
-__all__ = ["MAX_PROBLEMS", "key_path", "finite", "positive", "non_negative", "positive_or_unset", "positive_or_infinite",
-           "numbers_list", "order_problem", "axes_problem", "raise_problems", "settle", "checked_scalar",
-           "float_array", "shape_text", "checked_array", "checked_text"]
+__all__ = ["MAX_PROBLEMS", "key_path", "finite", "positive", "non_negative", "positive_or_unset",
+           "positive_or_infinite", "numbers_list", "order_problem", "axes_problem", "raise_problems", "settle",
+           "checked_scalar", "float_array", "shape_text", "checked_array", "checked_text"]
 
 #: Most problems one ConfigError lists.
 MAX_PROBLEMS = 20

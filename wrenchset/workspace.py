@@ -17,8 +17,8 @@ from .regions import CylinderRegion, Workspace
 from .robot import Robot
 from .tolerances import tol
 
-__all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace", "RegionLattice", "lattice_axes", "region_lattice",
-           "parse_orientations", "lattice_poses"]
+__all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace", "RegionLattice", "lattice_axes",
+           "region_lattice", "parse_orientations", "lattice_poses"]
 
 
 def require_workspace(robot: Robot) -> Workspace:
