@@ -33,7 +33,11 @@ __all__ = [
     "load_robot",
     "robot_from_mapping",
     "MOTIONS",
+    "WRENCH_NAMES",
 ]
+
+#: The names of the components of a 6-D wrench ``[F; M]``: force [N] and moment [N m] about O_B.
+WRENCH_NAMES: tuple[str, ...] = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 
 #: Degrees of freedom of each kind of platform motion, and the rows of the
 #: 6-D wrench ``[Fx, Fy, Fz, Mx, My, Mz]`` that they keep.
@@ -366,9 +370,6 @@ def _motion_problems(motion: str, keys: RobotKeys, anchors: np.ndarray, attachme
     return problems
 
 
-_WRENCH_NAMES = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
-
-
 def _required_problems(motion: str, keys: RobotKeys, lo: np.ndarray, hi: np.ndarray,
                        wrenches: np.ndarray) -> list[tuple[str, str]]:
     """A disturbance range with its min above its max, and any component of the required set that
@@ -380,22 +381,20 @@ def _required_problems(motion: str, keys: RobotKeys, lo: np.ndarray, hi: np.ndar
         if problem := axes_problem(lo[rows], hi[rows]):
             problems.append((keys.disturbance(part, None), problem))
         for bound, values in (("min", lo), ("max", hi)):
-            bad = [_WRENCH_NAMES[k] for k in dropped if rows.start <= k < rows.stop and values[k] != 0.0]
+            bad = [WRENCH_NAMES[k] for k in dropped if rows.start <= k < rows.stop and values[k] != 0.0]
             if bad:
                 problems.append((keys.disturbance(part, bound), _dropped_message(motion, bad)))
     for i, w in enumerate(wrenches):
-        bad = [_WRENCH_NAMES[k] for k in dropped if w[k] != 0.0]
+        bad = [WRENCH_NAMES[k] for k in dropped if w[k] != 0.0]
         if bad:
             problems.append((keys.wrench(i), _dropped_message(motion, bad)))
     return problems
 
 
 def _dropped_message(motion: str, names: list[str]) -> str:
-    kept = ", ".join(_WRENCH_NAMES[k] for k in MOTIONS[motion])
+    kept = ", ".join(WRENCH_NAMES[k] for k in MOTIONS[motion])
     kind = "point-mass" if motion == "point" else motion
     return f"a {kind} platform takes only {kept}: {', '.join(names)} must be 0"
-
-
 
 
 # --------------------------------------------------------------------------- reading robot files

@@ -32,6 +32,7 @@ import trimesh
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from ..exceptions import EmptySetError, FlatSetError, WrenchError
+from ..robot import WRENCH_NAMES
 from ..tolerances import tol
 from ._polytope_kernels import facet_mesh, outward_faces, polygon_fans, slice_polytope
 from .polytope import chebyshev_center
@@ -52,7 +53,7 @@ __all__ = [
 ]
 
 #: names of the 6-D wrench components ``[Fx, Fy, Fz, Mx, My, Mz]`` and their units.
-AXES: tuple[str, ...] = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+AXES: tuple[str, ...] = WRENCH_NAMES
 AXIS_UNITS: tuple[str, ...] = ("N", "N", "N", "N m", "N m", "N m")
 
 

@@ -140,9 +140,10 @@ def aws_json(aws: AvailableWrenchSet, required, mesh: trimesh.Trimesh | None, no
     mesh's (N^3, or N^2 N m for a planar robot), 0 without a mesh.
     """
     from ..aws import as_required, worst_required_wrench
+    from ..robot import WRENCH_NAMES
 
     robot = aws.robot
-    axes = [("Fx", "Fy", "Fz", "Mx", "My", "Mz")[r] for r in robot.wrench_rows]
+    axes = [WRENCH_NAMES[r] for r in robot.wrench_rows]
     doc: dict[str, Any] = {
         "robot": robot.name,
         "position": aws.position.tolist(),
