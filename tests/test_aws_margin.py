@@ -232,3 +232,19 @@ def test_bad_required_sets(suspended, axes_robot):
         RequiredWrenchSet.point([0, 0, 1.0]) + RequiredWrenchSet.point(np.zeros(6))
     with pytest.raises(WrenchError, match="take it at an orientation first"):
         required_wrench_set(axes_robot).support(np.eye(3))
+
+
+@pytest.mark.parametrize("payload", ["heavy" * 100, [1.0, 2.0, 3.0], float("nan")])
+def test_a_bad_payload_is_refused_with_a_short_message(suspended, payload):
+    with pytest.raises(WrenchError, match=r"^payload: expected a number or \(min, max\) \[kg\], got ") as info:
+        required_wrench_set(suspended, payload=payload)
+    assert len(str(info.value)) < 140
+
+
+def test_the_values_in_a_message_are_cut_short():
+    with pytest.raises(WrenchError, match="^required vertices: non-finite value in ") as info:
+        RequiredWrenchSet.from_vertices(np.full((1000, 6), np.nan))
+    assert len(str(info.value)) < 140
+    with pytest.raises(WrenchError, match="expected numbers, got ") as info:
+        RequiredWrenchSet.point(["x" * 1000] * 6)
+    assert len(str(info.value)) < 140

@@ -31,7 +31,7 @@ import numpy as np
 import trimesh
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
-from ..exceptions import EmptySetError, FlatSetError, WrenchError
+from ..exceptions import EmptySetError, FlatSetError, WrenchError, short_repr
 from ..robot import WRENCH_NAMES
 from ..tolerances import tol
 from ._polytope_kernels import facet_mesh, outward_faces, polygon_fans, slice_polytope
@@ -298,7 +298,7 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
     _need_spatial(Z, "force_slice")
     M0 = np.asarray(moment, dtype=float)
     if M0.shape != (3,) or not np.all(np.isfinite(M0)):
-        raise WrenchError(f"force_slice: moment must be 3 finite numbers [N m], got {moment!r}")
+        raise WrenchError(f"force_slice: moment must be 3 finite numbers [N m], got {short_repr(moment)}")
     meta = axis_metadata((0, 1, 2), "force slice", moment=M0.tolist(), moment_units="N m")
     mesh = None if Z.flat else _slice_mesh(Z, M0, meta)
     if mesh is not None:

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..exceptions import EmptySetError, WrenchError
+from ..exceptions import EmptySetError, WrenchError, short_repr
 from ..poses import rotation_matrices
 from ..robot import Robot
 
@@ -34,12 +34,12 @@ def _array(value, name: str, ndim: int) -> np.ndarray:
     try:
         a = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise WrenchError(f"{name}: expected numbers, got {value!r}") from None
+        raise WrenchError(f"{name}: expected numbers, got {short_repr(value)}") from None
     if a.ndim != ndim:
         shape = "(k,)" if ndim == 1 else "(k, 6) or (k, n)"
         raise WrenchError(f"{name}: expected shape {shape}, got {a.shape}")
     if not np.all(np.isfinite(a)):
-        raise WrenchError(f"{name}: non-finite value in {a.tolist()}")
+        raise WrenchError(f"{name}: non-finite value in {short_repr(a.tolist())}")
     return a
 
 
@@ -250,9 +250,12 @@ def required_wrench_set(robot: Robot, payload=None, *, disturbance: bool = True,
 
 
 def _payload_range(payload) -> tuple[float, float]:
-    p = np.atleast_1d(np.asarray(payload, dtype=float))
+    try:
+        p = np.atleast_1d(np.asarray(payload, dtype=float))
+    except (TypeError, ValueError):
+        p = np.full(0, np.nan)
     if p.shape not in ((1,), (2,)) or not np.all(np.isfinite(p)):
-        raise WrenchError(f"payload: expected a number or (min, max) [kg], got {payload!r}")
+        raise WrenchError(f"payload: expected a number or (min, max) [kg], got {short_repr(payload)}")
     lo, hi = float(p[0]), float(p[-1])
     if lo < 0 or lo > hi:
         raise WrenchError(f"payload: expected 0 <= min <= max [kg], got {lo:g}..{hi:g}")
