@@ -319,7 +319,8 @@ def test_the_package_has_no_import_cycle():
     graph = import_graph(ROOT / "wrenchset")
     assert {"wrenchset", "wrenchset.distribution", "wrenchset.distribution.planner", "wrenchset.robot",
             "wrenchset.regions", "wrenchset._validate", "wrenchset.exchange.robot_file",
-            "wrenchset.exchange.robot_schema", "wrenchset.exchange.robot_reader", "wrenchset.aws.polytope", "wrenchset.aws.required"} <= set(graph)
+            "wrenchset.exchange.robot_schema", "wrenchset.exchange.robot_reader", "wrenchset.aws.polytope",
+            "wrenchset.aws.required", "wrenchset.sweep.columns", "wrenchset.cli._arg_types"} <= set(graph)
     # the readers of robot files import the Robot, never the other way round at import time
     assert "wrenchset.robot" in graph["wrenchset.exchange.robot_reader"]
     assert not any(m.startswith("wrenchset.exchange") for m in graph["wrenchset.robot"])
