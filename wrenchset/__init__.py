@@ -13,9 +13,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from . import exceptions as _exceptions
 from ._lazy import attach
 from .exceptions import (ConfigError, DistributionError, EmptySetError, ExportError, FlatSetError, MissingDependencyError,
-                         MissingSolverError, ModelError, PoseError, SweepError, WrenchsetError, WrenchSetError)
+                         MissingSolverError, ModelError, PoseError, SweepError, WrenchError, WrenchsetError)
 from .tolerances import Tolerances, tol
 
 if TYPE_CHECKING:
@@ -27,7 +28,8 @@ if TYPE_CHECKING:
                                distribution_problem)
     from .geometry import ChordGeometry, chord_geometry
     from .poses import Poses, as_poses, read_poses_csv, rotation_matrices
-    from .robot import Robot, load_robot, robot_from_mapping
+    from .exchange.robot_reader import load_robot, robot_from_mapping
+    from .robot import Robot
     from .statics import cable_weight_wrench, external_wrench, solve_statics, wrench_matrix
     from .warmup import warm_up
 
@@ -62,8 +64,8 @@ _LAZY = {
     "read_poses_csv": ".poses",
     "rotation_matrices": ".poses",
     "Robot": ".robot",
-    "load_robot": ".robot",
-    "robot_from_mapping": ".robot",
+    "load_robot": ".exchange.robot_reader",
+    "robot_from_mapping": ".exchange.robot_reader",
     "cable_weight_wrench": ".statics",
     "external_wrench": ".statics",
     "solve_statics": ".statics",
@@ -83,7 +85,7 @@ __all__ = sorted([
     "PoseError",
     "SweepError",
     "Tolerances",
-    "WrenchSetError",
+    "WrenchError",
     "WrenchsetError",
     "tol",
     *_LAZY,
@@ -91,4 +93,10 @@ __all__ = sorted([
 
 # The computations need numba and large libraries; they are imported when a name that needs them is
 # first used, so that `import wrenchset` and the command line's start stay light.
-__getattr__, __dir__ = attach(__name__, _LAZY)
+_lazy_getattr, __dir__ = attach(__name__, _LAZY)
+
+
+def __getattr__(name: str):
+    if name in _exceptions.RENAMED:  # a former name of an error: the same class, with a DeprecationWarning
+        return _exceptions.renamed(__name__, name)
+    return _lazy_getattr(name)

@@ -5,14 +5,13 @@ section (Section VI of the paper), written as maps, a CSV and ``summary.json``."
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 
 from .._files import check_folder, path_slug
 from .._optional import check_extra
 from ..exceptions import SweepError
-from .report import whole_number
-from .statics import payload_kg, require_square
+from ._arg_types import finite_number, payload_kg, whole_number
+from .statics import require_square
 
 __all__ = ["add_parser", "run", "default_out"]
 
@@ -48,17 +47,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def finite_number(text: str) -> float:
-    """argparse type: a finite number."""
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text[:40]!r}")
-    return value
-
-
 def default_out(config: str, height: float, payload: float) -> Path:
     """``reports/<config stem>/z<Z>_payload<KG>``, relative to the working folder (the stem made a
     path slug, :func:`wrenchset._files.path_slug`)."""
@@ -68,7 +56,7 @@ def default_out(config: str, height: float, payload: float) -> Path:
 def run(args: argparse.Namespace) -> int:
     check_extra("report", "wrenchset compare", ["matplotlib"])
     from ..report.compare import compare_models, write_comparison
-    from ..robot import load_robot
+    from ..exchange.robot_reader import load_robot
 
     from ..sweep.estimate import check_limits, default_limits, estimate_comparison
     from ..workspace import section_grid
