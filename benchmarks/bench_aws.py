@@ -38,7 +38,7 @@ import yaml
 
 import wrenchset as ws
 from wrenchset.aws import as_required, available_wrench_set, capacity_margin, force_projection, force_slice
-from wrenchset.aws import kernels as K
+from wrenchset.aws import margin_kernel as MK, pose_kernels as PK, tableau as TK
 from wrenchset.aws.available import characteristic_length_for, wrench_scale
 from wrenchset.aws.margin import kernel_required
 from wrenchset.aws.zonotope import index_sets
@@ -96,7 +96,7 @@ STAGES = ("geometry + W_u, f_cab", "chord-force bounds", "scaled AWS + required 
 
 
 @njit
-def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, rows, dscale, Jall, Joff, rowsets, drop,
+def _margin_stages(upto, position, rpy, anchors, attachments, w, tension_min, tension_max, rows, dscale, Jall, Joff, rowsets, drop,
                    counts, req_centre, req_gens, req_verts, req_box, force_centre, force_gens, force_point, rank_tol):
     """The margin kernel's per-pose work on one thread, stopped after stage
     ``upto`` (index into STAGES); returns a checksum so nothing is optimised away."""
@@ -105,11 +105,11 @@ def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, row
     ng = req_gens.shape[0] + force_gens.shape[0]
     kv = req_verts.shape[0]
     extra = 1 + ng + kv
-    R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = K.cable_scratch(m, n)
+    R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = PK.cable_scratch(m, n)
     hlen, active, centre = np.empty(m), np.empty(m, dtype=np.bool_), np.empty(n)
     X = np.empty((n, m + extra + n))
-    row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = K.tableau_scratch(m, n, rowsets.shape[1])
-    TN, weight, acc, rf = K.facet_scratch(m, n, extra)
+    row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = TK.tableau_scratch(m, n, rowsets.shape[1])
+    TN, weight, acc, rf = MK.facet_scratch(m, n, extra)
     pos, ang, w6 = np.empty(3), np.empty(3), np.empty(6)
     box = dscale * req_box
     total = 0.0
@@ -118,30 +118,27 @@ def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, row
             pos[k] = position[p, k]
             ang[k] = rpy[p, k]
         pose_chords(pos, ang, anchors, attachments, R, arm, chord)
-        fcab[:] = 0.0
         columns_into(arm, chord, w, rows, W, fcab, L, c, s)
-        for r in range(n):
-            fcab[r] = -fcab[r]
         if upto == 0:
             total += W[0, 0]
             continue
-        cable_bounds_into(L, c, s, w, tmin, tmax, (0.0, 0.125), t_lo, t_hi, code)
+        cable_bounds_into(L, c, s, w, tension_min, tension_max, (0.0, 0.125), t_lo, t_hi, code)
         if code.any() or upto == 1:
             total += t_hi[0]
             continue
-        total += K.scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre)
-        K.required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens,
+        total += PK.scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre)
+        PK.required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens,
                         force_point, X, m, w6)
         if upto == 2:
             continue
-        if K.tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) < n or upto == 3:
+        if TK.tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) < n or upto == 3:
             total += X[0, 0]
             continue
-        nnb = K.split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis)
+        nnb = TK.split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis)
         for r in range(n):
             for e in range(extra + n):
                 TN[r, nnb + e] = X[r, m + e]
-        total += K.facet_minimum(Joff.shape[0] - 1, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN,
+        total += MK.facet_minimum(Joff.shape[0] - 1, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN,
                                  activeN, box, rank_tol, minors, y, weight, acc, rf)
     return total
 

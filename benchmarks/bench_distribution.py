@@ -206,6 +206,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tension_min, tensi
         (pw, gw), _ = carve_work(np.zeros(sizes[0]), np.zeros(sizes[1], dtype=np.int64),
                                  np.zeros(sizes[2], dtype=np.int8), m, n, LANES)
         R3, arm, chord, W, rhs, L, c, s, lo, hi = pw.R3, pw.arm, pw.chord, pw.W, pw.rhs, pw.L, pw.c, pw.s, pw.lo, pw.hi
+        fcab = pw.fcab
         h, g, Z, t0, G, a, J, Rg, y, t = pw.h, pw.g, pw.Z, pw.t0, pw.G, pw.a, pw.J, pw.Rg, pw.y, pw.t
         dv, z, r, u, active, in_set = pw.dv, pw.z, pw.r, pw.u, pw.active, pw.in_set
         U, b, perm, X, ratio, big, factor, pivot, mask = gw.U, gw.b, gw.perm, gw.X, gw.ratio, gw.big, gw.factor, \
@@ -223,7 +224,9 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tension_min, tensi
                 pose_chords(position[p], rpy[p], anchors, attachments, R3, arm, chord)
                 for k in range(n):
                     rhs[k] = fe[p, k]
-                columns_into(arm, chord, w, rows, W, rhs, L, c, s)
+                columns_into(arm, chord, w, rows, W, fcab, L, c, s)
+                for k in range(n):
+                    rhs[k] -= fcab[k]
                 for k in range(n):
                     rhs_l[k, lane] = b[k, lane] = rhs[k]
                     fe_l[k, lane] = fe[p, k]

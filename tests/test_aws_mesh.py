@@ -16,7 +16,7 @@ import wrenchset as ws
 from aws_cases import same_rows, twelve_robot
 from conftest import CONFIGS
 from wrenchset.aws import available_wrench_set
-from wrenchset.aws._polytope_kernels import facet_mesh
+from wrenchset.aws.mesh_kernels import facet_mesh
 from wrenchset.aws.mesh import (
     axis_metadata,
     convex_hull_mesh,

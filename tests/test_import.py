@@ -57,7 +57,7 @@ def test_the_kernel_modules_are_found():
     # the checks below are only as good as this list
     found = kernel_modules()
     assert {"wrenchset.statics", "wrenchset.bounds", "wrenchset.poses", "wrenchset.cables.parabolic",
-            "wrenchset.distribution.native", "wrenchset.aws.kernels", "wrenchset._jit"} <= found
+            "wrenchset.distribution.native_kernel", "wrenchset.aws.margin_kernel", "wrenchset._jit"} <= found
     assert "wrenchset.robot" not in found and "wrenchset.cli" not in found
 
 

@@ -77,7 +77,7 @@ def test_cache_folder_defaults_to_the_user_cache(package_copy, tmp_path):
 
 def test_kernel_modules_are_found():
     names = {p.relative_to(PACKAGE).as_posix() for p in _jit.kernel_sources()}
-    assert {"pose_core.py", "bounds.py", "distribution/native.py", "aws/kernels.py", "statics.py"} <= names
+    assert {"pose_core.py", "bounds.py", "distribution/native_kernel.py", "aws/margin_kernel.py", "statics.py"} <= names
     assert "robot.py" not in names and "cli/check.py" not in names
 
 

@@ -24,7 +24,7 @@ from scipy.optimize import linprog
 import wrenchset as ws
 from wrenchset.bounds import BoundCode, tension_bounds
 from wrenchset.cables.parabolic import parabolic_state
-from wrenchset.distribution.solution import unstrained_length
+from wrenchset.cables.stretch import unstrained_length
 from wrenchset.distribution import _kernels as K
 from wrenchset.bounds import sag_factor
 from wrenchset.distribution.native import NativeStatus, PoseSolver, solve_native

@@ -300,7 +300,7 @@ def test_the_code_version_hashes_the_evaluation_sources():
     package = ROOT / "wrenchset"
     sources = evaluation_sources()
     names = {p.relative_to(package).as_posix() for p in sources}
-    assert {"sweep/evaluate.py", "aws/kernels.py", "distribution/native.py", "robot.py"} <= names
+    assert {"sweep/evaluate.py", "aws/margin_kernel.py", "distribution/native_kernel.py", "robot.py"} <= names
     assert not any(n.startswith(("cli/", "report/")) for n in names)
     assert sources == sorted(sources)
     assert code_version() == f"{__version__}+{source_digest(sources)[:16]}"

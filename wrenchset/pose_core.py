@@ -3,7 +3,7 @@
 One implementation of each step of a pose's statics, called by the square
 statics (:mod:`wrenchset.statics`), the bounds (:mod:`wrenchset.bounds`),
 the tension distribution (:mod:`wrenchset.distribution.native`) and the
-capacity margin (:mod:`wrenchset.aws.kernels`):
+capacity margin (:mod:`wrenchset.aws.margin_kernel`):
 
 * :func:`rotation_into`: Q = Rz(yaw) Ry(pitch) Rx(roll);
 * :func:`pose_chords`: the arms Q b_i and the chords B_i - A_i (Eq 19);
@@ -67,16 +67,18 @@ def chord_frame(dx, dy, dz):
 
 
 @njit
-def columns_into(arm, chord, w, rows, W, rhs, L, c, s) -> None:
-    """The unit-chord columns W (n, m) of one pose, with rhs -= f_cab and the chords' L, c, s (m,).
+def columns_into(arm, chord, w, rows, W, fcab, L, c, s) -> None:
+    """The unit-chord columns W (n, m) of one pose, its f_cab (n,) and the chords' L, c, s (m,).
 
     Column i is ``[e_i; Q b_i x e_i]`` with e_i the unit chord, in the rows
     ``rows`` (n,) of the 6-D wrench [Fx, Fy, Fz, Mx, My, Mz]; f_cab =
     sum_i (0, 0, h_i, arm_y h_i, -arm_x h_i, 0) with h_i = rho_i g L_i / 2
-    (``w`` (m,) [N/m]).  ``rhs`` (n,) comes in holding f_e (or zero) and
-    leaves holding f_e - f_cab, the right-hand side of Eq 22 in chord forces.
+    (``w`` (m,) [N/m]), Eqs 21 and 25.  The right-hand side of Eq 22 in
+    chord forces is f_e - f_cab.
     """
     m, n = W.shape[1], W.shape[0]
+    for r in range(n):
+        fcab[r] = 0.0
     for i in range(m):
         dx, dy, dz = chord[i, 0], chord[i, 1], chord[i, 2]
         ax, ay, az = arm[i, 0], arm[i, 1], arm[i, 2]
@@ -88,16 +90,16 @@ def columns_into(arm, chord, w, rows, W, rhs, L, c, s) -> None:
         if n == 6:  # rows 0 ... 5 (the one 6-DOF motion, 'spatial'), without the look-up
             W[0, i], W[1, i], W[2, i] = ex, ey, ez
             W[3, i], W[4, i], W[5, i] = ay * ez - az * ey, az * ex - ax * ez, ax * ey - ay * ex
-            rhs[2] -= h
-            rhs[3] -= ay * h
-            rhs[4] += ax * h
+            fcab[2] += h
+            fcab[3] += ay * h
+            fcab[4] -= ax * h
             continue
         # Tuples, not arrays: no allocation per pose.
         col = (ex, ey, ez, ay * ez - az * ey, az * ex - ax * ez, ax * ey - ay * ex)
-        fcab = (0.0, 0.0, h, ay * h, -ax * h, 0.0)
+        weight_wrench = (0.0, 0.0, h, ay * h, -ax * h, 0.0)
         for r in range(n):
             W[r, i] = col[rows[r]]
-            rhs[r] -= fcab[rows[r]]
+            fcab[r] += weight_wrench[rows[r]]
 
 
 @njit(inline="always")

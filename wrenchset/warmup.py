@@ -28,7 +28,8 @@ from typing import Callable, Iterable
 import numpy as np
 
 from ._jit import cache_dir, compile_seconds
-from .robot import Robot, robot_from_mapping
+from .exchange.robot_reader import robot_from_mapping
+from .robot import Robot
 
 __all__ = ["WarmupReport", "warm_up", "builtin_robots", "marker_path"]
 

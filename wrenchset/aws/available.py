@@ -25,12 +25,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..bounds import BoundCode, deprecated_alias, model_limits, validity_factor
-from ..exceptions import PoseError, WrenchSetError
+from ..exceptions import PoseError, WrenchError, short_repr
 from ..poses import as_poses
 from ..robot import Robot
 from ..statics import require_in_plane
 from ..tolerances import tol
-from .kernels import pose_aws
+from .pose_kernels import pose_aws
 from .required import as_required
 from .zonotope import Zonotope
 
@@ -46,7 +46,7 @@ def characteristic_length_for(robot: Robot, value: float | None = None) -> float
     if value is not None:
         ell = float(value)
         if not np.isfinite(ell) or ell <= 0:
-            raise WrenchSetError(f"characteristic_length: expected a positive length [m], got {value!r}")
+            raise WrenchError(f"characteristic_length: expected a positive length [m], got {short_repr(value)}")
         return ell
     radius = float(np.linalg.norm(robot.attachments, axis=1).max(initial=0.0))
     return radius if radius > 0 else 1.0
@@ -137,7 +137,7 @@ class AvailableWrenchSet:
 
     def _z(self) -> Zonotope:
         if self.zonotope is None:
-            raise WrenchSetError(f"the available wrench set is empty at this pose ({self.reason}): "
+            raise WrenchError(f"the available wrench set is empty at this pose ({self.reason}): "
                                  "it has no facets nor vertices")
         return self.zonotope
 
@@ -233,7 +233,7 @@ class AvailableWrenchSet:
 def _wrenches(wrench, n: int) -> np.ndarray:
     w = np.atleast_2d(np.asarray(wrench, dtype=float))
     if w.ndim != 2 or w.shape[1] != n:
-        raise WrenchSetError(f"wrench: expected shape ({n},) or (K, {n}), got {np.shape(wrench)}")
+        raise WrenchError(f"wrench: expected shape ({n},) or (K, {n}), got {np.shape(wrench)}")
     return w
 
 
@@ -275,7 +275,7 @@ def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool | f
     W, fcab, cos_beta, t_lo, t_hi, codes = pose_aws(
         poses.position[0], poses.rpy[0], robot.anchors, robot.attachments,
         np.ascontiguousarray(robot.weight_per_length, dtype=float), np.ascontiguousarray(robot.tension_min, dtype=float),
-        np.ascontiguousarray(robot.tension_max, dtype=float), model_limits(robot, validity_factor(validity, k, WrenchSetError)),
+        np.ascontiguousarray(robot.tension_max, dtype=float), model_limits(robot, validity_factor(validity, k, WrenchError)),
         np.array(robot.wrench_rows, dtype=np.int64))
     ell = characteristic_length_for(robot, characteristic_length)
     zono = None

@@ -13,7 +13,7 @@ ball (in that space) that can be added to every required wrench; outside, it
 is minus the largest violation of a facet inequality, a lower bound on the
 distance from the farthest required wrench to the AWS.
 
-The batch is one compiled kernel (:func:`wrenchset.aws.kernels.margin_kernel`):
+The batch is one compiled kernel (:func:`wrenchset.aws.margin_kernel.margin_kernel`):
 per pose it builds the geometry, the unit-chord wrench matrix, f_cab and the
 chord-force bounds, then enumerates the facets from the wrench matrix itself;
 nothing of size (P, m, ...) is stored.
@@ -29,14 +29,14 @@ import numpy as np
 from ..parallel import run_batch
 from ..poses import Poses, as_poses
 from ..bounds import model_limits, validity_factor
-from ..exceptions import WrenchSetError
+from ..exceptions import WrenchError
 from ..robot import Robot
 from ..statics import require_in_plane
 from .. import status as codes
 from ..status import PoseStatus
 from ..tolerances import tol
 from .available import available_wrench_set, characteristic_length_for, wrench_scale
-from .kernels import EMPTY, FLAT, OK, margin_kernel
+from .margin_kernel import EMPTY, FLAT, OK, margin_kernel
 from .required import as_required
 from .zonotope import index_sets
 
@@ -123,7 +123,7 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     R = as_required(robot, required)
     ell = characteristic_length_for(robot, characteristic_length)
     n, m = robot.n, robot.m
-    factor = validity_factor(validity, k, WrenchSetError)
+    factor = validity_factor(validity, k, WrenchError)
     kk = model_limits(robot, factor)
     rows = np.array(robot.wrench_rows, dtype=np.int64)
     sets = index_sets(m, n)
@@ -152,7 +152,7 @@ def _run(robot: Robot, poses: Poses, R, ell: float, kk: tuple[float, float], row
 
 
 def kernel_required(R) -> tuple[np.ndarray, ...]:
-    """The required set as :func:`~wrenchset.aws.kernels.margin_kernel` takes it:
+    """The required set as :func:`~wrenchset.aws.margin_kernel.margin_kernel` takes it:
     centre (n,), generators (k, n), vertices (v, n), box half-widths (n,),
     force centre (3,), force generators (j, 3) and force point (3,).
 

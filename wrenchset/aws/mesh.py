@@ -34,7 +34,8 @@ from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 from ..exceptions import EmptySetError, FlatSetError, WrenchError, short_repr
 from ..robot import WRENCH_NAMES
 from ..tolerances import tol
-from ._polytope_kernels import facet_mesh, outward_faces, polygon_fans, slice_polytope
+from .mesh_kernels import facet_mesh, outward_faces, polygon_fans
+from .slice_kernels import slice_polytope
 from .polytope import chebyshev_center
 
 __all__ = [
@@ -159,7 +160,7 @@ def polygon_faces(vertices: np.ndarray, facets: Sequence[np.ndarray], normals: n
 
     Each facet, a list of indices into ``vertices`` in any order, is sorted
     by angle about its centroid in its own plane and split into a fan
-    (:func:`~wrenchset.aws._polytope_kernels.polygon_fans`).
+    (:func:`~wrenchset.aws.mesh_kernels.polygon_fans`).
     """
     corners = [np.asarray(f, dtype=np.int64) for f in facets]
     counts = np.array([len(f) for f in corners], dtype=np.int64)
@@ -276,9 +277,9 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
     -----
     A vertex of the slice is a vertex of the slice of one of the zonotope's
     facets; these are found without a hull
-    (:func:`~wrenchset.aws._polytope_kernels.slice_candidates`), and every
+    (:func:`~wrenchset.aws.slice_kernels.slice_candidates`), and every
     halfspace holding three of them or more gives a polygon of the mesh
-    (:func:`~wrenchset.aws._polytope_kernels.facet_mesh`).  That mesh is
+    (:func:`~wrenchset.aws.mesh_kernels.facet_mesh`).  That mesh is
     taken when every point lies in the slice, its polygons close up (each
     edge met once in each direction) and the slice has an interior, so that
     it is the slice's whole boundary; otherwise (and for a flat set) the
@@ -318,9 +319,9 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
 
 def _slice_mesh(Z, M0: np.ndarray, metadata: dict[str, Any]) -> trimesh.Trimesh | None:
     """The slice of the full-dimensional 6-D zonotope Z at moment M0, meshed
-    from points read off its facets (:func:`~wrenchset.aws._polytope_kernels.slice_polytope`),
+    from points read off its facets (:func:`~wrenchset.aws.slice_kernels.slice_polytope`),
     or None when their facet mesh is not shown to be the slice with an
-    interior (:func:`~wrenchset.aws._polytope_kernels.facet_mesh`)."""
+    interior (:func:`~wrenchset.aws.mesh_kernels.facet_mesh`)."""
     s, scale = Z._s, Z.scale
     size = _force_extent(Z)
     points, A, d = slice_polytope(s.merged, scale * Z.centre, scale[3:] * M0, scale[:3], s.on, s.side, Z.normals,

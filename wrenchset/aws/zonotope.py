@@ -10,7 +10,7 @@ off the generators, without a general convex hull:
   hull;
 * every facet is parallel to a set of d - 1 merged generators of rank d - 1,
   normal nu, offset the support ``h_Z(nu) = nu . c + sum_i |nu . g_i|``
-  (hyperplane shifting, :mod:`wrenchset.aws.kernels`); subsets spanning the
+  (hyperplane shifting, :mod:`wrenchset.aws.tableau`); subsets spanning the
   same hyperplane are merged by the set of generators orthogonal to it;
 * a vertex is ``c + G sigma`` for a sign vector sigma; the vertices of the
   facet of normal nu have ``sigma_i = sign(nu . g_i)`` off the facet's
@@ -19,7 +19,7 @@ off the generators, without a general convex hull:
   those of the one linear relation of F when |F| = d, else by recursion).
 
 The loops over generators, hyperplanes and corners are compiled
-(:mod:`wrenchset.aws._polytope_kernels`).
+(:mod:`wrenchset.aws.zonotope_kernels`).
 
 Distances are measured in a scaled space ``w_s = scale * w`` so that, for
 wrenches, forces [N] and moments [N m] / characteristic length compare.
@@ -34,9 +34,9 @@ from functools import cached_property, lru_cache
 import numpy as np
 from scipy.linalg import null_space
 
-from ..exceptions import WrenchSetError
+from ..exceptions import WrenchError, short_repr
 from ..tolerances import tol
-from ._polytope_kernels import facet_list, hyperplane_table, merged_span, signs_of, vertices_of
+from .zonotope_kernels import facet_list, hyperplane_table, merged_span, signs_of, vertices_of
 
 __all__ = ["Zonotope", "index_sets"]
 
@@ -84,7 +84,7 @@ def index_sets(g: int, d: int) -> tuple[np.ndarray, ...]:
 
 
 def _hyperplane_table(hull: np.ndarray, merged: np.ndarray):
-    """:func:`~wrenchset.aws._polytope_kernels.hyperplane_table` of the
+    """:func:`~wrenchset.aws.zonotope_kernels.hyperplane_table` of the
     pairwise non-parallel merged generators (n, g) in their span ``hull``
     (n, d), with the facets of more than d generators filled in: each is the
     (d - 1)-dimensional zonotope of its generators, in its hyperplane."""
@@ -163,13 +163,13 @@ class Zonotope:
         c = np.asarray(self.centre, dtype=float)
         G = np.asarray(self.generators, dtype=float)
         if c.ndim != 1 or G.ndim != 2 or G.shape[0] != c.shape[0]:
-            raise WrenchSetError(f"zonotope: centre (n,) and generators (n, k) expected, got shapes "
+            raise WrenchError(f"zonotope: centre (n,) and generators (n, k) expected, got shapes "
                                  f"{np.shape(self.centre)} and {np.shape(self.generators)}")
         s = np.ones_like(c) if self.scale is None else np.asarray(self.scale, dtype=float)
         if s.shape != c.shape or not np.all(s > 0):
-            raise WrenchSetError(f"zonotope: scale must be {c.shape[0]} positive numbers, got {self.scale!r}")
+            raise WrenchError(f"zonotope: scale must be {c.shape[0]} positive numbers, got {short_repr(self.scale)}")
         if not (np.all(np.isfinite(c)) and np.all(np.isfinite(G))):
-            raise WrenchSetError("zonotope: centre and generators must be finite")
+            raise WrenchError("zonotope: centre and generators must be finite")
         object.__setattr__(self, "centre", c)
         object.__setattr__(self, "generators", G)
         object.__setattr__(self, "scale", s)
@@ -195,7 +195,7 @@ class Zonotope:
         group, orient, merged, d, U = merged_span(G, tol.parallel, tol.flat)
         n, g = merged.shape
         if g > MAX_GENERATORS:
-            raise WrenchSetError(f"zonotope: {g} distinct generator directions; exact enumeration is "
+            raise WrenchError(f"zonotope: {g} distinct generator directions; exact enumeration is "
                                  f"limited to {MAX_GENERATORS}")
         # a full-dimensional zonotope is enumerated in its own coordinates, a flat one in those of its span
         hull, normal_space = (_identity(n), U[:, n:]) if d == n else (np.ascontiguousarray(U[:, :d]), U[:, d:])

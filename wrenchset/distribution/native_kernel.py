@@ -46,7 +46,8 @@ from ..status import NON_FINITE_POSE, NON_FINITE_WRENCH, PoseStatus
 from ..tolerances import tol
 from . import _kernels as K
 from .native_layout import carve_work, view
-from .solution import AT_SAG_LIMIT, unstrained_one
+from ..cables.stretch import unstrained_one
+from .solution import AT_SAG_LIMIT
 
 __all__ = ["BAD_INPUT", "BAD_POSE", "BAD_WRENCH", "LANES", "MIN_NORM", "NativeStatus", "reason_of", "solve_block",
            "solve_one_block", "unconstrained_minimum"]
@@ -209,7 +210,7 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
     fbuf, ibuf, bbuf, lanes_given = work
     lanes = len(lane_token) if len(lane_token) > 0 else lanes_given
     (pw, gw), _ = carve_work(fbuf, ibuf, bbuf, m, n, lanes)
-    R3, arm, chord, W, rhs, L, c, s = pw.R3, pw.arm, pw.chord, pw.W, pw.rhs, pw.L, pw.c, pw.s
+    R3, arm, chord, W, rhs, fcab, L, c, s = pw.R3, pw.arm, pw.chord, pw.W, pw.rhs, pw.fcab, pw.L, pw.c, pw.s
     lo, hi, h, g, Z, t0, G, a = pw.lo, pw.hi, pw.h, pw.g, pw.Z, pw.t0, pw.G, pw.a
     J, Rg, y, t, dv, z, r, u = pw.J, pw.Rg, pw.y, pw.t, pw.dv, pw.z, pw.r, pw.u
     active, in_set, pos, ang = pw.active, pw.in_set, pw.pos, pw.ang
@@ -272,7 +273,9 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
                         rhs[k] -= ay * weight
                     elif row == 4:
                         rhs[k] += ax * weight
-            _columns_into(arm, chord, w, rows, W, rhs, L, c, s)
+            _columns_into(arm, chord, w, rows, W, fcab, L, c, s)
+            for k in range(n):
+                rhs[k] -= fcab[k]
             if geometry:
                 for i in range(m):
                     length[p, i] = L[i]

@@ -9,7 +9,7 @@ Work arrays
 :func:`work_buffers`) into the arrays of the pose solve, as two named tuples:
 
 * :class:`PoseWork`, the arrays of one pose: R3 (3, 3), arm, chord (m, 3),
-  W (n, m), rhs (n,), L, c, s, lo, hi, h, g (m,), Z (m, d), t0 (m,),
+  W (n, m), rhs, fcab (n,), L, c, s, lo, hi, h, g (m,), Z (m, d), t0 (m,),
   G (d, d), a (d,), J, Rg (d, d), y (d,), t (m,), dv, z, r (d,), u (d + 1,),
   active (d + 1,) int64, in_set (2 m,) int8, pos, ang (3,), with d = m - n;
 * :class:`GroupWork`, the arrays of a group of L poses, one per lane (the
@@ -47,7 +47,8 @@ __all__ = ["GroupWork", "MODEL_TAIL", "PoseWork", "TAIL", "carve_work", "model_a
            "work_sizes",
            "work_buffers"]
 
-PoseWork = namedtuple("PoseWork", "R3 arm chord W rhs L c s lo hi h g Z t0 G a J Rg y t dv z r u active in_set pos ang")
+PoseWork = namedtuple("PoseWork", "R3 arm chord W rhs fcab L c s lo hi h g Z t0 G a J Rg y t dv z r u active in_set pos "
+                                  "ang")
 GroupWork = namedtuple("GroupWork", "U b perm X ratio big factor pivot mask W_l rhs_l fe_l t_l lane_res bounds_l "
                                     "cable_l bcode_l")
 
@@ -133,6 +134,7 @@ def carve_work(f, i, b, m, n, lanes):
     chord, fo = _piece(f, fo, (m, 3))
     W, fo = _piece(f, fo, (n, m))
     rhs, fo = _piece(f, fo, (n,))
+    fcab, fo = _piece(f, fo, (n,))
     L, fo = _piece(f, fo, (m,))
     c, fo = _piece(f, fo, (m,))
     s, fo = _piece(f, fo, (m,))
@@ -173,7 +175,7 @@ def carve_work(f, i, b, m, n, lanes):
     bounds_l, fo = _piece(f, fo, (5, m, lanes))
     cable_l, fo = _piece(f, fo, (3, m, lanes))
     bcode_l, bo = _piece(b, bo, (m, lanes))
-    pose = PoseWork(R3, arm, chord, W, rhs, L, c, s, lo, hi, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active,
+    pose = PoseWork(R3, arm, chord, W, rhs, fcab, L, c, s, lo, hi, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active,
                     in_set, pos, ang)
     group = GroupWork(U, rhs_b, perm, X, ratio, big, factor, pivot, mask, W_l, rhs_l, fe_l, t_l, lane_res, bounds_l,
                       cable_l, bcode_l)
@@ -184,7 +186,7 @@ def work_sizes(m: int, n: int, lanes: int) -> tuple[int, int, int]:
     """Lengths of the float64, int64 and int8 buffers that :func:`carve_work` cuts for m cables, n DOF
     and ``lanes`` poses a group (``tests/test_native.py`` checks that the carver uses them exactly)."""
     d = m - n
-    pose_floats = 9 + 6 * m + n * m + n + 7 * m + m * d + m + 3 * d * d + 5 * d + m + d + 1 + 6
+    pose_floats = 9 + 6 * m + n * m + 2 * n + 7 * m + m * d + m + 3 * d * d + 5 * d + m + d + 1 + 6
     group_floats = lanes * (2 * n * m + 3 * n + n * (d + 1) + 3 + 2 * m + 2 + 8 * m)
     return pose_floats + group_floats, d + 1 + lanes * (m + 1), 2 * m + lanes * m
 

@@ -168,6 +168,7 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
     L, o = take(work, o, m)
     s, o = take(work, o, m)
     gram, o = take(work, o, n * n)
+    fcab, o = take(work, o, n)
     W, rhs, fe, c, t_lo, t_hi, H, hess, grad, lo, hi, b = _views(data, m, n)
     R2, arm2, chord2 = R.reshape((3, 3)), arm.reshape((m, 3)), chord.reshape((m, 3))
     pose_chords(pose[:3], pose[3:], anchors, attachments, R2, arm2, chord2)
@@ -179,8 +180,9 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
         row = rows[k]
         g = fz if row == 2 else (ay * fz if row == 3 else (-ax * fz if row == 4 else 0.0))
         fe[k] = g + wrench[k]
-        rhs[k] = fe[k]
-    columns_into(arm2, chord2, w, rows, W, rhs, L, c, s)
+    columns_into(arm2, chord2, w, rows, W, fcab, L, c, s)
+    for k in range(n):
+        rhs[k] = fe[k] - fcab[k]
     cable_bounds_into(L, c, s, w, tension_min, tension_max, limits, t_lo, t_hi, code)
     for i in range(m):
         if code[i] != OK:
@@ -291,7 +293,7 @@ class PoseData:
         self.model = pack_model(robot, OBJECTIVES.index(objective), np.asarray(weights, dtype=float),
                                 np.asarray(reference, dtype=float), float(validity), 0.0)
         self.rows = np.array(robot.wrench_rows, dtype=np.int64)
-        self.work = np.zeros(9 + 8 * m + n * n)
+        self.work = np.zeros(9 + 8 * m + n * n + n)
         self.data = np.zeros(data_size(m, n))
         self.code = np.zeros(m, dtype=np.int8)
         self._pose = np.zeros(6)

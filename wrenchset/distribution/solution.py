@@ -7,18 +7,16 @@ from typing import Any
 
 import numpy as np
 
-from .._jit import njit
 from .._json import finite_or_none
 
 from ..cables.parabolic import parabolic_state
-from ..parallel import run_batch
+from ..cables.stretch import unstrained_length
 from ..statics import equilibrium_residual
 from .. import status as codes
 from ..status import NON_FINITE_POSE, NON_FINITE_WRENCH, PoseStatus
 from ..tolerances import tol
 
-__all__ = ["DistributionResult", "DistributionStatus", "mark_sag_limit", "sag_limited", "unstrained_length",
-           "unstrained_one"]
+__all__ = ["DistributionResult", "DistributionStatus", "mark_sag_limit", "sag_limited"]
 
 
 class DistributionStatus(PoseStatus):
@@ -47,60 +45,6 @@ OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraint
 #: the reason of a pose at the sag limit, formatted with the cable and the ratio.
 AT_SAG_LIMIT = ("cable {}: at the sag limit of the parabolic model (cable.max_sag_ratio) as its lower bound: the "
                 "forces depend on where the model is cut off; raise tension.min to keep the cables taut")
-
-
-@njit
-def _tension_antiderivative(a, v, t):
-    """2 int_0^v sqrt(a^2 + V^2) dV = v t + a^2 asinh(v / a), with t = sqrt(a^2 + v^2)."""
-    return v * t + a * a * np.arcsinh(v / a) if a > 0.0 else v * t
-
-
-@njit
-def _mean_tension(a, v_a, v_b, t_b, upper):
-    """Mean of T = sqrt(a^2 + V^2), a = |tau_x|, over V from v_a to v_b (V is linear along the cable).
-
-    ``t_b`` is the tension at v_b and ``upper`` its :func:`_tension_antiderivative`, which do not
-    change from one fixed-point step to the next; where the range is tiny against the tension
-    (a nearly weightless cable) the mean is the end tension.
-    """
-    span = v_b - v_a
-    if not abs(span) > 1e-6 * t_b:
-        return t_b
-    return 0.5 * (upper - _tension_antiderivative(a, v_a, np.sqrt(a * a + v_a * v_a))) / span
-
-
-@njit
-def unstrained_one(length, tau_x, tau_z, w, ea):
-    """[m] Unstrained length of one elastic cable of arc length ``length`` (see :func:`unstrained_length`)."""
-    a = abs(tau_x)
-    t_b = np.sqrt(a * a + tau_z * tau_z)
-    upper = _tension_antiderivative(a, tau_z, t_b)
-    l0 = length
-    for _ in range(3):  # each step gains the strain's factor, ~1e-4: 3 steps reach rounding
-        l0 = length / (1.0 + _mean_tension(a, tau_z - w * l0, tau_z, t_b, upper) / ea)
-    return l0
-
-
-@njit(nogil=True)
-def _unstrained_kernel(first, last, length, tau_x, tau_z, w, ea, out) -> None:
-    for p in range(first, last):
-        for i in range(length.shape[1]):
-            out[p, i] = unstrained_one(length[p, i], tau_x[p, i], tau_z[p, i], w[i], ea[i])
-
-
-def unstrained_length(length, tau_x, tau_z, w, axial_stiffness) -> np.ndarray:
-    """[m] Unstrained length l0 (P, m) of elastic cables that have the parabolic arc length.
-
-    ``l0 + (1/EA) int_0^l0 T(s) ds = l``, with T of Eq 27 along the cable
-    (V(s) = tau_z - w (l0 - s)), integrated in closed form; solved by
-    fixed-point iteration, which converges at the rate T / EA (the strain).
-    NaN where EA is not given.
-    """
-    f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
-    length = f(length)
-    out = np.empty(length.shape)
-    run_batch(_unstrained_kernel, length.shape[0], length, f(tau_x), f(tau_z), f(w), f(axial_stiffness), out)
-    return out
 
 
 @dataclass(frozen=True, eq=False)
