@@ -37,16 +37,17 @@ import numpy as np
 import yaml
 
 import wrenchset as ws
+from timing import side_by_side
+from wrenchset._jit import njit
 from wrenchset.aws import as_required, available_wrench_set, capacity_margin, force_projection, force_slice
-from wrenchset.aws import kernels as K
+from wrenchset.aws import margin_kernel as MK
+from wrenchset.aws import pose_kernels as PK
+from wrenchset.aws import tableau as TK
 from wrenchset.aws.available import characteristic_length_for, wrench_scale
 from wrenchset.aws.margin import kernel_required
 from wrenchset.aws.zonotope import index_sets
 from wrenchset.bounds import cable_bounds_into
-from wrenchset._jit import njit
 from wrenchset.pose_core import columns_into, pose_chords
-
-from timing import side_by_side
 
 ROOT = Path(__file__).resolve().parents[1]
 MASTS = [(20.0, 15.0), (-20.0, 15.0), (-20.0, -15.0), (20.0, -15.0)]
@@ -59,7 +60,8 @@ def suspended_8() -> ws.Robot:
 def suspended_12() -> ws.Robot:
     """The 8-cable robot with a third winch on each mast, 1 m below the others,
     pulling the platform's bottom corner on its own side (0.5 m below the
-    centre of mass), so that the platform is also held from below its centre."""
+    centre of mass), so that the platform is also held from below its centre.
+    """
     data = yaml.safe_load((ROOT / "configs" / "suspended_8x6.yaml").read_text())
     data["cable"]["axial_stiffness"] = float(data["cable"]["axial_stiffness"])  # YAML 1.1 reads 1.131e7 as text
     data["name"] = "suspended-12x6"
@@ -86,7 +88,7 @@ def pycapacity_facets(robot: ws.Robot, position):
     from pycapacity.algorithms import hyper_plane_shift_method
 
     aws = available_wrench_set(robot, position)
-    W, lo, hi = aws.wrench_matrix, aws.t_min, aws.t_max
+    W, lo, hi = aws.wrench_matrix, aws.t_lo, aws.t_hi
     return lambda: hyper_plane_shift_method(W, lo, hi)
 
 
@@ -96,20 +98,22 @@ STAGES = ("geometry + W_u, f_cab", "chord-force bounds", "scaled AWS + required 
 
 
 @njit
-def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, rows, dscale, Jall, Joff, rowsets, drop,
-                   counts, req_centre, req_gens, req_verts, req_box, force_centre, force_gens, force_point, rank_tol):
+def _margin_stages(upto, position, rpy, anchors, attachments, w, tension_min, tension_max, rows, dscale, Jall, Joff,
+                   rowsets, drop, counts, req_centre, req_gens, req_verts, req_box, force_centre, force_gens,
+                   force_point, rank_tol):
     """The margin kernel's per-pose work on one thread, stopped after stage
-    ``upto`` (index into STAGES); returns a checksum so nothing is optimised away."""
+    ``upto`` (index into STAGES); returns a checksum so nothing is optimised away.
+    """
     P, m = position.shape[0], anchors.shape[0]
     n = rows.shape[0]
     ng = req_gens.shape[0] + force_gens.shape[0]
     kv = req_verts.shape[0]
     extra = 1 + ng + kv
-    R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = K.cable_scratch(m, n)
+    R, arm, chord, W, fcab, L, c, s, t_lo, t_hi, code = PK.cable_scratch(m, n)
     hlen, active, centre = np.empty(m), np.empty(m, dtype=np.bool_), np.empty(n)
     X = np.empty((n, m + extra + n))
-    row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = K.tableau_scratch(m, n, rowsets.shape[1])
-    TN, weight, acc, rf = K.facet_scratch(m, n, extra)
+    row_of, col_of_row, done, _, ref, HB, HN, activeN, nonbasis, minors, y = TK.tableau_scratch(m, n, rowsets.shape[1])
+    TN, weight, acc, rf = MK.facet_scratch(m, n, extra)
     pos, ang, w6 = np.empty(3), np.empty(3), np.empty(6)
     box = dscale * req_box
     total = 0.0
@@ -118,37 +122,35 @@ def _margin_stages(upto, position, rpy, anchors, attachments, w, tmin, tmax, row
             pos[k] = position[p, k]
             ang[k] = rpy[p, k]
         pose_chords(pos, ang, anchors, attachments, R, arm, chord)
-        fcab[:] = 0.0
         columns_into(arm, chord, w, rows, W, fcab, L, c, s)
-        for r in range(n):
-            fcab[r] = -fcab[r]
         if upto == 0:
             total += W[0, 0]
             continue
-        cable_bounds_into(L, c, s, w, tmin, tmax, (0.0, 0.125), t_lo, t_hi, code)
+        cable_bounds_into(L, c, s, w, tension_min, tension_max, (0.0, 0.125), t_lo, t_hi, code)
         if code.any() or upto == 1:
             total += t_hi[0]
             continue
-        total += K.scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre)
-        K.required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens,
+        total += PK.scaled_zonotope_into(W, fcab, t_lo, t_hi, dscale, X, hlen, active, centre)
+        PK.required_into(R, rows, dscale, centre, req_centre, req_gens, req_verts, force_centre, force_gens,
                         force_point, X, m, w6)
         if upto == 2:
             continue
-        if K.tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) < n or upto == 3:
+        if TK.tableau_into(X, m, active, rank_tol, row_of, col_of_row, done) < n or upto == 3:
             total += X[0, 0]
             continue
-        nnb = K.split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis)
+        nnb = TK.split_basis(X, m, row_of, col_of_row, hlen, active, TN, ref, HB, HN, activeN, nonbasis)
         for r in range(n):
             for e in range(extra + n):
                 TN[r, nnb + e] = X[r, m + e]
-        total += K.facet_minimum(Joff.shape[0] - 1, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN,
+        total += MK.facet_minimum(Joff.shape[0] - 1, Jall, Joff, rowsets, drop, counts, TN, nnb, ng, kv, ref, HB, HN,
                                  activeN, box, rank_tol, minors, y, weight, acc, rf)
     return total
 
 
 def stage_profile(robot: ws.Robot, poses: np.ndarray, repeat: int = 5) -> list[float]:
     """CPU ns per pose of each margin stage on one thread (differences of
-    cumulative timings, medians of ``repeat``)."""
+    cumulative timings, medians of ``repeat``).
+    """
     R = as_required(robot, None)
     args = (np.ascontiguousarray(poses), np.zeros_like(poses), robot.anchors, robot.attachments,
             np.ascontiguousarray(robot.weight_per_length, dtype=float),
@@ -157,9 +159,9 @@ def stage_profile(robot: ws.Robot, poses: np.ndarray, repeat: int = 5) -> list[f
             *index_sets(robot.m, robot.n), *kernel_required(R), ws.tol.flat)
     cumulative = []
     for upto in range(len(STAGES)):
-        cpu = side_by_side({"stage": lambda: _margin_stages(upto, *args)}, repeat)["stage"][1]
+        cpu = side_by_side({"stage": lambda upto=upto: _margin_stages(upto, *args)}, repeat)["stage"][1]
         cumulative.append(cpu / len(poses) * 1e9)
-    return [cumulative[0]] + [b - a for a, b in zip(cumulative, cumulative[1:])]
+    return [cumulative[0]] + [b - a for a, b in zip(cumulative, cumulative[1:], strict=False)]
 
 
 def workspace_poses(robot: ws.Robot, count: int, seed: int = 0) -> np.ndarray:
@@ -187,8 +189,9 @@ def main() -> None:
     print("-" * len(head))
     for robot, _, target, _ in robots:
         aws = polytope(robot, centre)
-        t = side_by_side({"aws": lambda: polytope(robot, centre), "slice": lambda: force_slice(aws),
-                          "proj": lambda: force_projection(aws), "total": one_pose(robot, centre, "slice")},
+        t = side_by_side({"aws": lambda robot=robot: polytope(robot, centre),
+                          "slice": lambda aws=aws: force_slice(aws), "proj": lambda aws=aws: force_projection(aws),
+                          "total": one_pose(robot, centre, "slice")},
                          args.repeat)
         t_pyc = side_by_side({"pyc": pycapacity_facets(robot, centre)}, max(5, args.repeat // 10))["pyc"][0]
         cells = " ".join(f"{1e3 * t[k][0]:7.3f} ({1e3 * t[k][1]:5.3f})" for k in ("aws", "slice", "proj", "total"))
@@ -205,7 +208,7 @@ def main() -> None:
     for robot, count, _, rate in robots:
         poses = workspace_poses(robot, count)
         capacity_margin(robot, poses[:256])  # compile outside the timing
-        t = side_by_side({"margin": lambda: capacity_margin(robot, poses)}, 5)["margin"]
+        t = side_by_side({"margin": lambda robot=robot, poses=poses: capacity_margin(robot, poses)}, 5)["margin"]
         result = capacity_margin(robot, poses)
         print(f"{robot.name:16} {robot.m:3d} {count:8d} {t[0]:9.4f} {count / t[0]:11,.0f} {1e9 * t[1] / count:12,.0f} "
               f"{np.mean(result.feasible):9.1%} {rate:9,d}")
@@ -217,7 +220,7 @@ def main() -> None:
     print("-" * len(head))
     for robot, count, _, _ in robots:
         stages = stage_profile(robot, workspace_poses(robot, min(count, 50_000 if robot.m <= 8 else 5_000)))
-        print(f"{robot.name:16} " + " ".join(f"{v:>{max(len(s), 8)},.0f}" for s, v in zip(STAGES, stages))
+        print(f"{robot.name:16} " + " ".join(f"{v:>{max(len(s), 8)},.0f}" for s, v in zip(STAGES, stages, strict=True))
               + f" {sum(stages):8,.0f}")
 
 

@@ -76,7 +76,8 @@ def main(argv=None) -> None:
         newton = f"{iters.mean():.2f}/{iters.max()}" if iters.max() else "-"
         size, target = TARGETS.get(model, (None, None))
         met = "-" if count != size else ("yes" if med <= target else "NO")
-        print(f"{model:<18}{count:>9}{med:>10.3f}{seconds.min():>8.3f}{seconds.max():>8.3f}{cpu:>7.2f}{count / med:>12.3g}"
+        print(f"{model:<18}{count:>9}{med:>10.3f}{seconds.min():>8.3f}{seconds.max():>8.3f}{cpu:>7.2f}"
+              f"{count / med:>12.3g}"
               f"{1e6 * med / count:>9.3f}{100 * result.ok.mean():>7.1f}{newton:>11}"
               f"{'' if count != size else f'{target:.1f}':>10}{met:>5}")
     print(f"elastic catenary / parabolic time per pose: {per_pose['elastic-catenary'] / per_pose['parabolic']:.0f}x")

@@ -28,7 +28,7 @@ from aws_cases import (
 )
 from conftest import CONFIGS
 from wrenchset.aws import Zonotope, available_wrench_set
-from wrenchset.exceptions import PoseError, WrenchSetError
+from wrenchset.exceptions import PoseError, WrenchError
 
 
 @pytest.fixture(scope="module")
@@ -107,7 +107,7 @@ def test_every_facet_holds_its_vertices_and_no_other(suspended):
 def test_vertices_are_the_wrenches_of_their_chord_forces(suspended):
     aws = available_wrench_set(suspended, [0.0, 0.0, 15.0])
     t = aws.vertex_chord_forces
-    assert np.all(np.isclose(t, aws.t_min) | np.isclose(t, aws.t_max))
+    assert np.all(np.isclose(t, aws.t_lo) | np.isclose(t, aws.t_hi))
     assert np.allclose(aws.cable_weight + t @ aws.wrench_matrix.T, aws.vertices, rtol=0, atol=1e-9 * 1e4)
     # tau_x = t cos(beta_0): the paper's variable and the chord force give the same set
     Wx, fcab, lo, hi = statics(suspended, [0.0, 0.0, 15.0])
@@ -136,7 +136,7 @@ def test_contains_takes_batches_and_checks_shapes(suspended):
     aws = available_wrench_set(suspended, [0.0, 0.0, 12.0])
     w = np.array([aws.centre, aws.centre + 1e6])
     assert aws.contains(w).tolist() == [True, False]
-    with pytest.raises(WrenchSetError, match=r"expected shape \(6,\) or \(K, 6\)"):
+    with pytest.raises(WrenchError, match=r"expected shape \(6,\) or \(K, 6\)"):
         aws.contains(np.zeros(5))
 
 
@@ -248,7 +248,7 @@ def test_empty_set_when_a_cable_cannot_carry_its_weight(suspended):
     aws = available_wrench_set(weak, [0.0, 0.0, 10.0])
     assert aws.empty and aws.dimension == -1 and "cable 0" in aws.reason
     assert not aws.contains(aws.centre) and aws.margin() == -np.inf and not aws.feasible()
-    with pytest.raises(WrenchSetError, match="empty at this pose"):
+    with pytest.raises(WrenchError, match="empty at this pose"):
         aws.normals  # noqa: B018 - the look-up raises
 
 
@@ -258,9 +258,9 @@ def test_one_pose_only(suspended):
 
 
 def test_bad_zonotope_input():
-    with pytest.raises(WrenchSetError, match=r"centre \(n,\) and generators \(n, k\)"):
+    with pytest.raises(WrenchError, match=r"centre \(n,\) and generators \(n, k\)"):
         Zonotope(np.zeros(3), np.zeros((4, 2)))
-    with pytest.raises(WrenchSetError, match="scale must be 3 positive numbers"):
+    with pytest.raises(WrenchError, match="scale must be 3 positive numbers"):
         Zonotope(np.zeros(3), np.eye(3), scale=[1.0, 0.0, 1.0])
 
 

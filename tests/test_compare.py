@@ -15,8 +15,8 @@ import wrenchset as ws
 from test_cli_statics import run_error, write_robot  # robot-file and error-run helpers shared by the CLI tests
 from wrenchset.cli import main
 from wrenchset.cli.compare import default_out
+from wrenchset.regions import CylinderRegion
 from wrenchset.report import compare_models
-from wrenchset.robot import CylinderRegion
 
 CONFIG = str(Path(__file__).resolve().parents[1] / "configs" / "robocrane_6x6.yaml")
 FIGURES = ("validity_ratio.png", "tension_error_parabolic.png", "tension_error_massless.png",

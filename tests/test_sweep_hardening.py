@@ -32,7 +32,8 @@ from wrenchset.exceptions import SweepError
 from wrenchset.sweep import ChunkStore, SweepSettings, evaluate_poses, plan_sweep, run_sweep, stored_settings
 from wrenchset.sweep import run as run_module
 from wrenchset.sweep import settings as settings_module
-from wrenchset.sweep.evaluate import check_columns, column_kinds
+from wrenchset.sweep.columns import column_kinds
+from wrenchset.sweep.evaluate import check_columns
 from wrenchset.sweep.settings import code_version, evaluation_sources, fingerprint
 from wrenchset.workspace import lattice_poses
 
@@ -301,7 +302,7 @@ def test_the_code_version_hashes_the_evaluation_sources():
     package = ROOT / "wrenchset"
     sources = evaluation_sources()
     names = {p.relative_to(package).as_posix() for p in sources}
-    assert {"sweep/evaluate.py", "aws/kernels.py", "distribution/native.py", "robot.py"} <= names
+    assert {"sweep/evaluate.py", "aws/margin_kernel.py", "distribution/native_kernel.py", "robot.py"} <= names
     assert not any(n.startswith(("cli/", "report/")) for n in names)
     assert sources == sorted(sources)
     assert code_version() == f"{__version__}+{source_digest(sources)[:16]}"

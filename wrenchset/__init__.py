@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from . import exceptions as _exceptions
 from ._lazy import attach
 
 # Each public name is imported as itself (`X as X`), the form that marks it exported to type
@@ -27,7 +28,7 @@ from .exceptions import MissingSolverError as MissingSolverError
 from .exceptions import ModelError as ModelError
 from .exceptions import PoseError as PoseError
 from .exceptions import SweepError as SweepError
-from .exceptions import WrenchSetError as WrenchSetError
+from .exceptions import WrenchError as WrenchError
 from .exceptions import WrenchsetError as WrenchsetError
 from .tolerances import Tolerances as Tolerances
 from .tolerances import tol as tol
@@ -52,6 +53,8 @@ if TYPE_CHECKING:
     from .distribution import TensionSolver as TensionSolver
     from .distribution import distribute as distribute
     from .distribution import distribution_problem as distribution_problem
+    from .exchange.robot_reader import load_robot as load_robot
+    from .exchange.robot_reader import robot_from_mapping as robot_from_mapping
     from .geometry import ChordGeometry as ChordGeometry
     from .geometry import chord_geometry as chord_geometry
     from .poses import Poses as Poses
@@ -59,8 +62,6 @@ if TYPE_CHECKING:
     from .poses import read_poses_csv as read_poses_csv
     from .poses import rotation_matrices as rotation_matrices
     from .robot import Robot as Robot
-    from .robot import load_robot as load_robot
-    from .robot import robot_from_mapping as robot_from_mapping
     from .statics import cable_weight_wrench as cable_weight_wrench
     from .statics import external_wrench as external_wrench
     from .statics import solve_statics as solve_statics
@@ -98,8 +99,8 @@ _LAZY = {
     "read_poses_csv": ".poses",
     "rotation_matrices": ".poses",
     "Robot": ".robot",
-    "load_robot": ".robot",
-    "robot_from_mapping": ".robot",
+    "load_robot": ".exchange.robot_reader",
+    "robot_from_mapping": ".exchange.robot_reader",
     "cable_weight_wrench": ".statics",
     "external_wrench": ".statics",
     "solve_statics": ".statics",
@@ -119,7 +120,7 @@ __all__ = sorted([
     "PoseError",
     "SweepError",
     "Tolerances",
-    "WrenchSetError",
+    "WrenchError",
     "WrenchsetError",
     "tol",
     *_LAZY,
@@ -127,4 +128,10 @@ __all__ = sorted([
 
 # The computations need numba and large libraries; they are imported when a name that needs them is
 # first used, so that `import wrenchset` and the command line's start stay light.
-__getattr__, __dir__ = attach(__name__, _LAZY)
+_lazy_getattr, __dir__ = attach(__name__, _LAZY)
+
+
+def __getattr__(name: str):
+    if name in _exceptions.RENAMED:  # a former name of an error: the same class, with a DeprecationWarning
+        return _exceptions.renamed(__name__, name)
+    return _lazy_getattr(name)

@@ -39,9 +39,10 @@ import re
 import tempfile
 import threading
 import time
+from collections.abc import Callable, Iterable
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any
 
 __all__ = ["bound_call", "cache_dir", "compile_seconds", "kernel_sources", "njit", "source_digest"]
 
@@ -169,7 +170,8 @@ def __getattr__(name: str) -> Any:
 def bound_call(kernel: Any, args: tuple) -> Callable:
     """The compiled ``kernel`` for the types of ``args``, to be called without numba's type dispatch
     (a few microseconds saved a call: the arguments of later calls must have the same types).
-    The kernel itself where there is no such overload (``NUMBA_DISABLE_JIT=1``)."""
+    The kernel itself where there is no such overload (``NUMBA_DISABLE_JIT=1``).
+    """
     import numba
 
     kernel(*args)  # compiles it, or loads it from the cache

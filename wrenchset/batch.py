@@ -13,7 +13,8 @@ kernels write only their result (the linear models' statics, :func:`wrenchset.di
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -54,7 +55,8 @@ def _per_pose(value: Any, n: int) -> bool:
 
 def _allocate(part: Any, n: int, P: int, shared: dict[str, Any], made: dict[int, np.ndarray] | None = None) -> Any:
     """An object laid out as ``part`` (a chunk of ``n`` poses) with arrays of ``P`` poses; an array
-    that ``part`` holds in several places is one array of the whole result too (``made``)."""
+    that ``part`` holds in several places is one array of the whole result too (``made``).
+    """
     made = {} if made is None else made
     if _per_pose(part, n):
         if id(part) not in made:

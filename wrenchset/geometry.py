@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import njit
-
 from .parallel import run_batch
 from .pose_core import pose_chords
 from .poses import Poses, as_poses

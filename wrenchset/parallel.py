@@ -12,8 +12,8 @@ compilation (the parfor pass) costs seconds.  Batches below
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from typing import Callable
 
 import numba as nb
 
@@ -25,7 +25,8 @@ SERIAL_BATCH = 1024
 
 def set_threads(threads: int) -> int:
     """Run this process's kernels on ``threads`` of numba's threads, held to [1, ``NUMBA_NUM_THREADS``];
-    returns the number set (a sweep's worker processes share the cores this way)."""
+    returns the number set (a sweep's worker processes share the cores this way).
+    """
     threads = max(1, min(int(threads), nb.config.NUMBA_NUM_THREADS))
     nb.set_num_threads(threads)
     return threads

@@ -16,7 +16,6 @@ from pathlib import Path
 import numpy as np
 
 from ._jit import njit
-
 from .exceptions import PoseError, WrenchsetError
 from .pose_core import rotation_into
 
@@ -67,7 +66,7 @@ class Poses:
     def __len__(self) -> int:
         return int(self.position.shape[0])
 
-    def __getitem__(self, index) -> "Poses":
+    def __getitem__(self, index) -> Poses:
         idx = np.atleast_1d(np.arange(len(self))[index])
         return Poses(self.position[idx], self.rpy[idx])
 
@@ -136,7 +135,8 @@ def _rows(value, name: str, one: bool) -> np.ndarray:
 
 def real_array(value, name: str, error: type[WrenchsetError] = PoseError) -> np.ndarray:
     """``value`` as a float64 array (``value`` itself when it is one), or an ``error`` naming
-    ``name`` when it is not real numbers (text, complex values, ragged rows, None)."""
+    ``name`` when it is not real numbers (text, complex values, ragged rows, None).
+    """
     if type(value) is np.ndarray and value.dtype == np.float64:
         return value
     try:
@@ -208,7 +208,8 @@ def csv_error(path: Path, exc: OSError | UnicodeDecodeError | csv.Error) -> Pose
 
 def read_pose_rows(reader, path: Path) -> Poses:
     """The poses of the rows of a CSV reader: a header naming x, y, z (and optionally roll, pitch,
-    yaw, in rad), then one pose per row; ``path`` names the file in the error messages."""
+    yaw, in rad), then one pose per row; ``path`` names the file in the error messages.
+    """
     header = [h.strip() for h in next(reader, [])]
     if not header:
         raise PoseError(f"{path}: the file is empty; it needs a header naming x, y, z "
@@ -229,7 +230,7 @@ def read_pose_rows(reader, path: Path) -> Poses:
     for row in reader:
         if not any(cell.strip() for cell in row):
             continue  # blank lines separate blocks of poses in hand-written files
-        rows.append([_number(row, k, name, path, reader.line_num) for k, name in zip(index, columns)])
+        rows.append([_number(row, k, name, path, reader.line_num) for k, name in zip(index, columns, strict=True)])
     if not rows:
         raise PoseError(f"{path}: no poses in the file, only a header")
     a = np.array(rows)

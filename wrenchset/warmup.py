@@ -21,14 +21,15 @@ import hashlib
 import logging
 import sys
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable
 
 import numpy as np
 
 from ._jit import cache_dir, compile_seconds
-from .robot import Robot, robot_from_mapping
+from .exchange.robot_reader import robot_from_mapping
+from .robot import Robot
 
 __all__ = ["WarmupReport", "warm_up", "builtin_robots", "marker_path"]
 
@@ -58,7 +59,8 @@ def _robot(name: str, motion: str, cables: list[dict], box, mass: float) -> dict
 
 def marker_path() -> Path:
     """The file that says this warm-up ran for this version of the kernels, of this module, of Python
-    and of this copy of the package (numba's cache files are keyed on the source files' paths too)."""
+    and of this copy of the package (numba's cache files are keyed on the source files' paths too).
+    """
     here = Path(__file__).resolve()
     key = hashlib.sha256(str(here.parent).encode() + b"\0" + here.read_bytes()).hexdigest()[:12]
     return cache_dir() / f"warm-py{sys.version_info[0]}{sys.version_info[1]}-{key}"
@@ -66,7 +68,8 @@ def marker_path() -> Path:
 
 def builtin_robots() -> list[Robot]:
     """The robots :func:`warm_up` compiles for: the shipped ones (spatial with 8 and 6 cables,
-    point-mass and planar with 4) and point-mass and planar ones with 3 cables."""
+    point-mass and planar with 4) and point-mass and planar ones with 3 cables.
+    """
     specs = [
         _robot("warmup-spatial-8", "spatial", [{"anchor": a, "attachment": b} for a, b in _SPATIAL_8],
                ([-15.0, -10.0, 3.0], [15.0, 10.0, 20.0]), 300.0),
@@ -140,9 +143,10 @@ def _steps(extra: list[Robot]):
     from .aws import capacity_margin
     from .distribution import TensionSolver
     from .poses import as_poses
+    from .workspace import require_workspace
 
     for robot in builtin_robots():
-        lo, hi = robot.workspace.bounds
+        lo, hi = require_workspace(robot).bounds
         rng = np.random.default_rng(0)
         poses = as_poses(rng.uniform(lo, hi, (4, 3)))
         centre = 0.5 * (lo + hi)

@@ -14,11 +14,12 @@ import numpy as np
 
 from .exceptions import PoseError
 from .poses import Poses, as_poses
-from .robot import CylinderRegion, Robot, Workspace
+from .regions import CylinderRegion, Workspace
+from .robot import Robot
 from .tolerances import tol
 
-__all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace", "RegionLattice", "region_lattice",
-           "parse_orientations", "lattice_poses"]
+__all__ = ["SectionGrid", "section_grid", "region_grid", "require_workspace", "RegionLattice", "lattice_axes",
+           "region_lattice", "parse_orientations", "lattice_poses"]
 
 
 def require_workspace(robot: Robot) -> Workspace:
@@ -153,6 +154,15 @@ class RegionLattice:
         return out
 
 
+def lattice_axes(region: Workspace, resolution: tuple[int, int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """[m] The coordinates along x, y and z of the lattice over ``region``'s bounding box:
+    ``resolution[k]`` points along an axis the box spans, one along a flat one.
+    """
+    lo, hi = region.bounds
+    x, y, z = (np.linspace(lo[k], hi[k], resolution[k]) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3))
+    return x, y, z
+
+
 def region_lattice(robot: Robot, resolution: int | tuple[int, int, int] = 11) -> RegionLattice:
     """The points of :func:`region_grid` with the lattice they come from.
 
@@ -166,10 +176,8 @@ def region_lattice(robot: Robot, resolution: int | tuple[int, int, int] = 11) ->
     values = (given,) * 3 if np.ndim(given) == 0 else tuple(given)
     if len(values) != 3:
         raise PoseError(f"resolution: expected one number or three, got {resolution!r}")
-    res = [_check_resolution(r) for r in values]
-    lo, hi = region.bounds
-    x, y, z = (np.linspace(lo[k], hi[k], res[k]) if hi[k] > lo[k] else np.array([lo[k]]) for k in range(3))
-    axes = (x, y, z)
+    rx, ry, rz = (_check_resolution(r) for r in values)
+    axes = lattice_axes(region, (rx, ry, rz))
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
     inside = region.contains(grid)
     return RegionLattice(axes, inside, grid[inside], np.argwhere(inside))

@@ -24,13 +24,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..bounds import BoundCode, model_limits
-from ..exceptions import PoseError, WrenchSetError
+from ..bounds import BoundCode, deprecated_alias, model_limits, validity_factor
+from ..exceptions import PoseError, WrenchError, short_repr
 from ..poses import as_poses
 from ..robot import Robot
 from ..statics import require_in_plane
 from ..tolerances import tol
-from .kernels import pose_aws
+from .pose_kernels import pose_aws
 from .required import as_required
 from .zonotope import Zonotope
 
@@ -46,7 +46,7 @@ def characteristic_length_for(robot: Robot, value: float | None = None) -> float
     if value is not None:
         ell = float(value)
         if not np.isfinite(ell) or ell <= 0:
-            raise WrenchSetError(f"characteristic_length: expected a positive length [m], got {value!r}")
+            raise WrenchError(f"characteristic_length: expected a positive length [m], got {short_repr(value)}")
         return ell
     radius = float(np.linalg.norm(robot.attachments, axis=1).max(initial=0.0))
     return radius if radius > 0 else 1.0
@@ -74,8 +74,9 @@ class AvailableWrenchSet:
         W_u, unit-chord columns ``[e_i; Q b_i x e_i]``.
     cable_weight : ndarray (n,)
         [N, N m] f_cab (Eqs 21, 25).
-    t_min, t_max : ndarray (m,)
-        [N] chord-force bounds.
+    t_lo, t_hi : ndarray (m,)
+        [N] chord-force bounds (``t_min`` and ``t_max`` are deprecated names
+        of the same arrays).
     tau_x_min, tau_x_max : ndarray (m,)
         [N] the same bounds on tau_x (the paper's variable).
     bound_codes : ndarray (m,) int8
@@ -91,8 +92,8 @@ class AvailableWrenchSet:
     characteristic_length: float
     wrench_matrix: np.ndarray = field(repr=False)
     cable_weight: np.ndarray = field(repr=False)
-    t_min: np.ndarray = field(repr=False)
-    t_max: np.ndarray = field(repr=False)
+    t_lo: np.ndarray = field(repr=False)
+    t_hi: np.ndarray = field(repr=False)
     tau_x_min: np.ndarray = field(repr=False)
     tau_x_max: np.ndarray = field(repr=False)
     bound_codes: np.ndarray = field(repr=False)
@@ -101,7 +102,18 @@ class AvailableWrenchSet:
     # ----------------------------------------------------------------- description
     @property
     def n(self) -> int:
+        """Number of wrench components (the robot's DOF)."""
         return self.wrench_matrix.shape[0]
+
+    @property
+    def t_min(self) -> np.ndarray:
+        """Deprecated name of :attr:`t_lo`."""
+        return deprecated_alias(self.t_lo, "AvailableWrenchSet.t_min", "t_lo")
+
+    @property
+    def t_max(self) -> np.ndarray:
+        """Deprecated name of :attr:`t_hi`."""
+        return deprecated_alias(self.t_hi, "AvailableWrenchSet.t_max", "t_hi")
 
     @property
     def empty(self) -> bool:
@@ -116,17 +128,17 @@ class AvailableWrenchSet:
 
     @property
     def centre(self) -> np.ndarray:
-        """(n,) [N, N m] ``f_cab + W_u (t_min + t_max) / 2``."""
-        return self.cable_weight + self.wrench_matrix @ (0.5 * (self.t_min + self.t_max))
+        """(n,) [N, N m] ``f_cab + W_u (t_lo + t_hi) / 2``."""
+        return self.cable_weight + self.wrench_matrix @ (0.5 * (self.t_lo + self.t_hi))
 
     @property
     def generators(self) -> np.ndarray:
-        """(n, m) [N, N m] half-generators ``W_u[:, i] (t_max - t_min)_i / 2``."""
-        return self.wrench_matrix * (0.5 * (self.t_max - self.t_min))
+        """(n, m) [N, N m] half-generators ``W_u[:, i] (t_hi - t_lo)_i / 2``."""
+        return self.wrench_matrix * (0.5 * (self.t_hi - self.t_lo))
 
     def _z(self) -> Zonotope:
         if self.zonotope is None:
-            raise WrenchSetError(f"the available wrench set is empty at this pose ({self.reason}): "
+            raise WrenchError(f"the available wrench set is empty at this pose ({self.reason}): "
                                  "it has no facets nor vertices")
         return self.zonotope
 
@@ -138,13 +150,15 @@ class AvailableWrenchSet:
     @property
     def flat(self) -> bool:
         """True when the AWS has no interior in R^n (rank-deficient W_u, or
-        cables with t_min = t_max)."""
+        cables with t_min = t_max).
+        """
         return self.zonotope is not None and self.zonotope.flat
 
     @property
     def normals(self) -> np.ndarray:
         """(F, n) unit outward normals: the AWS is ``normals @ w <= offsets``
-        (plus :attr:`equalities` when flat).  Facets come in opposite pairs."""
+        (plus :attr:`equalities` when flat).  Facets come in opposite pairs.
+        """
         return self._z().normals
 
     @property
@@ -165,13 +179,14 @@ class AvailableWrenchSet:
     @property
     def vertex_signs(self) -> np.ndarray:
         """(V, m) int8: +1 where the vertex has the cable at t_max, -1 at t_min,
-        0 when the cable's bounds coincide."""
+        0 when the cable's bounds coincide.
+        """
         return self._z().sign_vectors
 
     @property
     def vertex_chord_forces(self) -> np.ndarray:
         """(V, m) [N] the chord forces t that produce each vertex."""
-        mid, half = 0.5 * (self.t_min + self.t_max), 0.5 * (self.t_max - self.t_min)
+        mid, half = 0.5 * (self.t_lo + self.t_hi), 0.5 * (self.t_hi - self.t_lo)
         return mid + self.vertex_signs * half
 
     @property
@@ -222,11 +237,11 @@ class AvailableWrenchSet:
 def _wrenches(wrench, n: int) -> np.ndarray:
     w = np.atleast_2d(np.asarray(wrench, dtype=float))
     if w.ndim != 2 or w.shape[1] != n:
-        raise WrenchSetError(f"wrench: expected shape ({n},) or (K, {n}), got {np.shape(wrench)}")
+        raise WrenchError(f"wrench: expected shape ({n},) or (K, {n}), got {np.shape(wrench)}")
     return w
 
 
-def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool = False, k: float = 1.0,
+def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool | float = False, k: float | None = None,
                          characteristic_length: float | None = None) -> AvailableWrenchSet:
     """The available wrench set of ``robot`` at one pose.
 
@@ -237,9 +252,13 @@ def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool = F
         [m] platform position (or a :class:`~wrenchset.poses.Poses` of one pose).
     rpy : array_like (3,), optional
         [rad] roll, pitch, yaw; zero by default.
-    validity, k
+    validity
         Also bound the forces by the validity criterion of Eq 13,
-        tau_x >= k rho g L (see :func:`wrenchset.bounds.tension_bounds`).
+        tau_x >= k rho g L (``True``: k = 1; a number: k; see
+        :func:`wrenchset.bounds.tension_bounds`).
+    k
+        Deprecated: the factor of Eq 13 with ``validity=True``; pass
+        ``validity=k`` instead.
     characteristic_length
         [m] moments are divided by it in margins; default the platform radius.
 
@@ -259,9 +278,9 @@ def available_wrench_set(robot: Robot, position, rpy=None, *, validity: bool = F
     require_in_plane(robot, poses)
     W, fcab, cos_beta, t_lo, t_hi, codes = pose_aws(
         poses.position[0], poses.rpy[0], robot.anchors, robot.attachments,
-        np.ascontiguousarray(robot.weight_per_length, dtype=float), np.ascontiguousarray(robot.tension_min, dtype=float),
-        np.ascontiguousarray(robot.tension_max, dtype=float), model_limits(robot, float(k) if validity else 0.0),
-        np.array(robot.wrench_rows, dtype=np.int64))
+        np.ascontiguousarray(robot.weight_per_length, dtype=float),
+        np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
+        model_limits(robot, validity_factor(validity, k, WrenchError)), np.array(robot.wrench_rows, dtype=np.int64))
     ell = characteristic_length_for(robot, characteristic_length)
     zono = None
     if not np.any(codes):

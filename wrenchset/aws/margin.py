@@ -13,7 +13,7 @@ ball (in that space) that can be added to every required wrench; outside, it
 is minus the largest violation of a facet inequality, a lower bound on the
 distance from the farthest required wrench to the AWS.
 
-The batch is one compiled kernel (:func:`wrenchset.aws.kernels.margin_kernel`):
+The batch is one compiled kernel (:func:`wrenchset.aws.margin_kernel.margin_kernel`):
 per pose it builds the geometry, the unit-chord wrench matrix, f_cab and the
 chord-force bounds, then enumerates the facets from the wrench matrix itself;
 nothing of size (P, m, ...) is stored.
@@ -26,16 +26,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import status as codes
+from ..bounds import model_limits, validity_factor
+from ..exceptions import WrenchError
 from ..parallel import run_batch
 from ..poses import Poses, as_poses
-from ..bounds import model_limits
 from ..robot import Robot
 from ..statics import require_in_plane
-from .. import status as codes
 from ..status import PoseStatus
 from ..tolerances import tol
 from .available import available_wrench_set, characteristic_length_for, wrench_scale
-from .kernels import EMPTY, FLAT, OK, margin_kernel
+from .margin_kernel import EMPTY, FLAT, OK, margin_kernel
 from .required import as_required
 from .zonotope import index_sets
 
@@ -82,8 +83,8 @@ class MarginResult:
 
 
 def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, rpy=None,
-                    characteristic_length: float | None = None, validity: bool = False,
-                    k: float = 1.0) -> MarginResult:
+                    characteristic_length: float | None = None, validity: bool | float = False,
+                    k: float | None = None) -> MarginResult:
     """Capacity margin of a required wrench set at every pose, batched.
 
     Parameters
@@ -98,8 +99,12 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     characteristic_length : float, optional
         [m] moments are divided by it; default the platform radius max |b_i|
         (1 m when every b_i is 0).
-    validity, k
-        Bound the forces by Eq 13 too (tau_x >= k rho g L).
+    validity
+        Bound the forces by Eq 13 too (tau_x >= k rho g L; ``True``: k = 1;
+        a number: k).
+    k
+        Deprecated: the factor of Eq 13 with ``validity=True``; pass
+        ``validity=k`` instead.
 
     Returns
     -------
@@ -118,7 +123,8 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     R = as_required(robot, required)
     ell = characteristic_length_for(robot, characteristic_length)
     n, m = robot.n, robot.m
-    kk = model_limits(robot, float(k) if validity else 0.0)
+    factor = validity_factor(validity, k, WrenchError)
+    kk = model_limits(robot, factor)
     rows = np.array(robot.wrench_rows, dtype=np.int64)
     sets = index_sets(m, n)
     margin, status, size = _run(robot, poses, R, ell, kk, rows, sets)
@@ -126,27 +132,29 @@ def capacity_margin(robot: Robot, poses: Poses | np.ndarray, required=None, *, r
     bad = ~poses.finite
     status[bad], margin[bad], feasible[bad] = MarginStatus.INVALID, np.nan, False
     for p in np.flatnonzero(status == FLAT):
-        aws = available_wrench_set(robot, poses.position[p], poses.rpy[p], validity=validity, k=k,
+        aws = available_wrench_set(robot, poses.position[p], poses.rpy[p], validity=factor,
                                    characteristic_length=ell)
         margin[p] = aws.margin(R)
         feasible[p] = aws.feasible(R)
     return MarginResult(margin, feasible, status, ell)
 
 
-def _run(robot: Robot, poses: Poses, R, ell: float, kk: tuple[float, float], rows: np.ndarray, sets) -> tuple[np.ndarray, ...]:
+def _run(robot: Robot, poses: Poses, R, ell: float, kk: tuple[float, float], rows: np.ndarray,
+         sets) -> tuple[np.ndarray, ...]:
     P = len(poses)
     margin, status, size = np.empty(P), np.zeros(P, dtype=np.int8), np.empty(P)
     # a pose is C(m, n - 1) hyperplanes: small batches run on one thread, weighed in units of 16 of them
     run_batch(margin_kernel, P, np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), robot.anchors,
               robot.attachments, np.ascontiguousarray(robot.weight_per_length, dtype=float),
-              np.ascontiguousarray(robot.tension_min, dtype=float), np.ascontiguousarray(robot.tension_max, dtype=float),
-              kk, rows, wrench_scale(robot, ell), *sets, *kernel_required(R), tol.flat, margin, status, size,
+              np.ascontiguousarray(robot.tension_min, dtype=float),
+              np.ascontiguousarray(robot.tension_max, dtype=float), kk, rows, wrench_scale(robot, ell), *sets,
+              *kernel_required(R), tol.flat, margin, status, size,
               cost=max(1, math.comb(robot.m, robot.n - 1) // 16))
     return margin, status, size
 
 
 def kernel_required(R) -> tuple[np.ndarray, ...]:
-    """The required set as :func:`~wrenchset.aws.kernels.margin_kernel` takes it:
+    """The required set as :func:`~wrenchset.aws.margin_kernel.margin_kernel` takes it:
     centre (n,), generators (k, n), vertices (v, n), box half-widths (n,),
     force centre (3,), force generators (j, 3) and force point (3,).
 

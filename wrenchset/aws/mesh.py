@@ -26,23 +26,23 @@ and, for a slice, the moment it was cut at.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from ctypes import c_int
 from typing import Any
 
 import numpy as np
 import trimesh
-from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
-from ..exceptions import EmptySetError, FlatSetError, WrenchSetError
+from ..exceptions import EmptySetError, FlatSetError, WrenchError, short_repr
+from ..robot import WRENCH_NAMES
 from ..tolerances import tol
-from ._polytope_kernels import facet_mesh, outward_faces, polygon_fans, slice_polytope
+from .mesh_kernels import facet_mesh, outward_faces, polygon_fans
+from .polytope import chebyshev_center
+from .slice_kernels import slice_polytope
 
 __all__ = [
     "AXES",
     "AXIS_UNITS",
     "axis_metadata",
-    "chebyshev_center",
     "convex_hull_mesh",
     "force_projection",
     "force_slice",
@@ -51,12 +51,11 @@ __all__ = [
     "slice_halfspaces",
     "wrench_set_mesh",
     "wrench_set_view",
-    "worst_required_wrench",
     "zonotope_mesh",
 ]
 
 #: names of the 6-D wrench components ``[Fx, Fy, Fz, Mx, My, Mz]`` and their units.
-AXES: tuple[str, ...] = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+AXES: tuple[str, ...] = WRENCH_NAMES
 AXIS_UNITS: tuple[str, ...] = ("N", "N", "N", "N m", "N m", "N m")
 
 
@@ -64,58 +63,6 @@ def axis_metadata(rows: Sequence[int], view: str, **extra: Any) -> dict[str, Any
     """Metadata of a mesh whose coordinates are the wrench components ``rows``."""
     return {"view": view, "axes": [AXES[r] for r in rows], "axis_units": [AXIS_UNITS[r] for r in rows],
             **extra}
-
-
-def chebyshev_center(normals: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, float]:
-    """Centre and radius of the largest ball in ``{x : normals x <= offsets}``.
-
-    Parameters
-    ----------
-    normals : ndarray (K, d)
-        Rows of the halfspaces (any scale; zero rows are not allowed).
-    offsets : ndarray (K,)
-
-    Returns
-    -------
-    center : ndarray (d,)
-    radius : float
-        Negative when the set is empty (then minus the smallest uniform
-        relaxation that would make it non-empty), zero when it is flat.
-
-    Notes
-    -----
-    The linear program ``max r  s.t.  a_k . x + r |a_k| <= d_k`` is solved
-    with DAQP (tens of microseconds for the sizes met here) when it is
-    installed (the ``[solvers]`` extra), and with HiGHS if it is not or if
-    DAQP reports a failure.
-    """
-    A = np.asarray(normals, dtype=float)
-    d = np.asarray(offsets, dtype=float)
-    scale = np.linalg.norm(A, axis=1)
-    A, d = A / scale[:, None], d / scale
-    K, dim = A.shape
-    lp = np.hstack([A, np.ones((K, 1))])
-    cost = np.zeros(dim + 1)
-    cost[-1] = -1.0
-    daqp = _daqp()
-    if daqp is not None:
-        inf = 1e30  # DAQP's "no bound"
-        x, _, flag, _ = daqp.solve(np.zeros((dim + 1, dim + 1)), cost, lp, np.r_[np.full(dim + 1, inf), d],
-                                   np.r_[np.full(dim + 1, -inf), np.full(K, -inf)],
-                                   np.zeros(dim + 1 + K, dtype=c_int))
-        if flag > 0:
-            return np.asarray(x[:dim]), float(x[dim])
-    res = linprog(cost, A_ub=lp, b_ub=d, bounds=[(None, None)] * (dim + 1), method="highs")
-    return res.x[:dim], float(res.x[dim])
-
-
-def _daqp():
-    """The daqp module, or None when it is not installed (HiGHS then solves the same LPs, slower)."""
-    try:
-        import daqp
-    except ImportError:
-        return None
-    return daqp
 
 
 def convex_hull_mesh(points: np.ndarray, metadata: dict[str, Any] | None = None) -> trimesh.Trimesh:
@@ -214,7 +161,7 @@ def polygon_faces(vertices: np.ndarray, facets: Sequence[np.ndarray], normals: n
 
     Each facet, a list of indices into ``vertices`` in any order, is sorted
     by angle about its centroid in its own plane and split into a fan
-    (:func:`~wrenchset.aws._polytope_kernels.polygon_fans`).
+    (:func:`~wrenchset.aws.mesh_kernels.polygon_fans`).
     """
     corners = [np.asarray(f, dtype=np.int64) for f in facets]
     counts = np.array([len(f) for f in corners], dtype=np.int64)
@@ -253,7 +200,7 @@ def zonotope_mesh(center: np.ndarray, generators: np.ndarray,
 
     G = np.asarray(generators, dtype=float)
     if G.ndim != 2 or G.shape[0] != 3:
-        raise WrenchSetError(f"zonotope_mesh: expected generators of shape (3, k), got {G.shape}")
+        raise WrenchError(f"zonotope_mesh: expected generators of shape (3, k), got {G.shape}")
     Z = Zonotope(np.asarray(center, dtype=float), G)
     if Z.dimension < 3:
         raise FlatSetError(f"the generators span {Z.dimension} of 3 dimensions: the zonotope is flat, "
@@ -275,7 +222,7 @@ def _as_zonotope(aws):
     if getattr(aws, "empty", False):
         raise EmptySetError(f"the available wrench set is empty at this pose ({aws.reason}): there is nothing "
                             "to mesh")
-    raise WrenchSetError(f"expected an available wrench set or a Zonotope, got {type(aws).__name__}")
+    raise WrenchError(f"expected an available wrench set or a Zonotope, got {type(aws).__name__}")
 
 
 def wrench_set_mesh(aws, rows: Sequence[int] = (0, 1, 2)) -> trimesh.Trimesh:
@@ -297,7 +244,7 @@ def wrench_set_mesh(aws, rows: Sequence[int] = (0, 1, 2)) -> trimesh.Trimesh:
     """
     Z = _as_zonotope(aws)
     if Z.n != 3:
-        raise WrenchSetError(f"wrench_set_mesh: the set is {Z.n}-D; mesh a 6-D set through force_slice "
+        raise WrenchError(f"wrench_set_mesh: the set is {Z.n}-D; mesh a 6-D set through force_slice "
                          "or force_projection")
     return zonotope_mesh(Z.centre, Z.generators, axis_metadata(rows, "available wrench set"))
 
@@ -331,9 +278,9 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
     -----
     A vertex of the slice is a vertex of the slice of one of the zonotope's
     facets; these are found without a hull
-    (:func:`~wrenchset.aws._polytope_kernels.slice_candidates`), and every
+    (:func:`~wrenchset.aws.slice_kernels.slice_candidates`), and every
     halfspace holding three of them or more gives a polygon of the mesh
-    (:func:`~wrenchset.aws._polytope_kernels.facet_mesh`).  That mesh is
+    (:func:`~wrenchset.aws.mesh_kernels.facet_mesh`).  That mesh is
     taken when every point lies in the slice, its polygons close up (each
     edge met once in each direction) and the slice has an interior, so that
     it is the slice's whole boundary; otherwise (and for a flat set) the
@@ -353,7 +300,7 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
     _need_spatial(Z, "force_slice")
     M0 = np.asarray(moment, dtype=float)
     if M0.shape != (3,) or not np.all(np.isfinite(M0)):
-        raise WrenchSetError(f"force_slice: moment must be 3 finite numbers [N m], got {moment!r}")
+        raise WrenchError(f"force_slice: moment must be 3 finite numbers [N m], got {short_repr(moment)}")
     meta = axis_metadata((0, 1, 2), "force slice", moment=M0.tolist(), moment_units="N m")
     mesh = None if Z.flat else _slice_mesh(Z, M0, meta)
     if mesh is not None:
@@ -373,9 +320,9 @@ def force_slice(aws, moment: Sequence[float] = (0.0, 0.0, 0.0)) -> trimesh.Trime
 
 def _slice_mesh(Z, M0: np.ndarray, metadata: dict[str, Any]) -> trimesh.Trimesh | None:
     """The slice of the full-dimensional 6-D zonotope Z at moment M0, meshed
-    from points read off its facets (:func:`~wrenchset.aws._polytope_kernels.slice_polytope`),
+    from points read off its facets (:func:`~wrenchset.aws.slice_kernels.slice_polytope`),
     or None when their facet mesh is not shown to be the slice with an
-    interior (:func:`~wrenchset.aws._polytope_kernels.facet_mesh`).
+    interior (:func:`~wrenchset.aws.mesh_kernels.facet_mesh`).
     """
     s, scale = Z._s, Z.scale
     size = _force_extent(Z)
@@ -396,7 +343,7 @@ def _force_extent(Z) -> float:
 
 def _need_spatial(Z, name: str) -> None:
     if Z.n != 6:
-        raise WrenchSetError(f"{name}: needs the 6-D available wrench set of a spatial robot, got a {Z.n}-D set "
+        raise WrenchError(f"{name}: needs the 6-D available wrench set of a spatial robot, got a {Z.n}-D set "
                          "(a 3-D set is meshed as it is, with wrench_set_mesh)")
 
 
@@ -410,43 +357,10 @@ def wrench_set_view(aws, moment: Sequence[float] | None = None, project: bool = 
     rows = getattr(getattr(aws, "robot", None), "wrench_rows", tuple(range(Z.n)))
     if Z.n == 3:
         if moment is not None or project:
-            raise WrenchSetError("a 3-D available wrench set is meshed as it is: it has no slice nor projection")
+            raise WrenchError("a 3-D available wrench set is meshed as it is: it has no slice nor projection")
         return wrench_set_mesh(Z, rows)
     if project:
         if moment is not None:
-            raise WrenchSetError("give a slice moment or the projection, not both")
+            raise WrenchError("give a slice moment or the projection, not both")
         return force_projection(Z)
     return force_slice(Z, (0.0, 0.0, 0.0) if moment is None else moment)
-
-
-def worst_required_wrench(aws, required=None) -> tuple[float, np.ndarray]:
-    """The capacity margin of a required set and the required wrench that sets it.
-
-    Parameters
-    ----------
-    aws : AvailableWrenchSet
-        A non-empty available wrench set of one pose.
-    required
-        As for :meth:`~wrenchset.aws.AvailableWrenchSet.margin` (None: the
-        robot's default required set).
-
-    Returns
-    -------
-    margin : float
-        [N] the capacity margin (the same as ``aws.margin(required)``).
-    wrench : ndarray (n,)
-        [N, N m] a corner of the required set on which the margin is reached:
-        the point of worst margin.  The margin is the smallest over the set of
-        each wrench's own margin, and a linear function reaches its maximum
-        over a polytope at a corner, hence a corner.
-    """
-    from .required import as_required
-
-    Z = _as_zonotope(aws)
-    R = as_required(aws.robot, required).at(aws.robot, aws.rpy)
-    margins = Z.margins(R.support)
-    E, _ = Z.equalities
-    directions = np.vstack([Z.normals, E, -E]) if len(E) else Z.normals
-    j = int(np.argmin(margins))
-    corners = R.corners()
-    return float(margins[j]), corners[int(np.argmax(corners @ directions[j]))]

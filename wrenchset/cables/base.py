@@ -78,7 +78,7 @@ class CableState:
     sag: np.ndarray
     chord_force: np.ndarray
 
-    def take(self, index) -> "CableState":
+    def take(self, index) -> CableState:
         """The same fields restricted to some poses."""
         return CableState(**{k: getattr(self, k)[index] for k in self.__dataclass_fields__})
 
@@ -118,13 +118,13 @@ class StaticsResult:
     """
 
     model: str
-    poses: "Poses"
+    poses: Poses
     external_wrench: np.ndarray
     status: np.ndarray
     cables: CableState
     residual: np.ndarray
     iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
-    reason: np.ndarray | None = None
+    reason: np.ndarray = None  # type: ignore[assignment]  # no reasons given: __post_init__ fills in ""
 
     def __post_init__(self) -> None:
         if self.reason is None:
@@ -148,12 +148,12 @@ class StaticsResult:
         positions, rpys = self.poses.position.tolist(), self.poses.rpy.tolist()
         records = []
         for p, label in enumerate(self.status_labels()):
-            rows = zip(*(fields[k][p] for k in RECORD_FIELDS))
+            rows = zip(*(fields[k][p] for k in RECORD_FIELDS), strict=True)
             record = {"position": positions[p], "rpy": rpys[p], "status": label}
             if label != "ok":
                 record["reason"] = str(self.reason[p])
             record["residual"] = residual[p]
-            record["cables"] = [dict(zip(RECORD_FIELDS, row)) for row in rows]
+            record["cables"] = [dict(zip(RECORD_FIELDS, row, strict=True)) for row in rows]
             records.append(record)
         return records
 
@@ -162,7 +162,7 @@ class StaticsResult:
 RECORD_FIELDS = ("tau_x", "tau_z", "tension_a", "tension_b", "tension_max", "length", "validity_ratio")
 
 
-def finish_statics(model: str, poses: "Poses", external_wrench: np.ndarray, status: np.ndarray, cables: CableState,
+def finish_statics(model: str, poses: Poses, external_wrench: np.ndarray, status: np.ndarray, cables: CableState,
                    residual: np.ndarray, iterations: np.ndarray, accept: float, keep_slack: bool) -> StaticsResult:
     """The :class:`StaticsResult` of a model's raw solution, checked the same way for every model.
 
@@ -221,7 +221,7 @@ class CableModel(ABC):
     batch_chunk: ClassVar[int | None] = None
 
     @abstractmethod
-    def square_statics(self, robot: "Robot", poses: "Poses", external_wrench: np.ndarray) -> StaticsResult:
+    def square_statics(self, robot: Robot, poses: Poses, external_wrench: np.ndarray) -> StaticsResult:
         """Statics of an m = n robot at every pose.
 
         Parameters

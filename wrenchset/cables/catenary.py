@@ -26,7 +26,6 @@ import numpy as np
 
 from .._jit import njit
 from ..batch import BATCH_CHUNK
-
 from ..geometry import ChordGeometry, chord_geometry
 from ..tolerances import tol
 from .base import CableModel, CableState, StaticsResult, StaticsStatus, finish_statics
@@ -128,7 +127,7 @@ def catenary_state(tau_x, tau_z, l0, w, validity_weight, chord_length) -> CableS
                       length=l0, validity_ratio=ratio, sag=nan, chord_force=nan)
 
 
-def _start_from_parabolic(robot: "Robot", poses: "Poses", fe: np.ndarray, compliance: np.ndarray):
+def _start_from_parabolic(robot: Robot, poses: Poses, fe: np.ndarray, compliance: np.ndarray):
     """Parabolic solution (Eq 26, Eq 17, Section V.D), with l0 shortened by the mean stretch."""
     para = ParabolicCable().square_statics(robot, poses, fe)
     c = para.cables
@@ -138,7 +137,7 @@ def _start_from_parabolic(robot: "Robot", poses: "Poses", fe: np.ndarray, compli
     return para, tau, c.tau_z.copy(), l0
 
 
-def equilibrium_columns(robot: "Robot", geom: ChordGeometry):
+def equilibrium_columns(robot: Robot, geom: ChordGeometry):
     """W_1 and W_3 of Eq 5, (P, n, m) each: the wrenches of a unit tau_x and of a unit tau_z.
 
     Eq 7 reads ``W_1 tau_x + W_3 tau_z = f_e``.  For a vertical cable the
@@ -237,13 +236,14 @@ class CatenaryCable(CableModel):
     #: the Newton solve's work arrays are several times the result: a chunk at a time
     batch_chunk = BATCH_CHUNK
 
-    def compliance(self, robot: "Robot") -> np.ndarray:
+    def compliance(self, robot: Robot) -> np.ndarray:
         """[1/N] 1 / EA of each cable (zero: inextensible)."""
         return np.zeros(robot.m)
 
-    def square_statics(self, robot: "Robot", poses: "Poses", external_wrench: np.ndarray) -> StaticsResult:
+    def square_statics(self, robot: Robot, poses: Poses, external_wrench: np.ndarray) -> StaticsResult:
         """The coupled statics (Eqs 4-7 or their elastic form), by Newton's
-        method from the parabolic solution; status per pose."""
+        method from the parabolic solution; status per pose.
+        """
         kappa = self.compliance(robot)
         para, tau0, vz0, l00 = _start_from_parabolic(robot, poses, external_wrench, kappa)
         P, m = tau0.shape

@@ -25,7 +25,7 @@ class ElasticCatenaryCable(CatenaryCable):
 
     name = "elastic-catenary"
 
-    def compliance(self, robot: "Robot") -> np.ndarray:
+    def compliance(self, robot: Robot) -> np.ndarray:
         """[1/N] 1 / EA of each cable.
 
         Raises

@@ -25,6 +25,6 @@ class MasslessCable(ParabolicCable):
 
     name = "massless"
 
-    def weight_per_length(self, robot: "Robot") -> np.ndarray:
+    def weight_per_length(self, robot: Robot) -> np.ndarray:
         """[N/m] zero for every cable: the weight is neglected."""
         return np.zeros(robot.m)

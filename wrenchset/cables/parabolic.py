@@ -14,12 +14,11 @@ free of cancellation for small sag (r -> 0) and for steep chords (B_ix -> 0).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .._jit import njit
-
-from typing import TYPE_CHECKING
-
 from ..geometry import ChordGeometry
 from ..parallel import run_batch
 from ..statics import pose_scratch, require_square, solve_square_pose
@@ -92,7 +91,8 @@ def length_ratio(c: float, s: float, eps: float) -> float:
 @njit
 def length_ratio_from(c, s, eps, m1, m2, n1, n2):
     """:func:`length_ratio` from m_j = s +- eps and n_j = sqrt(c^2 + m_j^2),
-    for callers that need n_j too (the slope of the anchor tension)."""
+    for callers that need n_j too (the slope of the anchor tension).
+    """
     if eps == 0.0:
         return 1.0
     c2 = c * c
@@ -167,10 +167,10 @@ def _square_state_kernel(first, last, position, rpy, anchors, attachments, w, va
                          out, status, residual) -> None:
     """Eq 26 and the cable states in one pass over the poses (no (P, m) temporaries)."""
     m, n = anchors.shape[0], rows.shape[0]
-    R, arm, chord, W, A, rhs, t, L, c, s, lane = pose_scratch(m, n)
+    R, arm, chord, W, A, rhs, t, L, c, s, fcab, lane = pose_scratch(m, n)
     for p in range(first, last):
         status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
-                                                   singular_tol, R, arm, chord, W, A, rhs, t, L, c, s, lane)
+                                                   singular_tol, R, arm, chord, W, A, rhs, t, L, c, s, fcab, lane)
         for i in range(m):
             store_state(out, p, i, t[i], c[i], s[i], L[i], w[i], validity_weight[i])
 
@@ -231,11 +231,11 @@ class ParabolicCable(CableModel):
 
     name = "parabolic"
 
-    def weight_per_length(self, robot: "Robot") -> np.ndarray:
+    def weight_per_length(self, robot: Robot) -> np.ndarray:
         """[N/m] the cable weight per length this model accounts for."""
         return robot.weight_per_length
 
-    def square_statics(self, robot: "Robot", poses: "Poses", external_wrench: np.ndarray) -> StaticsResult:
+    def square_statics(self, robot: Robot, poses: Poses, external_wrench: np.ndarray) -> StaticsResult:
         """Eq 26, then Eq 17, Eq 11, Section V.D and Eq 27 per cable."""
         require_square(robot)
         P = len(poses)

@@ -13,9 +13,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..distribution.objectives import OBJECTIVES
+from ._arg_types import payload_kg
 from ._output import JsonStream, cell, stdout_errors
 from ._poses_args import add_pose_arguments, pose_chunks_from_args
-from .statics import payload_kg
 
 if TYPE_CHECKING:
     from ..distribution import DistributionResult
@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     Errors are raised, for :func:`wrenchset.cli.main` to print as one line.
     """
     from ..distribution import distribute
-    from ..robot import load_robot
+    from ..exchange.robot_reader import load_robot
 
     robot = load_robot(args.config)
     payload = robot.payload_min if args.payload is None else args.payload

@@ -146,7 +146,8 @@ def null_space(U, b, perm, X, ratio, big, factor, pivot, mask, lanes) -> None:
 @njit(inline="always")
 def scatter_null_space(perm, X, l, Z, t0) -> None:
     """t0 (m,) and Z (m, d) of lane ``l`` of :func:`null_space`: a solution of
-    W t = r and a basis of ker W, every solution being t0 + Z y."""
+    W t = r and a basis of ker W, every solution being t0 + Z y.
+    """
     m, d = Z.shape
     n = m - d
     for k in range(n):

@@ -10,8 +10,8 @@ from ..geometry import chord_geometry
 from ..poses import as_poses
 from ..robot import Robot
 from ..statics import require_in_plane
-from .backends import POSE_BACKENDS, get_backend
 from ..tolerances import tol
+from .backends import POSE_BACKENDS, get_backend
 from .backends.per_pose import UNBALANCED
 from .objectives import check_objective
 from .problem import distribution_problem, objective_terms
@@ -95,7 +95,7 @@ class TensionSolver:
         self._sag_q = sag_factor(robot.max_sag_ratio)
         if name == "native":
             from .backends.native_backend import STATUS_OF_NATIVE, check_native
-            from .native import PoseSolver
+            from .native_pose import PoseSolver
 
             check_native(objective, False)
             self._native = PoseSolver(robot, objective, weights=weights, reference=reference, validity=validity,
@@ -120,7 +120,7 @@ class TensionSolver:
             self.tau_x = self._out[1]
             self.active = np.zeros(robot.m, dtype=np.int8)
             self._residual = np.nan
-        self._status = DistributionStatus.OPTIMAL
+        self._status: int = DistributionStatus.OPTIMAL
 
     @property
     def status(self) -> DistributionStatus:
@@ -138,12 +138,12 @@ class TensionSolver:
     def reason(self) -> str:
         """Why the last :meth:`solve` found no distribution ("" when it found one)."""
         if self._native is not None:
-            from .native import NativeStatus, _reason_of
+            from .native_kernel import NativeStatus, reason_of
 
             info = self._native.info
             if int(info[0]) == NativeStatus.INFEASIBLE:
                 return OUTSIDE_AWS
-            return _reason_of(int(info[0]), int(info[1]), int(info[2]))
+            return reason_of(int(info[0]), int(info[1]), int(info[2]))
         return self._message
 
     def solve(self, pose, wrench=None, payload: float | None = None) -> int:
@@ -209,10 +209,11 @@ class TensionSolver:
 
     def _check_sag_limit(self, pose) -> None:
         """Status ``sag-limit`` when a cable at its lower bound is at the sag limit of the model
-        (:func:`~wrenchset.distribution.solution.sag_limited`, as the batch)."""
+        (:func:`~wrenchset.distribution.solution.sag_limited`, as the batch).
+        """
         p = np.asarray(pose, dtype=float).ravel()
         geometry = chord_geometry(self.robot, as_poses(p[:3], p[3:6] if p.shape[0] == 6 else None))
-        upper = tension_bounds(self.robot, geometry).t_max
+        upper = tension_bounds(self.robot, geometry).t_hi
         at = sag_limited(self.robot, geometry.length, upper, self.chord_force[None], self.active[None])[0]
         if at.any():
             self._status = int(DistributionStatus.SAG_LIMIT)
@@ -244,8 +245,8 @@ class TensionSolver:
         return self._solve_each(poses, rpy, wrenches, mp)
 
     def _solve_each(self, position, rpy, wrench, payload=None) -> DistributionResult:
-        from .solve import solve_valid
         from .backends.per_pose import solve_each_pose
+        from .solve import solve_valid
 
         problem = distribution_problem(self.robot, position, rpy, payload=self._payload if payload is None else payload,
                                        wrench=wrench, **self._options)

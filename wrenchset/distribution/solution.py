@@ -7,18 +7,15 @@ from typing import Any
 
 import numpy as np
 
-from .._jit import njit
-from .._json import finite_or_none
-
-from ..cables.parabolic import parabolic_state
-from ..parallel import run_batch
-from ..statics import equilibrium_residual
 from .. import status as codes
-from ..status import NON_FINITE_POSE, NON_FINITE_WRENCH, PoseStatus
+from .._json import finite_or_none
+from ..cables.parabolic import parabolic_state
+from ..cables.stretch import unstrained_length
+from ..statics import equilibrium_residual
+from ..status import PoseStatus
 from ..tolerances import tol
 
-__all__ = ["DistributionResult", "DistributionStatus", "mark_sag_limit", "sag_limited", "unstrained_length",
-           "unstrained_one"]
+__all__ = ["DistributionResult", "DistributionStatus", "mark_sag_limit", "sag_limited"]
 
 
 class DistributionStatus(PoseStatus):
@@ -47,60 +44,6 @@ OUTSIDE_CONSTRAINED = "no cable forces within the bounds and the user constraint
 #: the reason of a pose at the sag limit, formatted with the cable and the ratio.
 AT_SAG_LIMIT = ("cable {}: at the sag limit of the parabolic model (cable.max_sag_ratio) as its lower bound: the "
                 "forces depend on where the model is cut off; raise tension.min to keep the cables taut")
-
-
-@njit
-def _tension_antiderivative(a, v, t):
-    """2 int_0^v sqrt(a^2 + V^2) dV = v t + a^2 asinh(v / a), with t = sqrt(a^2 + v^2)."""
-    return v * t + a * a * np.arcsinh(v / a) if a > 0.0 else v * t
-
-
-@njit
-def _mean_tension(a, v_a, v_b, t_b, upper):
-    """Mean of T = sqrt(a^2 + V^2), a = |tau_x|, over V from v_a to v_b (V is linear along the cable).
-
-    ``t_b`` is the tension at v_b and ``upper`` its :func:`_tension_antiderivative`, which do not
-    change from one fixed-point step to the next; where the range is tiny against the tension
-    (a nearly weightless cable) the mean is the end tension.
-    """
-    span = v_b - v_a
-    if not abs(span) > 1e-6 * t_b:
-        return t_b
-    return 0.5 * (upper - _tension_antiderivative(a, v_a, np.sqrt(a * a + v_a * v_a))) / span
-
-
-@njit
-def unstrained_one(length, tau_x, tau_z, w, ea):
-    """[m] Unstrained length of one elastic cable of arc length ``length`` (see :func:`unstrained_length`)."""
-    a = abs(tau_x)
-    t_b = np.sqrt(a * a + tau_z * tau_z)
-    upper = _tension_antiderivative(a, tau_z, t_b)
-    l0 = length
-    for _ in range(3):  # each step gains the strain's factor, ~1e-4: 3 steps reach rounding
-        l0 = length / (1.0 + _mean_tension(a, tau_z - w * l0, tau_z, t_b, upper) / ea)
-    return l0
-
-
-@njit(nogil=True)
-def _unstrained_kernel(first, last, length, tau_x, tau_z, w, ea, out) -> None:
-    for p in range(first, last):
-        for i in range(length.shape[1]):
-            out[p, i] = unstrained_one(length[p, i], tau_x[p, i], tau_z[p, i], w[i], ea[i])
-
-
-def unstrained_length(length, tau_x, tau_z, w, axial_stiffness) -> np.ndarray:
-    """[m] Unstrained length l0 (P, m) of elastic cables that have the parabolic arc length.
-
-    ``l0 + (1/EA) int_0^l0 T(s) ds = l``, with T of Eq 27 along the cable
-    (V(s) = tau_z - w (l0 - s)), integrated in closed form; solved by
-    fixed-point iteration, which converges at the rate T / EA (the strain).
-    NaN where EA is not given.
-    """
-    f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
-    length = f(length)
-    out = np.empty(length.shape)
-    run_batch(_unstrained_kernel, length.shape[0], length, f(tau_x), f(tau_z), f(w), f(axial_stiffness), out)
-    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -167,12 +110,13 @@ class DistributionResult:
     @property
     def has_forces(self) -> np.ndarray:
         """(P,) True where the pose has balancing chord forces within its bounds: ``optimal``, or
-        ``sag-limit`` (optimal with a cable at the sag limit of the model, its forces kept)."""
+        ``sag-limit`` (optimal with a cable at the sag limit of the model, its forces kept).
+        """
         return (self.status == DistributionStatus.OPTIMAL) | (self.status == DistributionStatus.SAG_LIMIT)
 
     @classmethod
     def from_chord_forces(cls, problem, chord_force, status, reason, solve_time, *, solver: str, active=None,
-                          residual=None, iterations=None, chords=None) -> "DistributionResult":
+                          residual=None, iterations=None, chords=None) -> DistributionResult:
         """Complete a backend's chord forces (P, m) into a result.
 
         ``chords`` = (L, cos beta_0, sin beta_0) (P, m) when the backend has
@@ -181,7 +125,7 @@ class DistributionResult:
         Non-optimal poses get NaN forces.
         """
         robot = problem.robot
-        P, m = len(problem), robot.m
+        P = len(problem)
         status = np.asarray(status, dtype=np.int8)
         ok = status == DistributionStatus.OPTIMAL
         t = np.where(ok[:, None], chord_force, np.nan)
@@ -209,18 +153,20 @@ class DistributionResult:
 
     @classmethod
     def from_states(cls, problem, state, unstrained, status, reason, solve_time, *, solver: str, active, residual,
-                    iterations) -> "DistributionResult":
+                    iterations) -> DistributionResult:
         """A result from cable states computed by the backend (:class:`~wrenchset.cables.base.CableState`
-        (P, m), NaN where the pose is not optimal) and the unstrained lengths (P, m)."""
+        (P, m), NaN where the pose is not optimal) and the unstrained lengths (P, m).
+        """
         P = len(problem)
         return cls(problem.objective, solver, np.asarray(status, dtype=np.int8), np.asarray(reason, dtype=object),
                    state.chord_force, state.tau_x, state.tau_z, state.tension_a, state.tension_b, state.tension_max,
                    state.length, unstrained, np.asarray(active, dtype=np.int8), residual,
                    np.full(P, float(solve_time)), np.asarray(iterations, dtype=np.int64), state.validity_ratio)
 
-    def expanded(self, rows: np.ndarray, reason: np.ndarray) -> "DistributionResult":
-        """This result of the poses ``rows`` (P,) bool spread over all P poses: the others get
-        status ``invalid``, their ``reason`` (P,), NaN values and no active bound."""
+    def expanded(self, rows: np.ndarray, reason: np.ndarray) -> DistributionResult:
+        """The result of the poses ``rows`` (P,) bool spread over all P poses: the others get
+        status ``invalid``, their ``reason`` (P,), NaN values and no active bound.
+        """
         P = rows.shape[0]
         fields = {}
         for key in self.__dataclass_fields__:
@@ -236,7 +182,7 @@ class DistributionResult:
         fields["solve_time"][~rows] = 0.0
         return DistributionResult(**fields)
 
-    def with_check(self, check) -> "DistributionResult":
+    def with_check(self, check) -> DistributionResult:
         """The same result carrying an a-posteriori model check."""
         fields = {k: getattr(self, k) for k in self.__dataclass_fields__}
         fields["check"] = check
@@ -265,7 +211,8 @@ def sag_limited(robot, length: np.ndarray, upper: np.ndarray, chord_force: np.nd
     """(P, m) bool: the cables at their lower bound (``active`` -1) whose chord force (P, m) [N]
     is the sag limit of the model, t = rho g L / (8 max_sag_ratio), for chords of ``length``
     (P, m) [m], to the tolerance of the reported active set (``tol.distribution_active`` of the
-    upper bound ``upper`` (P, m) [N])."""
+    upper bound ``upper`` (P, m) [N]).
+    """
     from ..bounds import sag_factor
 
     w = robot.weight_per_length
@@ -275,7 +222,7 @@ def sag_limited(robot, length: np.ndarray, upper: np.ndarray, chord_force: np.nd
         return (active == -1) & (w > 0) & (limit > 0) & (chord_force <= limit + slack)
 
 
-def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult":
+def mark_sag_limit(problem, result: DistributionResult) -> DistributionResult:
     """``result`` with status ``sag-limit`` where an optimal pose has a cable at its lower bound
     and that bound is the sag limit of the model (t = rho g L / (8 max_sag_ratio), the robot
     file's ``cable.max_sag_ratio``): the distribution then depends on where the model is cut off.
@@ -291,13 +238,13 @@ def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult
     if rows.size == 0:
         return result
     # the problem's own geometry and bounds, which the solve computed already
-    at = sag_limited(robot, problem.geometry.length[rows], problem.bounds.t_max[rows], result.chord_force[rows],
+    at = sag_limited(robot, problem.geometry.length[rows], problem.bounds.t_hi[rows], result.chord_force[rows],
                      result.active[rows])
     hit = at.any(axis=1)
     if not hit.any():
         return result
     status, reason = result.status.copy(), result.reason.copy()
-    for p, row in zip(rows[hit], at[hit]):
+    for p, row in zip(rows[hit], at[hit], strict=True):
         i = int(np.flatnonzero(row)[0])
         status[p] = DistributionStatus.SAG_LIMIT
         reason[p] = AT_SAG_LIMIT.format(i)
@@ -308,8 +255,8 @@ def mark_sag_limit(problem, result: "DistributionResult") -> "DistributionResult
 
 def _active_bounds(t: np.ndarray, bounds) -> np.ndarray:
     """-1 / +1 where t is within ``tol.distribution_active`` (relative) of a bound."""
-    scale = np.maximum(np.abs(bounds.t_max), 1.0)
+    scale = np.maximum(np.abs(bounds.t_hi), 1.0)
     with np.errstate(invalid="ignore"):
-        lower = t - bounds.t_min <= tol.distribution_active * scale
-        upper = bounds.t_max - t <= tol.distribution_active * scale
+        lower = t - bounds.t_lo <= tol.distribution_active * scale
+        upper = bounds.t_hi - t <= tol.distribution_active * scale
     return np.where(lower, -1, np.where(upper, 1, 0)).astype(np.int8)
