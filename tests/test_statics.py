@@ -127,6 +127,19 @@ def test_wrench_matrix_and_cable_weight_are_eqs_20_to_25(robocrane):
         ws.wrench_matrix(robocrane, poses, basis="tension")
 
 
+def test_wrench_matrix_and_cable_weight_take_the_chords_given_or_need_poses(robocrane):
+    poses = robocrane_poses(3)
+    geometry = ws.chord_geometry(robocrane, poses)
+    np.testing.assert_array_equal(ws.wrench_matrix(robocrane, geometry=geometry), ws.wrench_matrix(robocrane, poses))
+    np.testing.assert_array_equal(ws.cable_weight_wrench(robocrane, geometry=geometry),
+                                  ws.cable_weight_wrench(robocrane, poses))
+    both_none = r"give the poses or their chord geometry \(both are None\)$"
+    with pytest.raises(ws.PoseError, match=r"^wrench_matrix: " + both_none):
+        ws.wrench_matrix(robocrane)
+    with pytest.raises(ws.PoseError, match=r"^cable_weight_wrench: " + both_none):
+        ws.cable_weight_wrench(robocrane, None, None)
+
+
 def test_point_and_planar_robots():
     point = point_robot([[-20, -15, 25], [20, -15, 25], [0, 25, 25]], density=0.8)
     planar = planar_robot()

@@ -113,6 +113,16 @@ def _rows6(vectors: np.ndarray, arm: np.ndarray) -> np.ndarray:
     return np.concatenate([vectors, np.cross(arm, vectors)], axis=-1)
 
 
+def _chords_of(robot: Robot, poses: Poses | np.ndarray | None, geometry: ChordGeometry | None,
+               what: str) -> ChordGeometry:
+    """``geometry``, else the chords of ``poses``; :class:`PoseError` naming ``what`` without either."""
+    if geometry is not None:
+        return geometry
+    if poses is None:
+        raise PoseError(f"{what}: give the poses or their chord geometry (both are None)")
+    return chord_geometry(robot, poses)
+
+
 def wrench_matrix(robot: Robot, poses: Poses | np.ndarray | None = None, geometry: ChordGeometry | None = None,
                   basis: str = "tau_x") -> np.ndarray:
     """The wrench matrix of the parabolic (and massless) cables, (P, n, m).
@@ -129,8 +139,15 @@ def wrench_matrix(robot: Robot, poses: Poses | np.ndarray | None = None, geometr
         horizontal force; infinite for a vertical cable.  ``"chord"``: the
         columns per unit of chord force, ``W_x diag(cos beta_0)``, whose force
         parts are the unit chord vectors A_i -> B_i.
+
+    Raises
+    ------
+    PoseError
+        Neither ``poses`` nor ``geometry`` given, or poses of a wrong shape.
+    ModelError
+        Another ``basis``.
     """
-    g = geometry if geometry is not None else chord_geometry(robot, poses)
+    g = _chords_of(robot, poses, geometry, "wrench_matrix")
     if basis == "chord":
         r = g.unit_chord
     elif basis == "tau_x":
@@ -146,9 +163,10 @@ def cable_weight_wrench(robot: Robot, poses: Poses | np.ndarray | None = None,
                         geometry: ChordGeometry | None = None,
                         weight_per_length: np.ndarray | None = None) -> np.ndarray:
     """f_cab (Eqs 21, 25), (P, n): half of each chord's weight, rho g L / 2,
-    acting upwards on the cable at B_i.
+    acting upwards on the cable at B_i, at the chords ``geometry`` or those of ``poses``
+    (:class:`PoseError` when neither is given).
     """
-    g = geometry if geometry is not None else chord_geometry(robot, poses)
+    g = _chords_of(robot, poses, geometry, "cable_weight_wrench")
     w = robot.weight_per_length if weight_per_length is None else np.asarray(weight_per_length, dtype=float)
     f = np.zeros(g.chord.shape)
     f[..., 2] = 0.5 * w * g.length
