@@ -49,7 +49,7 @@ from wrenchset.bounds import cable_bounds_into
 from wrenchset.distribution import _kernels as K
 from wrenchset.distribution.native import LANES, SPECIALIZE_BATCH, solve_native
 from wrenchset.distribution.native_kernel import unconstrained_minimum
-from wrenchset.distribution.native_layout import carve_work, work_sizes
+from wrenchset.distribution.native_layout import carve_work
 from wrenchset.distribution.native_pose import robot_arrays
 from wrenchset._jit import njit
 from wrenchset.pose_core import balance_residual, columns_into, pose_chords
@@ -195,7 +195,7 @@ print({{"seconds": elapsed, "cache_misses": misses}})
 
 
 @njit(parallel=True)
-def _stage_kernel(position, rpy, fe, anchors, attachments, w, tension_min, tension_max, rows, upto, block, sizes):
+def _stage_kernel(position, rpy, fe, anchors, attachments, w, tension_min, tension_max, rows, upto, block):
     """The stages of the native pose solve, cumulatively up to ``upto`` (0: geometry and W_u;
     1: + bounds, a group at a time; 2: + elimination, a group of LANES poses at a time; 3: + reduced QP and its
     Cholesky; 4: + dual active set; 5: + residual, a group at a time), in the kernel's own loop
@@ -203,8 +203,8 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tension_min, tensi
     P, m, n = position.shape[0], anchors.shape[0], rows.shape[0]
     sink = np.zeros(P)
     for blk in numba.prange((P + block - 1) // block):
-        (pw, gw), _ = carve_work(np.zeros(sizes[0]), np.zeros(sizes[1], dtype=np.int64),
-                                 np.zeros(sizes[2], dtype=np.int8), m, n, LANES)
+        (pw, gw), _ = carve_work(np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int8), m, n, LANES,
+                                 (0,))  # each array allocated on its own, as in the batch kernel
         R3, arm, chord, W, rhs, L, c, s, lo, hi = pw.R3, pw.arm, pw.chord, pw.W, pw.rhs, pw.L, pw.c, pw.s, pw.lo, pw.hi
         fcab = pw.fcab
         h, g, Z, t0, G, a, J, Rg, y, t = pw.h, pw.g, pw.Z, pw.t0, pw.G, pw.a, pw.J, pw.Rg, pw.y, pw.t
@@ -280,16 +280,15 @@ def stage_costs(robot, poses, fe, repeat: int) -> tuple[list[float], float]:
     ``specialize=False``)."""
     args = (np.ascontiguousarray(poses.position), np.ascontiguousarray(poses.rpy), np.ascontiguousarray(fe),
             *robot_arrays(robot), np.array(robot.wrench_rows, dtype=np.int64))
-    sizes = work_sizes(robot.m, robot.n, LANES)
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
         for upto in range(len(STAGES)):
-            _stage_kernel(*(a[:64] if k < 3 else a for k, a in enumerate(args)), upto, 256, sizes)
+            _stage_kernel(*(a[:64] if k < 3 else a for k, a in enumerate(args)), upto, 256)
         runs = [[] for _ in range(len(STAGES) + 1)]
         for _ in range(repeat):
             for upto in range(len(STAGES)):
-                runs[upto].append(time_batch(lambda: _stage_kernel(*args, upto, 256, sizes), 1)[1])
+                runs[upto].append(time_batch(lambda: _stage_kernel(*args, upto, 256), 1)[1])
             runs[-1].append(time_batch(lambda: solve_native(robot, poses, fe, specialize=False), 1)[1])
     finally:
         numba.set_num_threads(threads)

@@ -24,7 +24,6 @@ from ..poses import Poses, as_poses, real_array
 from ..robot import Robot
 from ..statics import external_wrench
 from .native_kernel import BAD_POSE, BAD_WRENCH, LANES, NativeStatus, reason_of, solve_block
-from .native_layout import work_buffers
 from .native_pose import NATIVE_OBJECTIVES, PoseSolver, objective_code, robot_arrays, tolerances
 from .validation import check_redundant, min_norm_reference, min_norm_weights
 
@@ -111,13 +110,18 @@ class NativeSolution:
         return out
 
 
-def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]:
-    """Tuples whose lengths the kernel compiles in as m and n; an empty one leaves the size to run time.
+#: empty buffers that give the kernel the dtypes of its work arrays, which it allocates itself
+_DTYPES_ONLY = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int8))
+
+
+def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], ...]:
+    """Tuples whose lengths the kernel compiles in as m and n (an empty one leaves the size to run
+    time), the lanes read at run time, and the token that allocates the work arrays in the kernel.
 
     n is always compiled in: it is 3 or 6, so that this costs at most two
     compilations for every robot.
     """
-    return ((0,) * robot.m if specialize else (), (0,) * robot.n, ())
+    return ((0,) * robot.m if specialize else (), (0,) * robot.n, (), (0,))
 
 
 def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None, *, objective: str = "min-norm",
@@ -212,7 +216,7 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     extras = (out.length, out.cos_beta, out.sin_beta, state, slack)
 
     def solve_span(first: int, last: int) -> None:
-        work = (*work_buffers(m, n, LANES), LANES)
+        work = (*_DTYPES_ONLY, LANES)
         solve_block(first, last, position, rpy, fe, 0.0, com, cables, k, rows, code, weight_of, ref, tols, work,
                     outputs, extras, sizes)
 

@@ -55,8 +55,7 @@ __all__ = ["BAD_INPUT", "BAD_POSE", "BAD_WRENCH", "LANES", "MIN_NORM", "NativeSt
 #: Kernel code of the min-norm objective (min-sum is 1).
 MIN_NORM = 0
 
-#: Poses whose eliminations run together in the batch kernel, the innermost index of its group arrays
-#: (on the shipped 8-cable robot 64 was the fastest of 16, 32, 64, 128 and 256).
+#: Poses whose eliminations run together in the batch kernel, the innermost index of its group arrays.
 LANES = 64
 
 
@@ -170,7 +169,9 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
     ``ref`` (1 or P, m) is the min-norm reference of tau_x, NaN for the middle
     of the bounds.  ``work`` = (float64, int64 and int8 buffers, lanes): the
     buffers of :func:`~wrenchset.distribution.native_layout.work_buffers`
-    for that many poses a group, cut here into the work arrays.  The chord
+    for that many poses a group, cut here into the work arrays (or, with
+    the ``fresh`` token of ``sizes``, buffers that only give the dtypes, the
+    arrays being allocated here).  The chord
     lengths, cos and sin of beta_0 are also written to ``length``,
     ``cos_beta`` and ``sin_beta`` when these have P rows, and the cable
     states at the optimum to ``state`` (9, P, m; the fields of
@@ -178,9 +179,11 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
     lengths for the axial stiffnesses ``ea`` (m,) [N] to ``slack`` (P, m)
     when these have P columns / rows (NaN where EA is not finite).
 
-    ``sizes`` = (m_token, n_token, lane_token): each a tuple of m (n, lanes)
-    zeros, whose length numba compiles in as a constant, or empty, and the
-    size is read at run time (the batch reads the lanes at run time: the
+    ``sizes`` = (m_token, n_token, lane_token, fresh): the first three each a
+    tuple of m (n, lanes) zeros, whose length numba compiles in as a
+    constant, or empty, and the size is read at run time; ``fresh``
+    non-empty allocates each work array on its own
+    (:func:`~wrenchset.distribution.native_layout.carve_work`) (the batch reads the lanes at run time: the
     compiler vectorises loops of unknown trip count, and unrolls fixed ones).
     With m and n, every loop over cables and DOF has a fixed trip count (see
     :func:`~wrenchset.distribution.native.solve_native`'s ``specialize``),
@@ -204,12 +207,12 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
     views.
     """
     anchors, attachments, w, tension_min, tension_max, ea = cables
-    m_token, n_token, lane_token = sizes
+    m_token, n_token, lane_token, fresh = sizes
     m = len(m_token) if len(m_token) > 0 else anchors.shape[0]
     n = len(n_token) if len(n_token) > 0 else rows.shape[0]
     fbuf, ibuf, bbuf, lanes_given = work
     lanes = len(lane_token) if len(lane_token) > 0 else lanes_given
-    (pw, gw), _ = carve_work(fbuf, ibuf, bbuf, m, n, lanes)
+    (pw, gw), _ = carve_work(fbuf, ibuf, bbuf, m, n, lanes, fresh)
     R3, arm, chord, W, rhs, fcab, L, c, s = pw.R3, pw.arm, pw.chord, pw.W, pw.rhs, pw.fcab, pw.L, pw.c, pw.s
     lo, hi, h, g, Z, t0, G, a = pw.lo, pw.hi, pw.h, pw.g, pw.Z, pw.t0, pw.G, pw.a
     J, Rg, y, t, dv, z, r, u = pw.J, pw.Rg, pw.y, pw.t, pw.dv, pw.z, pw.r, pw.u
@@ -395,8 +398,8 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
                     _fail(p, K.SOLVER_ERROR, _UNSOUND, -1, int(iterations[p]), outputs, extras)
 
 
-#: the same code inlined into the one-pose entry point, where a call with its work arrays costs about
-#: 1 us of the 5 us of a planning solve
+#: the same code inlined into the one-pose entry point, where a call would bind its work arrays again at
+#: every planning solve
 solve_one_block = njit(solve_block, inline="always")
 
 

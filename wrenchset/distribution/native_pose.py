@@ -130,7 +130,7 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
                     (fbuf, ibuf, bbuf, 1),
                     (view(out, 0, (1, m)), view(out, m, (1, m)), status, code, cable, view(active, 0, (1, m)),
                      iterations, residual), (no_geometry, no_geometry, no_geometry, no_state, no_geometry),
-                    ((), (), (0,)))
+                    ((), (), (0,), ()))
     info[0] = status[0]
     info[1] = code[0]
     info[2] = cable[0]
