@@ -43,9 +43,8 @@ import numpy as np
 
 from .._jit import njit
 
-__all__ = ["GroupWork", "MODEL_TAIL", "PoseWork", "TAIL", "carve_work", "model_arrays", "model_size", "take", "view",
-           "work_sizes",
-           "work_buffers"]
+__all__ = ["GroupWork", "MODEL_TAIL", "PoseWork", "TAIL", "borrowed_view", "carve_work", "model_arrays", "model_size",
+           "take", "view", "work_buffers", "work_sizes"]
 
 PoseWork = namedtuple("PoseWork", "R3 arm chord W rhs fcab L c s lo hi h g Z t0 G a J Rg y t dv z r u active in_set pos "
                                   "ang")
@@ -66,23 +65,23 @@ def take(buf, start, size):
     return buf[start:start + size], start + size
 
 
-def _view_intrinsic():
-    """``view(buf, start, shape)``: the C-contiguous array of ``shape`` (a tuple of ints) over the
-    elements of the C-contiguous ``buf`` from flat index ``start`` on, sharing its memory.
+def _view_intrinsic(owned: bool):
+    """An intrinsic ``f(buf, start, shape)``: the C-contiguous array of ``shape`` (a tuple of ints)
+    over the elements of the C-contiguous ``buf`` from flat index ``start`` on, sharing its memory;
+    counted as a reference to ``buf``'s memory when ``owned``, else not counted at all.
 
     What ``buf.ravel()[start:start + size].reshape(shape)`` gives, with its strides computed in the
-    compiled code from the shape (numba's reshape calls a helper the compiler cannot see into,
-    so that even with m and n compiled in, every stride of the work arrays would be a run-time
-    value, and the kernel compiled for the robot's m some 20 % slower).  The caller keeps
-    ``start + size`` within ``buf``.
+    compiled code from the shape (numba's reshape calls a helper the compiler cannot see into, so
+    that every stride would be a run-time value), and, not owned, without the two atomic updates
+    of a reference count that every owned view costs: some forty views cost a one-pose solve
+    more than the solve itself.  The caller keeps ``start + size`` within ``buf``.
     """
     from numba.core import cgutils, types
     from numba.core.extending import intrinsic
-    from numba.core.imputils import impl_ret_borrowed
+    from numba.core.imputils import impl_ret_borrowed, impl_ret_untracked
     from numba.np.arrayobj import make_array, populate_array
 
-    @intrinsic
-    def view(typingctx, buf, start, shape):
+    def typer(typingctx, buf, start, shape):
         if not (isinstance(buf, types.Array) and buf.layout == "C" and isinstance(shape, types.BaseTuple)):
             return None
         result = types.Array(buf.dtype, len(shape), "C")
@@ -100,31 +99,39 @@ def _view_intrinsic():
             offset = context.cast(builder, args[1], sig.args[1], types.intp)
             out = make_array(sig.return_type)(context, builder)
             populate_array(out, data=cgutils.gep_inbounds(builder, source.data, offset), shape=dims,
-                           strides=strides, itemsize=itemsize, meminfo=source.meminfo, parent=None)
-            return impl_ret_borrowed(context, builder, sig.return_type, out._getvalue())
+                           strides=strides, itemsize=itemsize, meminfo=source.meminfo if owned else None,
+                           parent=None)
+            finish = impl_ret_borrowed if owned else impl_ret_untracked
+            return finish(context, builder, sig.return_type, out._getvalue())
 
         return result(buf, start, shape), codegen
 
-    return view
+    typer.__name__ = "view" if owned else "borrowed_view"
+    return intrinsic(typer)
 
 
 try:
-    view = _view_intrinsic()
+    #: ``view(buf, start, shape)``: a view of part of ``buf`` that keeps ``buf``'s memory alive.
+    view = _view_intrinsic(owned=True)
+    #: ``borrowed_view(buf, start, shape)``: the same view, not reference-counted: only of a buffer
+    #: that an outer caller holds for as long as the view is used (an argument of the compiled entry
+    #: point), and never returned to Python.
+    borrowed_view = _view_intrinsic(owned=False)
 except ImportError:  # pragma: no cover - numba is a dependency
-    view = None
+    view = borrowed_view = None
 
 
 @njit(inline="always")
 def _piece(buf, start, shape, fresh=()):
-    """The C-contiguous ``shape`` array at ``buf[start:]`` (:data:`view`), or a new zeroed one of
-    ``buf``'s dtype when ``fresh`` is a non-empty tuple (a length the compiler knows), and the
-    offset after it."""
+    """The C-contiguous ``shape`` array at ``buf[start:]`` (:data:`borrowed_view`: ``buf`` is held by
+    the caller of the kernel), or a new zeroed one of ``buf``'s dtype when ``fresh`` is a non-empty
+    tuple (a length the compiler knows), and the offset after it."""
     size = 1
     for dim in shape:
         size *= dim
     if len(fresh) > 0:
         return np.zeros(shape, buf.dtype), start + size
-    return view(buf, start, shape), start + size
+    return borrowed_view(buf, start, shape), start + size
 
 
 @njit(inline="always")

@@ -18,10 +18,10 @@ from ..poses import real_array
 from ..robot import Robot
 from ..tolerances import tol
 from .native_kernel import BAD_INPUT, NativeStatus, solve_one_block
-from .native_layout import MODEL_TAIL, TAIL, model_arrays, model_size, view, work_buffers
+from .native_layout import MODEL_TAIL, TAIL, borrowed_view, model_arrays, model_size, work_sizes
 from .validation import check_redundant, min_norm_reference, min_norm_weights
 
-__all__ = ["NATIVE_OBJECTIVES", "PoseSolver", "objective_code", "pack_model", "pose_work", "robot_arrays",
+__all__ = ["NATIVE_OBJECTIVES", "PoseSolver", "objective_code", "pack_model", "pose_buffers", "robot_arrays",
            "solve_pose_into", "tolerances"]
 
 #: Objectives of the native solver and their kernel codes.
@@ -67,16 +67,36 @@ def pack_model(robot: Robot, objective: int, weights: np.ndarray, reference: np.
     return model
 
 
-def pose_work(m: int, n: int) -> tuple[np.ndarray, ...]:
-    """Work arrays of :func:`solve_pose_into`: the three buffers of one lane's work arrays
-    (:func:`~wrenchset.distribution.native_layout.work_buffers`) and the one-pose outputs.  A few
-    buffers rather than some forty arrays, because each array passed from Python costs the call
-    its unboxing."""
-    return (*work_buffers(m, n, 1), np.zeros(2, dtype=np.int8), np.zeros(2, dtype=np.int16), np.zeros(1))
+#: Leading entries of the one-pose buffers: of the float64 one, info (5) and the residual (1), then
+#: the chord forces and tau_x (2 m) and the packed model; of the int64 one, m, n, the status, code,
+#: cable and iterations, then the wrench rows (n).
+_FLOAT_HEAD, _INT_HEAD = 6, 6
+_TAIL_LENGTH = len(MODEL_TAIL)
+
+
+def pose_buffers(robot: Robot, model: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The three buffers of :func:`solve_pose_into` for ``robot`` and its packed ``model``.
+
+    float64: info (5: status, code, cable, iterations, relative residual), the
+    residual, the chord forces and tau_x (2 m), the packed model, then the
+    work floats of one lane; int64: m, n, status, code, cable, iterations, the
+    wrench rows (n), then the work ints; int8: the active bounds (m), then the
+    work bytes (:mod:`wrenchset.distribution.native_layout`).  One call passes
+    these three (and the pose and wrench) rather than some forty arrays,
+    because each array passed from Python costs the call its unboxing.
+    """
+    m, n = robot.m, robot.n
+    floats, ints, bytes_ = work_sizes(m, n, 1)
+    fbuf = np.zeros(_FLOAT_HEAD + 2 * m + model.shape[0] + floats)
+    fbuf[_FLOAT_HEAD + 2 * m:_FLOAT_HEAD + 2 * m + model.shape[0]] = model
+    ibuf = np.zeros(_INT_HEAD + n + ints, dtype=np.int64)
+    ibuf[0], ibuf[1] = m, n
+    ibuf[_INT_HEAD:_INT_HEAD + n] = robot.wrench_rows
+    return fbuf, ibuf, np.zeros(m + bytes_, dtype=np.int8)
 
 
 @njit
-def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
+def solve_pose_into(pose, wrench, fbuf, ibuf, bbuf):
     """The single-pose entry point for planning code: compiled, allocation-free.
 
     Parameters
@@ -86,21 +106,18 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     wrench : float64 (n,)
         [N, N m] wrench applied at O_B besides gravity, the robot's rows of
         [F; M] (:attr:`~wrenchset.robot.Robot.wrench_rows`).
-    model : float64 (11 m + 12,)
-        The robot, objective and tolerances, from :func:`pack_model`; the
-        gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, is
-        added to ``wrench``.
-    rows : int64 (n,)
-        The robot's wrench rows.
-    work : tuple
-        Work arrays from :func:`pose_work`, allocated once and reused.
-    out : float64 (2, m)
-        Receives the chord forces t [N] (row 0) and tau_x [N] (row 1); NaN
-        unless the status is optimal.
-    active : int8 (m,)
-        Receives -1 / 0 / +1: at the lower bound / free / at the upper bound.
-    info : float64 (5,)
-        Receives status, code, cable, iterations and the relative residual.
+    fbuf, ibuf, bbuf : float64, int64, int8
+        The buffers of :func:`pose_buffers`: the packed model (the robot,
+        objective and tolerances of :func:`pack_model`; the gravity of
+        platform and payload, ``[0, 0, -weight]`` at ``Q com``, is added to
+        ``wrench``) and the work arrays in, and out: the chord forces t [N]
+        and tau_x [N] (NaN unless the status is optimal), the active bounds
+        (-1 / 0 / +1: at the lower bound / free / at the upper bound) and
+        info (status, code, cable, iterations and the relative residual).
+
+    The arrays of the solve are views of these five arguments that count no
+    reference (:data:`~wrenchset.distribution.native_layout.borrowed_view`):
+    the caller holds them for the whole call.
 
     Returns
     -------
@@ -115,22 +132,28 @@ def solve_pose_into(pose, wrench, model, rows, work, out, active, info):
     for k in range(wrench.shape[0]):
         if not np.isfinite(wrench[k]):
             return BAD_INPUT
-    m = out.shape[1]
-    n = rows.shape[0]
+    m, n = ibuf[0], ibuf[1]
+    info, residual = borrowed_view(fbuf, 0, (5,)), borrowed_view(fbuf, 5, (1,))
+    out = borrowed_view(fbuf, _FLOAT_HEAD, (2, m))
+    model = fbuf[_FLOAT_HEAD + 2 * m:]
     anchors, attachments, w, tension_min, tension_max, weights, ref, com, o = model_arrays(model, m)
-    fbuf, ibuf, bbuf, codes, counts, residual = work
-    status, code, cable, iterations = codes[0:1], codes[1:2], counts[0:1], counts[1:2]
-    no_geometry, no_state = view(residual, 0, (0, m)), view(residual, 0, (9, 0, m))
-    solve_one_block(0, 1, view(pose, 0, (1, 3)), view(pose, 3, (1, 3)), view(wrench, 0, (1, n)),
+    work_floats = model[o + _TAIL_LENGTH:]
+    status, code, cable, iterations = borrowed_view(ibuf, 2, (1,)), borrowed_view(ibuf, 3, (1,)), borrowed_view(ibuf, 4, (1,)), \
+        borrowed_view(ibuf, 5, (1,))
+    rows = borrowed_view(ibuf, _INT_HEAD, (n,))
+    work_ints = ibuf[_INT_HEAD + n:]
+    active = borrowed_view(bbuf, 0, (1, m))
+    work_bytes = bbuf[m:]
+    no_geometry, no_state = borrowed_view(residual, 0, (0, m)), borrowed_view(residual, 0, (9, 0, m))
+    solve_one_block(0, 1, borrowed_view(pose, 0, (1, 3)), borrowed_view(pose, 3, (1, 3)), borrowed_view(wrench, 0, (1, n)),
                     model[o + TAIL.weight], com, (anchors, attachments, w, tension_min, tension_max, w),
                     (model[o + TAIL.validity_k], model[o + TAIL.sag_q]), rows, int(model[o + TAIL.objective]),
-                    weights, view(ref, 0, (1, m)),
+                    weights, borrowed_view(ref, 0, (1, m)),
                     (model[o + TAIL.feasibility], model[o + TAIL.pivot], model[o + TAIL.singular],
                      int(model[o + TAIL.max_iter]), model[o + TAIL.accept]),
-                    (fbuf, ibuf, bbuf, 1),
-                    (view(out, 0, (1, m)), view(out, m, (1, m)), status, code, cable, view(active, 0, (1, m)),
-                     iterations, residual), (no_geometry, no_geometry, no_geometry, no_state, no_geometry),
-                    ((), (), (0,), ()))
+                    (work_floats, work_ints, work_bytes, 1),
+                    (borrowed_view(out, 0, (1, m)), borrowed_view(out, m, (1, m)), status, code, cable, active, iterations, residual),
+                    (no_geometry, no_geometry, no_geometry, no_state, no_geometry), ((), (), (0,), ()))
     info[0] = status[0]
     info[1] = code[0]
     info[2] = cable[0]
@@ -176,19 +199,20 @@ class PoseSolver:
         self.objective = objective
         m, n = robot.m, robot.n
         ref = min_norm_reference(robot, reference, 1)[0].copy()
-        self._out = np.empty((2, m))
+        model = pack_model(robot, objective_code(objective), min_norm_weights(robot, weights), ref,
+                           validity_factor(validity), 0.0)
+        fbuf, ibuf, bbuf = pose_buffers(robot, model)
+        self._buffers = (fbuf, ibuf, bbuf)
+        self.info = fbuf[:5]
+        self._out = fbuf[_FLOAT_HEAD:_FLOAT_HEAD + 2 * m].reshape(2, m)
         self.chord_force = self._out[0]
         self.tau_x = self._out[1]
-        self.active = np.zeros(m, dtype=np.int8)
-        self.info = np.zeros(5)
+        self.active = bbuf[:m]
+        self._model = fbuf[_FLOAT_HEAD + 2 * m:_FLOAT_HEAD + 2 * m + model.shape[0]]
+        self._weight_at = model.shape[0] - len(MODEL_TAIL) + TAIL.weight
         self._zero_wrench = np.zeros(n)
         self._pose = np.zeros(6)
         self._rows = list(robot.wrench_rows)
-        self._model = pack_model(robot, objective_code(objective), min_norm_weights(robot, weights), ref,
-                                 validity_factor(validity), 0.0)
-        self._weight_at = model_size(m) - len(MODEL_TAIL) + TAIL.weight
-        self._args = (self._model, np.array(robot.wrench_rows, dtype=np.int64), pose_work(m, n), self._out,
-                      self.active, self.info)
         self.set_payload(robot.payload_min if payload is None else payload)
         self._call = self._compiled_call()
 
@@ -196,7 +220,7 @@ class PoseSolver:
         """The compiled :func:`solve_pose_into` for this object's argument types, called
         without numba's type dispatch (a float64 C-contiguous pose and wrench: see
         :meth:`_as_pose` and :meth:`_as_wrench`)."""
-        return bound_call(solve_pose_into, (self._pose, self._zero_wrench, *self._args))
+        return bound_call(solve_pose_into, (self._pose, self._zero_wrench, *self._buffers))
 
     def set_payload(self, payload: float) -> None:
         """[kg] the payload carried from the next :meth:`solve` on."""
@@ -217,7 +241,8 @@ class PoseSolver:
         """
         pose = self._as_pose(pose)
         w = self._zero_wrench if wrench is None else self._as_wrench(wrench)
-        status = self._call(pose, w, *self._args)
+        fbuf, ibuf, bbuf = self._buffers
+        status = self._call(pose, w, fbuf, ibuf, bbuf)
         if status < 0:
             raise DistributionError(f"pose {pose.tolist()} or wrench {w.tolist()}: non-finite value")
         return status
