@@ -49,7 +49,7 @@ from wrenchset.bounds import cable_bounds_into
 from wrenchset.distribution import _kernels as K
 from wrenchset.distribution.native import LANES, SPECIALIZE_BATCH, solve_native
 from wrenchset.distribution.native_kernel import unconstrained_minimum
-from wrenchset.distribution.native_layout import carve_work
+from wrenchset.distribution.native_layout import work_arrays
 from wrenchset.distribution.native_pose import robot_arrays
 from wrenchset._jit import njit
 from wrenchset.pose_core import balance_residual, columns_into, pose_chords
@@ -203,8 +203,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tension_min, tensi
     P, m, n = position.shape[0], anchors.shape[0], rows.shape[0]
     sink = np.zeros(P)
     for blk in numba.prange((P + block - 1) // block):
-        (pw, gw), _ = carve_work(np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int8), m, n, LANES,
-                                 (0,))  # each array allocated on its own, as in the batch kernel
+        pw, gw = work_arrays(m, n, LANES)  # as in the batch kernel
         R3, arm, chord, W, rhs, L, c, s, lo, hi = pw.R3, pw.arm, pw.chord, pw.W, pw.rhs, pw.L, pw.c, pw.s, pw.lo, pw.hi
         fcab = pw.fcab
         h, g, Z, t0, G, a, J, Rg, y, t = pw.h, pw.g, pw.Z, pw.t0, pw.G, pw.a, pw.J, pw.Rg, pw.y, pw.t

@@ -603,14 +603,20 @@ def test_null_space_of_zero_square_matrices():
 
 @pytest.mark.parametrize("m, n, lanes", [(8, 6, 1), (8, 6, 64), (6, 6, 1), (4, 3, 7), (12, 6, 64)])
 def test_work_buffers_hold_the_carved_work_arrays_exactly(m, n, lanes):
-    """The buffers of work_buffers, cut by carve_work, give the documented shapes and dtypes, none
-    overlapping another (every entry written is read back), and fill the buffers exactly."""
-    from wrenchset.distribution.native_layout import carve_work, work_buffers
+    """The buffers of work_buffers, cut by carve_work, give the documented shapes and dtypes, those of
+    the batch kernel's work_arrays, none overlapping another (every entry written is read back),
+    and fill the buffers exactly."""
+    from wrenchset.distribution.native_layout import carve_work, work_arrays, work_buffers
 
     d = m - n
     fbuf, ibuf, bbuf = work_buffers(m, n, lanes)
     (pose, group), used = getattr(carve_work, "py_func", carve_work)(fbuf, ibuf, bbuf, m, n, lanes)
     assert used == (fbuf.size, ibuf.size, bbuf.size)
+    allocated = getattr(work_arrays, "py_func", work_arrays)(m, n, lanes)  # the batch kernel's own arrays
+    for carved_part, allocated_part in zip((pose, group), allocated, strict=True):
+        assert carved_part._fields == allocated_part._fields
+        for name, x, y in zip(carved_part._fields, carved_part, allocated_part, strict=True):
+            assert (x.shape, x.dtype) == (y.shape, y.dtype), name
     shapes = {"R3": (3, 3), "arm": (m, 3), "W": (n, m), "Z": (m, d), "G": (d, d), "u": (d + 1,), "active": (d + 1,),
               "in_set": (2 * m,), "U": (n, m, lanes), "X": (n, d + 1, lanes), "ratio": (lanes,),
               "bounds_l": (5, m, lanes), "bcode_l": (m, lanes)}

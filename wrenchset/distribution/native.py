@@ -110,18 +110,14 @@ class NativeSolution:
         return out
 
 
-#: empty buffers that give the kernel the dtypes of its work arrays, which it allocates itself
-_DTYPES_ONLY = (np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int8))
-
-
 def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], ...]:
     """Tuples whose lengths the kernel compiles in as m and n (an empty one leaves the size to run
-    time), the lanes read at run time, and the token that allocates the work arrays in the kernel.
+    time), and the lanes, read at run time.
 
     n is always compiled in: it is 3 or 6, so that this costs at most two
     compilations for every robot.
     """
-    return ((0,) * robot.m if specialize else (), (0,) * robot.n, (), (0,))
+    return ((0,) * robot.m if specialize else (), (0,) * robot.n, ())
 
 
 def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None, *, objective: str = "min-norm",
@@ -216,8 +212,7 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     extras = (out.length, out.cos_beta, out.sin_beta, state, slack)
 
     def solve_span(first: int, last: int) -> None:
-        work = (*_DTYPES_ONLY, LANES)
-        solve_block(first, last, position, rpy, fe, 0.0, com, cables, k, rows, code, weight_of, ref, tols, work,
+        solve_block(first, last, position, rpy, fe, 0.0, com, cables, k, rows, code, weight_of, ref, tols, None,
                     outputs, extras, sizes)
 
     run_chunks(solve_span, P, chunk_size(P) if block is None else int(block))

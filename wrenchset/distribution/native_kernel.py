@@ -45,7 +45,7 @@ from ..pose_core import balance_residual, columns_into, pose_chords
 from ..status import NON_FINITE_POSE, NON_FINITE_WRENCH, PoseStatus
 from ..tolerances import tol
 from . import _kernels as K
-from .native_layout import carve_work, view
+from .native_layout import view, work_arrays
 from ..cables.stretch import unstrained_one
 from .solution import AT_SAG_LIMIT
 
@@ -167,11 +167,11 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
     ``fe`` (P, n) is the external wrench at O_B; ``weight`` [N] >= 0 adds the
     gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, to it.
     ``ref`` (1 or P, m) is the min-norm reference of tau_x, NaN for the middle
-    of the bounds.  ``work`` = (float64, int64 and int8 buffers, lanes): the
-    buffers of :func:`~wrenchset.distribution.native_layout.work_buffers`
-    for that many poses a group, cut here into the work arrays (or, with
-    the ``fresh`` token of ``sizes``, buffers that only give the dtypes, the
-    arrays being allocated here).  The chord
+    of the bounds.  ``work`` is None for a batch, whose work arrays are
+    allocated here for :data:`LANES` poses a group
+    (:func:`~wrenchset.distribution.native_layout.work_arrays`), or the
+    same arrays for one lane, as views of the caller's buffers
+    (:func:`~wrenchset.distribution.native_layout.carve_work`).  The chord
     lengths, cos and sin of beta_0 are also written to ``length``,
     ``cos_beta`` and ``sin_beta`` when these have P rows, and the cable
     states at the optimum to ``state`` (9, P, m; the fields of
@@ -179,11 +179,9 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
     lengths for the axial stiffnesses ``ea`` (m,) [N] to ``slack`` (P, m)
     when these have P columns / rows (NaN where EA is not finite).
 
-    ``sizes`` = (m_token, n_token, lane_token, fresh): the first three each a
-    tuple of m (n, lanes) zeros, whose length numba compiles in as a
-    constant, or empty, and the size is read at run time; ``fresh``
-    non-empty allocates each work array on its own
-    (:func:`~wrenchset.distribution.native_layout.carve_work`) (the batch reads the lanes at run time: the
+    ``sizes`` = (m_token, n_token, lane_token): each a tuple of m (n, lanes)
+    zeros, whose length numba compiles in as a constant, or empty, and the
+    size is read at run time (the batch reads the lanes at run time: the
     compiler vectorises loops of unknown trip count, and unrolls fixed ones).
     With m and n, every loop over cables and DOF has a fixed trip count (see
     :func:`~wrenchset.distribution.native.solve_native`'s ``specialize``),
@@ -207,12 +205,11 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
     views.
     """
     anchors, attachments, w, tension_min, tension_max, ea = cables
-    m_token, n_token, lane_token, fresh = sizes
+    m_token, n_token, lane_token = sizes
     m = len(m_token) if len(m_token) > 0 else anchors.shape[0]
     n = len(n_token) if len(n_token) > 0 else rows.shape[0]
-    fbuf, ibuf, bbuf, lanes_given = work
-    lanes = len(lane_token) if len(lane_token) > 0 else lanes_given
-    (pw, gw), _ = carve_work(fbuf, ibuf, bbuf, m, n, lanes, fresh)
+    pw, gw = work_arrays(m, n, LANES) if work is None else work
+    lanes = len(lane_token) if len(lane_token) > 0 else gw.ratio.shape[0]
     R3, arm, chord, W, rhs, fcab, L, c, s = pw.R3, pw.arm, pw.chord, pw.W, pw.rhs, pw.fcab, pw.L, pw.c, pw.s
     lo, hi, h, g, Z, t0, G, a = pw.lo, pw.hi, pw.h, pw.g, pw.Z, pw.t0, pw.G, pw.a
     J, Rg, y, t, dv, z, r, u = pw.J, pw.Rg, pw.y, pw.t, pw.dv, pw.z, pw.r, pw.u

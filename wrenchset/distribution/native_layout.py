@@ -44,7 +44,7 @@ import numpy as np
 from .._jit import njit
 
 __all__ = ["GroupWork", "MODEL_TAIL", "PoseWork", "TAIL", "borrowed_view", "carve_work", "model_arrays", "model_size",
-           "take", "view", "work_buffers", "work_sizes"]
+           "take", "view", "work_arrays", "work_buffers", "work_sizes"]
 
 PoseWork = namedtuple("PoseWork", "R3 arm chord W rhs fcab L c s lo hi h g Z t0 G a J Rg y t dv z r u active in_set pos "
                                   "ang")
@@ -122,76 +122,88 @@ except ImportError:  # pragma: no cover - numba is a dependency
 
 
 @njit(inline="always")
-def _piece(buf, start, shape, fresh=()):
+def _piece(buf, start, shape):
     """The C-contiguous ``shape`` array at ``buf[start:]`` (:data:`borrowed_view`: ``buf`` is held by
-    the caller of the kernel), or a new zeroed one of ``buf``'s dtype when ``fresh`` is a non-empty
-    tuple (a length the compiler knows), and the offset after it."""
+    the caller of the kernel) and the offset after it."""
     size = 1
     for dim in shape:
         size *= dim
-    if len(fresh) > 0:
-        return np.zeros(shape, buf.dtype), start + size
     return borrowed_view(buf, start, shape), start + size
 
 
 @njit(inline="always")
-def carve_work(f, i, b, m, n, lanes, fresh=()):
-    """The work arrays for m cables, n DOF and ``lanes`` poses a group, as views of the buffers
-    f (float64), i (int64) and b (int8): ``((PoseWork, GroupWork), (floats, ints, bytes) used)``.
+def work_arrays(m, n, lanes):
+    """The arrays of :func:`carve_work`, the same named tuples, each allocated on its own (the group's
+    zeroed): the batch kernel's, because the compiler knows that separate allocations do not
+    overlap and optimises the pose solve around them (views of one buffer cost the batch some
+    5 to 10 % per pose).  ``tests/test_native.py`` checks that both give the same shapes and dtypes."""
+    d = m - n
+    pose = PoseWork(np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(n),
+                    np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m),
+                    np.empty((m, d)), np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)), np.empty((d, d)),
+                    np.empty(d), np.empty(m), np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1),
+                    np.empty(d + 1, dtype=np.int64), np.zeros(2 * m, dtype=np.int8), np.empty(3), np.empty(3))
+    group = GroupWork(np.zeros((n, m, lanes)), np.zeros((n, lanes)), np.zeros((m, lanes), dtype=np.int64),
+                      np.zeros((n, d + 1, lanes)), np.zeros(lanes), np.zeros(lanes), np.zeros(lanes),
+                      np.zeros(lanes, dtype=np.int64), np.zeros((m, lanes)), np.zeros((n, m, lanes)),
+                      np.zeros((n, lanes)), np.zeros((n, lanes)), np.zeros((m, lanes)), np.zeros((2, lanes)),
+                      np.zeros((5, m, lanes)), np.zeros((3, m, lanes)), np.zeros((m, lanes), dtype=np.int8))
+    return pose, group
 
-    With ``fresh`` a non-empty tuple, each array is allocated on its own instead (zeroed, of the
-    buffer's dtype; the buffers may then be empty): the batch kernel's choice, because the
-    compiler knows that separate allocations do not overlap and optimises the pose solve
-    around them (views of one buffer cost the batch some 5 to 10 % per pose).  The one-pose
-    entry carves its buffers, allocated once, to pass three arrays rather than some forty."""
+
+@njit(inline="always")
+def carve_work(f, i, b, m, n, lanes):
+    """The work arrays for m cables, n DOF and ``lanes`` poses a group, as views of the buffers
+    f (float64), i (int64) and b (int8), held by the caller: ``((PoseWork, GroupWork), (floats,
+    ints, bytes) used)``.  The one-pose entry's: three arrays to pass rather than some forty."""
     d = m - n
     fo = io = bo = 0
-    R3, fo = _piece(f, fo, (3, 3), fresh)
-    arm, fo = _piece(f, fo, (m, 3), fresh)
-    chord, fo = _piece(f, fo, (m, 3), fresh)
-    W, fo = _piece(f, fo, (n, m), fresh)
-    rhs, fo = _piece(f, fo, (n,), fresh)
-    fcab, fo = _piece(f, fo, (n,), fresh)
-    L, fo = _piece(f, fo, (m,), fresh)
-    c, fo = _piece(f, fo, (m,), fresh)
-    s, fo = _piece(f, fo, (m,), fresh)
-    lo, fo = _piece(f, fo, (m,), fresh)
-    hi, fo = _piece(f, fo, (m,), fresh)
-    h, fo = _piece(f, fo, (m,), fresh)
-    g, fo = _piece(f, fo, (m,), fresh)
-    Z, fo = _piece(f, fo, (m, d), fresh)
-    t0, fo = _piece(f, fo, (m,), fresh)
-    G, fo = _piece(f, fo, (d, d), fresh)
-    a, fo = _piece(f, fo, (d,), fresh)
-    J, fo = _piece(f, fo, (d, d), fresh)
-    Rg, fo = _piece(f, fo, (d, d), fresh)
-    y, fo = _piece(f, fo, (d,), fresh)
-    t, fo = _piece(f, fo, (m,), fresh)
-    dv, fo = _piece(f, fo, (d,), fresh)
-    z, fo = _piece(f, fo, (d,), fresh)
-    r, fo = _piece(f, fo, (d,), fresh)
-    u, fo = _piece(f, fo, (d + 1,), fresh)
-    active, io = _piece(i, io, (d + 1,), fresh)
-    in_set, bo = _piece(b, bo, (2 * m,), fresh)
-    pos, fo = _piece(f, fo, (3,), fresh)
-    ang, fo = _piece(f, fo, (3,), fresh)
-    U, fo = _piece(f, fo, (n, m, lanes), fresh)
-    rhs_b, fo = _piece(f, fo, (n, lanes), fresh)
-    perm, io = _piece(i, io, (m, lanes), fresh)
-    X, fo = _piece(f, fo, (n, d + 1, lanes), fresh)
-    ratio, fo = _piece(f, fo, (lanes,), fresh)
-    big, fo = _piece(f, fo, (lanes,), fresh)
-    factor, fo = _piece(f, fo, (lanes,), fresh)
-    pivot, io = _piece(i, io, (lanes,), fresh)
-    mask, fo = _piece(f, fo, (m, lanes), fresh)
-    W_l, fo = _piece(f, fo, (n, m, lanes), fresh)
-    rhs_l, fo = _piece(f, fo, (n, lanes), fresh)
-    fe_l, fo = _piece(f, fo, (n, lanes), fresh)
-    t_l, fo = _piece(f, fo, (m, lanes), fresh)
-    lane_res, fo = _piece(f, fo, (2, lanes), fresh)
-    bounds_l, fo = _piece(f, fo, (5, m, lanes), fresh)
-    cable_l, fo = _piece(f, fo, (3, m, lanes), fresh)
-    bcode_l, bo = _piece(b, bo, (m, lanes), fresh)
+    R3, fo = _piece(f, fo, (3, 3))
+    arm, fo = _piece(f, fo, (m, 3))
+    chord, fo = _piece(f, fo, (m, 3))
+    W, fo = _piece(f, fo, (n, m))
+    rhs, fo = _piece(f, fo, (n,))
+    fcab, fo = _piece(f, fo, (n,))
+    L, fo = _piece(f, fo, (m,))
+    c, fo = _piece(f, fo, (m,))
+    s, fo = _piece(f, fo, (m,))
+    lo, fo = _piece(f, fo, (m,))
+    hi, fo = _piece(f, fo, (m,))
+    h, fo = _piece(f, fo, (m,))
+    g, fo = _piece(f, fo, (m,))
+    Z, fo = _piece(f, fo, (m, d))
+    t0, fo = _piece(f, fo, (m,))
+    G, fo = _piece(f, fo, (d, d))
+    a, fo = _piece(f, fo, (d,))
+    J, fo = _piece(f, fo, (d, d))
+    Rg, fo = _piece(f, fo, (d, d))
+    y, fo = _piece(f, fo, (d,))
+    t, fo = _piece(f, fo, (m,))
+    dv, fo = _piece(f, fo, (d,))
+    z, fo = _piece(f, fo, (d,))
+    r, fo = _piece(f, fo, (d,))
+    u, fo = _piece(f, fo, (d + 1,))
+    active, io = _piece(i, io, (d + 1,))
+    in_set, bo = _piece(b, bo, (2 * m,))
+    pos, fo = _piece(f, fo, (3,))
+    ang, fo = _piece(f, fo, (3,))
+    U, fo = _piece(f, fo, (n, m, lanes))
+    rhs_b, fo = _piece(f, fo, (n, lanes))
+    perm, io = _piece(i, io, (m, lanes))
+    X, fo = _piece(f, fo, (n, d + 1, lanes))
+    ratio, fo = _piece(f, fo, (lanes,))
+    big, fo = _piece(f, fo, (lanes,))
+    factor, fo = _piece(f, fo, (lanes,))
+    pivot, io = _piece(i, io, (lanes,))
+    mask, fo = _piece(f, fo, (m, lanes))
+    W_l, fo = _piece(f, fo, (n, m, lanes))
+    rhs_l, fo = _piece(f, fo, (n, lanes))
+    fe_l, fo = _piece(f, fo, (n, lanes))
+    t_l, fo = _piece(f, fo, (m, lanes))
+    lane_res, fo = _piece(f, fo, (2, lanes))
+    bounds_l, fo = _piece(f, fo, (5, m, lanes))
+    cable_l, fo = _piece(f, fo, (3, m, lanes))
+    bcode_l, bo = _piece(b, bo, (m, lanes))
     pose = PoseWork(R3, arm, chord, W, rhs, fcab, L, c, s, lo, hi, h, g, Z, t0, G, a, J, Rg, y, t, dv, z, r, u, active,
                     in_set, pos, ang)
     group = GroupWork(U, rhs_b, perm, X, ratio, big, factor, pivot, mask, W_l, rhs_l, fe_l, t_l, lane_res, bounds_l,

@@ -18,7 +18,7 @@ from ..poses import real_array
 from ..robot import Robot
 from ..tolerances import tol
 from .native_kernel import BAD_INPUT, NativeStatus, solve_one_block
-from .native_layout import MODEL_TAIL, TAIL, borrowed_view, model_arrays, model_size, work_sizes
+from .native_layout import MODEL_TAIL, TAIL, borrowed_view, carve_work, model_arrays, model_size, work_sizes
 from .validation import check_redundant, min_norm_reference, min_norm_weights
 
 __all__ = ["NATIVE_OBJECTIVES", "PoseSolver", "objective_code", "pack_model", "pose_buffers", "robot_arrays",
@@ -151,9 +151,9 @@ def solve_pose_into(pose, wrench, fbuf, ibuf, bbuf):
                     weights, borrowed_view(ref, 0, (1, m)),
                     (model[o + TAIL.feasibility], model[o + TAIL.pivot], model[o + TAIL.singular],
                      int(model[o + TAIL.max_iter]), model[o + TAIL.accept]),
-                    (work_floats, work_ints, work_bytes, 1),
+                    carve_work(work_floats, work_ints, work_bytes, m, n, 1)[0],
                     (borrowed_view(out, 0, (1, m)), borrowed_view(out, m, (1, m)), status, code, cable, active, iterations, residual),
-                    (no_geometry, no_geometry, no_geometry, no_state, no_geometry), ((), (), (0,), ()))
+                    (no_geometry, no_geometry, no_geometry, no_state, no_geometry), ((), (), (0,)))
     info[0] = status[0]
     info[1] = code[0]
     info[2] = cable[0]
