@@ -24,7 +24,6 @@ from ..poses import Poses, as_poses, real_array
 from ..robot import Robot
 from ..statics import external_wrench
 from .native_kernel import BAD_POSE, BAD_WRENCH, LANES, NativeStatus, reason_of, solve_block
-from .native_layout import work_buffers
 from .native_pose import NATIVE_OBJECTIVES, PoseSolver, objective_code, robot_arrays, tolerances
 from .validation import check_redundant, min_norm_reference, min_norm_weights
 
@@ -111,8 +110,9 @@ class NativeSolution:
         return out
 
 
-def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]:
-    """Tuples whose lengths the kernel compiles in as m and n; an empty one leaves the size to run time.
+def _size_tokens(robot: Robot, specialize: bool) -> tuple[tuple[int, ...], ...]:
+    """Tuples whose lengths the kernel compiles in as m and n (an empty one leaves the size to run
+    time), and the lanes, read at run time.
 
     n is always compiled in: it is 3 or 6, so that this costs at most two
     compilations for every robot.
@@ -213,8 +213,7 @@ def solve_native(robot: Robot, poses: Poses, external: np.ndarray | None = None,
     extras = (out.length, out.cos_beta, out.sin_beta, state, slack)
 
     def solve_span(first: int, last: int) -> None:
-        work = (*work_buffers(m, n, LANES), LANES)
-        solve_block(first, last, position, rpy, fe, 0.0, com, cables, k, rows, code, weight_of, ref, tols, work,
+        solve_block(first, last, position, rpy, fe, 0.0, com, cables, k, rows, code, weight_of, ref, tols, None,
                     outputs, extras, sizes)
 
     run_chunks(solve_span, P, chunk_size(P) if block is None else int(block))

@@ -46,7 +46,7 @@ from ..pose_core import balance_residual, columns_into, pose_chords
 from ..status import NON_FINITE_POSE, NON_FINITE_WRENCH, PoseStatus
 from ..tolerances import tol
 from . import _kernels as K
-from .native_layout import carve_work, view
+from .native_layout import view, work_arrays
 from .solution import AT_SAG_LIMIT
 
 __all__ = ["BAD_INPUT", "BAD_POSE", "BAD_WRENCH", "LANES", "MIN_NORM", "NativeStatus", "reason_of", "solve_block",
@@ -55,8 +55,7 @@ __all__ = ["BAD_INPUT", "BAD_POSE", "BAD_WRENCH", "LANES", "MIN_NORM", "NativeSt
 #: Kernel code of the min-norm objective (min-sum is 1).
 MIN_NORM = 0
 
-#: Poses whose eliminations run together in the batch kernel, the innermost index of its group arrays
-#: (on the shipped 8-cable robot 64 was the fastest of 16, 32, 64, 128 and 256).
+#: Poses whose eliminations run together in the batch kernel, the innermost index of its group arrays.
 LANES = 64
 
 
@@ -82,7 +81,7 @@ class NativeStatus(PoseStatus):
 
     @property
     def label(self) -> str:
-        """The status as text, as :class:`~wrenchset.distribution.DistributionStatus` prints it."""
+        """The printed label: both infeasible outcomes print as ``infeasible``."""
         return "infeasible" if self.name.startswith("INFEASIBLE") else self.name.lower().replace("_", "-")
 
 
@@ -170,9 +169,11 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
     ``fe`` (P, n) is the external wrench at O_B; ``weight`` [N] >= 0 adds the
     gravity of platform and payload, ``[0, 0, -weight]`` at ``Q com``, to it.
     ``ref`` (1 or P, m) is the min-norm reference of tau_x, NaN for the middle
-    of the bounds.  ``work`` = (float64, int64 and int8 buffers, lanes): the
-    buffers of :func:`~wrenchset.distribution.native_layout.work_buffers`
-    for that many poses a group, cut here into the work arrays.  The chord
+    of the bounds.  ``work`` is None for a batch, whose work arrays are
+    allocated here for :data:`LANES` poses a group
+    (:func:`~wrenchset.distribution.native_layout.work_arrays`), or the
+    same arrays for one lane, as views of the caller's buffers
+    (:func:`~wrenchset.distribution.native_layout.carve_work`).  The chord
     lengths, cos and sin of beta_0 are also written to ``length``,
     ``cos_beta`` and ``sin_beta`` when these have P rows, and the cable
     states at the optimum to ``state`` (9, P, m; the fields of
@@ -209,9 +210,8 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
     m_token, n_token, lane_token = sizes
     m = len(m_token) if len(m_token) > 0 else anchors.shape[0]
     n = len(n_token) if len(n_token) > 0 else rows.shape[0]
-    fbuf, ibuf, bbuf, lanes_given = work
-    lanes = len(lane_token) if len(lane_token) > 0 else lanes_given
-    (pw, gw), _ = carve_work(fbuf, ibuf, bbuf, m, n, lanes)
+    pw, gw = work_arrays(m, n, LANES) if work is None else work
+    lanes = len(lane_token) if len(lane_token) > 0 else gw.ratio.shape[0]
     R3, arm, chord, W, rhs, fcab, L, c, s = pw.R3, pw.arm, pw.chord, pw.W, pw.rhs, pw.fcab, pw.L, pw.c, pw.s
     lo, hi, h, g, Z, t0, G, a = pw.lo, pw.hi, pw.h, pw.g, pw.Z, pw.t0, pw.G, pw.a
     J, Rg, y, t, dv, z, r, u = pw.J, pw.Rg, pw.y, pw.t, pw.dv, pw.z, pw.r, pw.u
@@ -397,8 +397,8 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
                     _fail(p, K.SOLVER_ERROR, _UNSOUND, -1, int(iterations[p]), outputs, extras)
 
 
-#: the same code inlined into the one-pose entry point, where a call with its work arrays costs about
-#: 1 us of the 5 us of a planning solve
+#: the same code inlined into the one-pose entry point, where a call would bind its work arrays again at
+#: every planning solve
 solve_one_block = njit(solve_block, inline="always")
 
 

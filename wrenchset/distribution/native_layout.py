@@ -44,9 +44,8 @@ import numpy as np
 
 from .._jit import njit
 
-__all__ = ["GroupWork", "MODEL_TAIL", "PoseWork", "TAIL", "carve_work", "model_arrays", "model_size", "take", "view",
-           "work_sizes",
-           "work_buffers"]
+__all__ = ["GroupWork", "MODEL_TAIL", "PoseWork", "TAIL", "borrowed_view", "carve_work", "model_arrays", "model_size",
+           "take", "view", "work_arrays", "work_buffers", "work_sizes"]
 
 PoseWork = namedtuple("PoseWork", "R3 arm chord W rhs fcab L c s lo hi h g Z t0 G a J Rg y t dv z r u active in_set "
                                   "pos ang")
@@ -58,7 +57,7 @@ GroupWork = namedtuple("GroupWork", "U b perm X ratio big factor pivot mask W_l 
 #: iteration cap), the sag factor q (:func:`wrenchset.bounds.model_limits`) and the accepted residual.
 MODEL_TAIL = ("weight", "validity_k", "objective", "feasibility", "pivot", "singular", "max_iter", "sag_q", "accept")
 #: Offset of each scalar of :data:`MODEL_TAIL` from the start of the tail.
-TAIL: Any = namedtuple("ModelTail", MODEL_TAIL)(*range(len(MODEL_TAIL)))  # fields named at run time
+TAIL: Any = namedtuple("ModelTail", MODEL_TAIL)(*range(len(MODEL_TAIL)))  # field names known at run time
 
 
 @njit(inline="always")
@@ -67,23 +66,23 @@ def take(buf, start, size):
     return buf[start:start + size], start + size
 
 
-def _view_intrinsic():
-    """``view(buf, start, shape)``: the C-contiguous array of ``shape`` (a tuple of ints) over the
-    elements of the C-contiguous ``buf`` from flat index ``start`` on, sharing its memory.
+def _view_intrinsic(owned: bool):
+    """An intrinsic ``f(buf, start, shape)``: the C-contiguous array of ``shape`` (a tuple of ints)
+    over the elements of the C-contiguous ``buf`` from flat index ``start`` on, sharing its memory;
+    counted as a reference to ``buf``'s memory when ``owned``, else not counted at all.
 
     What ``buf.ravel()[start:start + size].reshape(shape)`` gives, with its strides computed in the
-    compiled code from the shape (numba's reshape calls a helper the compiler cannot see into,
-    so that even with m and n compiled in, every stride of the work arrays would be a run-time
-    value, and the kernel compiled for the robot's m some 20 % slower).  The caller keeps
-    ``start + size`` within ``buf``.
+    compiled code from the shape (numba's reshape calls a helper the compiler cannot see into, so
+    that every stride would be a run-time value), and, not owned, without the two atomic updates
+    of a reference count that every owned view costs: some forty views cost a one-pose solve
+    more than the solve itself.  The caller keeps ``start + size`` within ``buf``.
     """
     from numba.core import cgutils, types
     from numba.core.extending import intrinsic
-    from numba.core.imputils import impl_ret_borrowed
+    from numba.core.imputils import impl_ret_borrowed, impl_ret_untracked
     from numba.np.arrayobj import make_array, populate_array
 
-    @intrinsic
-    def view(typingctx, buf, start, shape):
+    def typer(typingctx, buf, start, shape):
         if not (isinstance(buf, types.Array) and buf.layout == "C" and isinstance(shape, types.BaseTuple)):
             return None
         result = types.Array(buf.dtype, len(shape), "C")
@@ -101,33 +100,65 @@ def _view_intrinsic():
             offset = context.cast(builder, args[1], sig.args[1], types.intp)
             out = make_array(sig.return_type)(context, builder)
             populate_array(out, data=cgutils.gep_inbounds(builder, source.data, offset), shape=dims,
-                           strides=strides, itemsize=itemsize, meminfo=source.meminfo, parent=None)
-            return impl_ret_borrowed(context, builder, sig.return_type, out._getvalue())
+                           strides=strides, itemsize=itemsize, meminfo=source.meminfo if owned else None,
+                           parent=None)
+            finish = impl_ret_borrowed if owned else impl_ret_untracked
+            return finish(context, builder, sig.return_type, out._getvalue())
 
         return result(buf, start, shape), codegen
 
-    return view
+    typer.__name__ = "view" if owned else "borrowed_view"
+    return intrinsic(typer)
 
 
 try:
-    view = _view_intrinsic()
+    #: ``view(buf, start, shape)``: a view of part of ``buf`` that keeps ``buf``'s memory alive.
+    view = _view_intrinsic(owned=True)
+    #: ``borrowed_view(buf, start, shape)``: the same view, not reference-counted: only of a buffer
+    #: that an outer caller holds for as long as the view is used (an argument of the compiled entry
+    #: point), and never returned to Python.
+    borrowed_view = _view_intrinsic(owned=False)
 except ImportError:  # pragma: no cover - numba is a dependency
-    view = None
+    view = borrowed_view = None
 
 
 @njit(inline="always")
 def _piece(buf, start, shape):
-    """The C-contiguous ``shape`` array at ``buf[start:]`` (:data:`view`) and the offset after it."""
+    """The C-contiguous ``shape`` array at ``buf[start:]`` (:data:`borrowed_view`: ``buf`` is held by
+    the caller of the kernel) and the offset after it.
+    """
     size = 1
     for dim in shape:
         size *= dim
-    return view(buf, start, shape), start + size
+    return borrowed_view(buf, start, shape), start + size
+
+
+@njit(inline="always")
+def work_arrays(m, n, lanes):
+    """The arrays of :func:`carve_work`, the same named tuples, each allocated on its own (the group's
+    zeroed): the batch kernel's, because the compiler knows that separate allocations do not
+    overlap and optimises the pose solve around them (views of one buffer cost the batch some
+    5 to 10 % per pose).  ``tests/test_native.py`` checks that both give the same shapes and dtypes.
+    """
+    d = m - n
+    pose = PoseWork(np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), np.empty((n, m)), np.empty(n), np.empty(n),
+                    np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m),
+                    np.empty((m, d)), np.empty(m), np.empty((d, d)), np.empty(d), np.empty((d, d)), np.empty((d, d)),
+                    np.empty(d), np.empty(m), np.empty(d), np.empty(d), np.empty(d), np.empty(d + 1),
+                    np.empty(d + 1, dtype=np.int64), np.zeros(2 * m, dtype=np.int8), np.empty(3), np.empty(3))
+    group = GroupWork(np.zeros((n, m, lanes)), np.zeros((n, lanes)), np.zeros((m, lanes), dtype=np.int64),
+                      np.zeros((n, d + 1, lanes)), np.zeros(lanes), np.zeros(lanes), np.zeros(lanes),
+                      np.zeros(lanes, dtype=np.int64), np.zeros((m, lanes)), np.zeros((n, m, lanes)),
+                      np.zeros((n, lanes)), np.zeros((n, lanes)), np.zeros((m, lanes)), np.zeros((2, lanes)),
+                      np.zeros((5, m, lanes)), np.zeros((3, m, lanes)), np.zeros((m, lanes), dtype=np.int8))
+    return pose, group
 
 
 @njit(inline="always")
 def carve_work(f, i, b, m, n, lanes):
     """The work arrays for m cables, n DOF and ``lanes`` poses a group, as views of the buffers
-    f (float64), i (int64) and b (int8): ``((PoseWork, GroupWork), (floats, ints, bytes) used)``.
+    f (float64), i (int64) and b (int8), held by the caller: ``((PoseWork, GroupWork), (floats,
+    ints, bytes) used)``.  The one-pose entry's: three arrays to pass rather than some forty.
     """
     d = m - n
     fo = io = bo = 0
