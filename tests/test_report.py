@@ -286,3 +286,64 @@ def test_cli_report_and_resume(tmp_path, capsys):
     assert "no sweep to resume" in capsys.readouterr().err
     assert main(["report", str(CONFIG), "--out", str(out), "--orientations", "tilt=3"]) == 2
     assert "orientations: cannot read" in capsys.readouterr().err
+
+
+def test_a_map_is_the_same_whatever_was_drawn_before(robocrane):
+    """One figure draws every map: a map's pixels do not depend on the maps drawn before it
+    (its legend, colour bar, contours and marks are its own)."""
+    from PIL import Image
+
+    from wrenchset.report.figures import SectionMaps
+
+    x, y = np.linspace(-2.0, 2.0, 9), np.linspace(-1.0, 1.0, 5)
+    ramp = np.add.outer(y, x)
+    marked = np.array([[0.0, 0.0], [1.0, 0.5]])
+    a = dict(image=ramp, title="a", label="a [-]", contours=(0.0,), cmap="viridis")
+    b = dict(image=-2.0 * ramp, title="b", label="b [N]", marked=marked, marked_label="differs", cmap="magma")
+
+    def pixels(png: bytes) -> np.ndarray:
+        return np.asarray(Image.open(io.BytesIO(png)))
+
+    maps = SectionMaps(x, y, region=robocrane.workspace, dpi=40)
+    first_a, first_b, again_a = maps.png(**a), maps.png(**b), maps.png(**a)
+    alone_b = SectionMaps(x, y, region=robocrane.workspace, dpi=40).png(**b)
+    np.testing.assert_array_equal(pixels(first_a), pixels(again_a))
+    np.testing.assert_array_equal(pixels(first_b), pixels(alone_b))
+    assert not np.array_equal(pixels(first_a), pixels(first_b))
+    # the legend with the marks differs from the one without: the frames under them differ
+    bottom = slice(int(0.8 * pixels(first_a).shape[0]), None)
+    assert not np.array_equal(pixels(first_a)[bottom], pixels(first_b)[bottom])
+
+
+@pytest.mark.parametrize("values", [
+    np.array(["optimal", "infeasible", "optimal", "singular"]),
+    np.array([], dtype="U8"),
+    np.array([b"b", b"a", b"b"]),
+    np.array([f"s{i:02d}" for i in range(40)][::-1]),  # more labels than are compared one by one
+])
+def test_label_codes_are_numpy_unique(values):
+    from wrenchset.report.tables import label_codes
+
+    labels, codes = label_codes(values)
+    expected, inverse = np.unique(values.astype(str), return_inverse=True)
+    assert labels == [str(w) for w in expected] and codes.dtype == np.int32
+    np.testing.assert_array_equal(codes, inverse.reshape(-1))
+
+
+def test_packed_plotlyjs_is_kept_in_the_cache(tmp_path, monkeypatch):
+    """Packed once into the cache folder, then read back; an unwritable folder only costs the packing."""
+    import plotly.offline
+    from plotly.offline import get_plotlyjs
+
+    from wrenchset.report.html import packed_plotlyjs
+
+    packed = packed_plotlyjs(tmp_path)
+    assert gzip.decompress(base64.b64decode(packed)).decode() == get_plotlyjs()
+    kept = list(tmp_path.iterdir())
+    assert len(kept) == 1 and kept[0].read_text() == packed and kept[0].name.startswith("plotly-")
+    monkeypatch.setattr(plotly.offline, "get_plotlyjs", lambda: pytest.fail("packed again"))
+    assert packed_plotlyjs(tmp_path) == packed
+    monkeypatch.undo()
+    not_a_folder = tmp_path / "file"
+    not_a_folder.write_text("x")
+    assert packed_plotlyjs(not_a_folder) == packed and not_a_folder.read_text() == "x"

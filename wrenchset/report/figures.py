@@ -164,6 +164,7 @@ class SectionMaps:
         box = ax.get_position()
         cax = fig.add_axes((box.x1 + self._BAR_PAD / width, box.y0, self._BAR_WIDTH / width, box.height))
         self._colorbar = fig.colorbar(self._mesh, cax=cax)
+        cax.xaxis.set_visible(False)  # the bar's short axis has neither ticks nor label: nothing to draw
         # [figure fraction] where the legend hangs: below the x labels
         self._legend_at = (box.x0 + box.width / 2, box.y0 - 0.5 / height)
         self._fig, self._ax, self._cax = fig, ax, cax
@@ -174,9 +175,24 @@ class SectionMaps:
         for artist in changing:
             artist.set_visible(False)
         fig.canvas.draw()
-        self._frame = fig.canvas.copy_from_bbox(fig.bbox)
+        # the frame under each legend a map can have (the legend is the same for many maps)
+        self._frames = {(): fig.canvas.copy_from_bbox(fig.bbox)}
         for artist in changing:
             artist.set_visible(True)
+
+    def _frame(self, handles: list):
+        """The frame with the legend of ``handles`` drawn on it, made at its first use."""
+        key = tuple((id(h), h.get_label()) for h in handles)
+        frame = self._frames.get(key)
+        if frame is None:
+            canvas = self._fig.canvas
+            canvas.restore_region(self._frames[()])
+            legend = self._ax.legend(handles=handles, loc="upper center", bbox_to_anchor=self._legend_at,
+                                     bbox_transform=self._fig.transFigure, ncol=2, fontsize=7, frameon=False)
+            self._fig.draw_artist(legend)
+            legend.remove()
+            frame = self._frames[key] = canvas.copy_from_bbox(self._fig.bbox)
+        return frame
 
     def _changing(self) -> list:
         """What a map draws over the frame, in drawing order."""
@@ -184,8 +200,7 @@ class SectionMaps:
         contours = [] if self._contours is None else [self._contours]
         labels = [] if self._contours is None else list(self._contours.labelTexts)
         lines = [a for a in (self._outline, self._marks) if a is not None]
-        legend = [] if ax.get_legend() is None else [ax.get_legend()]
-        return [self._mesh, *contours, *lines, *labels, *ax.spines.values(), ax.title, *legend, self._cax]
+        return [self._mesh, *contours, *lines, *labels, *ax.spines.values(), ax.title, self._cax]
 
     def png(self, image: np.ndarray, *, title: str, label: str, contours: Sequence[float] = (),
             marked: np.ndarray | None = None, marked_label: str = "", cmap: str = "viridis",
@@ -215,10 +230,12 @@ class SectionMaps:
             lo = (float(finite.min()) if finite.size else 0.0) if lo is None else lo
             hi = (float(finite.max()) if finite.size else 1.0) if hi is None else hi
         # the colour bar listens to the mesh and redraws itself at each change: once is enough
-        with self._mesh.callbacks.blocked(signal="changed"):
+        norm = self._mesh.norm
+        with self._mesh.callbacks.blocked(signal="changed"), norm.callbacks.blocked(signal="changed"):
             self._mesh.set_array(data)
             self._mesh.set_cmap(cmap)
-        self._mesh.set_norm(Normalize(lo, hi))
+            norm.vmin, norm.vmax = lo, hi
+        self._colorbar.update_normal(self._mesh)
         self._colorbar.set_label(label)
         if self._contours is not None:
             self._contours.remove()
@@ -234,17 +251,14 @@ class SectionMaps:
         self._marks.set_data(xy[:, 0], xy[:, 1])
         self._marks.set_label(marked_label or "marked")
         handles = ([self._outline] if self._outline is not None else []) + ([self._marks] if has_marks else [])
-        if handles:
-            ax.legend(handles=handles, loc="upper center", bbox_to_anchor=self._legend_at,
-                      bbox_transform=self._fig.transFigure, ncol=2, fontsize=7, frameon=False)
-        elif ax.get_legend() is not None:
-            ax.get_legend().remove()
         ax.set_title(title, fontsize=10)
         canvas = self._fig.canvas
-        canvas.restore_region(self._frame)
+        canvas.restore_region(self._frame(handles))
         for artist in self._changing():
             self._fig.draw_artist(artist)
         buffer = io.BytesIO()
-        # as Figure.savefig writes it (matplotlib's PNG writer and metadata)
-        imsave(buffer, np.asarray(canvas.buffer_rgba()), format="png", origin="upper", dpi=self.dpi)
+        # as Figure.savefig writes it (matplotlib's PNG writer and metadata), with zlib's level 3 rather
+        # than 6: a file 6 % larger, encoded in two thirds of the time
+        imsave(buffer, np.asarray(canvas.buffer_rgba()), format="png", origin="upper", dpi=self.dpi,
+               pil_kwargs={"compress_level": 3})
         return buffer.getvalue()

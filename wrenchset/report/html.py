@@ -13,6 +13,7 @@ from __future__ import annotations
 import base64
 import gzip
 import html
+import logging
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +23,8 @@ from .._optional import require
 from .._files import write_text
 
 __all__ = ["Section", "write_html", "page_html", "sections_html", "markdown_to_html", "packed_plotlyjs"]
+
+log = logging.getLogger(__name__)
 
 _PAGE = Template("""<!DOCTYPE html>
 <html lang="en">
@@ -130,11 +133,37 @@ _LOADER = """<script>
 </script>"""
 
 
-def packed_plotlyjs() -> str:
-    """plotly.js, gzip-compressed (reproducibly: no time stamp) and base64-encoded."""
-    get_plotlyjs = require("plotly.offline", "report", "the report's interactive views").get_plotlyjs
+def packed_plotlyjs(cache: str | Path | None = None) -> str:
+    """plotly.js, gzip-compressed (reproducibly: no time stamp) and base64-encoded.
 
-    return base64.b64encode(gzip.compress(get_plotlyjs().encode("utf-8"), compresslevel=9, mtime=0)).decode("ascii")
+    Parameters
+    ----------
+    cache
+        A folder where the packed text is kept, in a file named by plotly's
+        version and the size of its ``plotly.min.js``, and read back by
+        later calls: packing takes about 0.2 s, reading it back a few
+        milliseconds.  A folder that cannot be written only costs the
+        packing each time.
+    """
+    plotly = require("plotly", "report", "the report's interactive views")
+
+    name = None
+    if cache is not None:
+        source = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
+        try:
+            name = Path(cache) / f"plotly-{plotly.__version__}-{source.stat().st_size}.js.gz.b64"
+            return name.read_text(encoding="ascii")
+        except (OSError, UnicodeDecodeError):
+            pass
+    from plotly.offline import get_plotlyjs
+
+    packed = base64.b64encode(gzip.compress(get_plotlyjs().encode("utf-8"), compresslevel=9, mtime=0)).decode("ascii")
+    if name is not None:
+        try:
+            write_text(name, packed)
+        except OSError as exc:
+            log.debug("cannot keep the packed plotly.js in %s: %s", name, exc)
+    return packed
 
 
 def _figure(fig, div_id: str) -> str:

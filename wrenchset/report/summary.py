@@ -14,6 +14,7 @@ import numpy as np
 
 from ..sweep import SweepResult
 from ..workspace import RegionLattice
+from .tables import label_codes
 
 __all__ = ["summarize", "summary_markdown", "position_aggregates", "region_measure", "run_times"]
 
@@ -70,8 +71,8 @@ def _extreme(cols: dict[str, np.ndarray], name: str, largest: bool) -> dict[str,
 
 
 def _counts(labels: np.ndarray) -> dict[str, int]:
-    names, counts = np.unique(np.asarray(labels).astype(str), return_counts=True)
-    return {str(n): int(c) for n, c in zip(names, counts)}
+    names, codes = label_codes(labels)
+    return {n: int(c) for n, c in zip(names, np.bincount(codes, minlength=len(names)))}
 
 
 def _fraction(mask: np.ndarray) -> float:

@@ -28,7 +28,7 @@ import numpy as np
 
 from .._files import atomic_path
 
-__all__ = ["arrow_table", "write_parquet", "write_csv"]
+__all__ = ["arrow_table", "label_codes", "write_parquet", "write_csv"]
 
 
 def arrow_table(columns: dict[str, np.ndarray]):
@@ -47,6 +47,36 @@ def arrow_table(columns: dict[str, np.ndarray]):
     return pa.Table.from_arrays(arrays, names=names)
 
 
+#: a text column with more distinct labels than this is coded by sorting it
+_FEW_LABELS = 16
+
+
+def label_codes(values: np.ndarray) -> tuple[list[str], np.ndarray]:
+    """The distinct labels of a text column, sorted, and the index (int32) of
+    each row's label among them: ``np.unique(values, return_inverse=True)``.
+
+    A sweep's status column holds a few labels: it is compared with each
+    label (a few passes over the column) rather than sorted, which costs
+    ten times as long for 10^5 rows.
+    """
+    values = np.asarray(values)
+    if values.dtype.kind != "U":
+        values = values.astype(str)
+    found: list = []
+    rest = values
+    while rest.size and len(found) <= _FEW_LABELS:
+        found.append(rest[0])
+        rest = rest[rest != rest[0]]
+    if rest.size:
+        labels, codes = np.unique(values, return_inverse=True)
+        return [str(w) for w in labels], codes.astype(np.int32).reshape(-1)
+    labels = sorted(found)
+    codes = np.empty(values.shape[0], dtype=np.int32)
+    for i, label in enumerate(labels):
+        codes[values == label] = i
+    return [str(w) for w in labels], codes
+
+
 # The arrays are made from their buffers: pyarrow.array() imports pandas, to
 # look for pandas objects in what it is given, which costs the report's first
 # run 0.4 s.
@@ -57,9 +87,9 @@ def _arrow_array(values: np.ndarray):
     if values.dtype.kind == "b":
         return pa.Array.from_buffers(pa.bool_(), n, [None, pa.py_buffer(np.packbits(values, bitorder="little"))])
     if values.dtype.kind in "US":
-        labels, codes = np.unique(values.astype(str), return_inverse=True)
-        indices = pa.Array.from_buffers(pa.int32(), n, [None, pa.py_buffer(codes.astype(np.int32))])
-        return pa.DictionaryArray.from_arrays(indices, _strings(labels.tolist())).cast(pa.large_string())
+        labels, codes = label_codes(values)
+        indices = pa.Array.from_buffers(pa.int32(), n, [None, pa.py_buffer(codes)])
+        return pa.DictionaryArray.from_arrays(indices, _strings(labels)).cast(pa.large_string())
     if values.dtype.kind in "iuf":
         values = np.ascontiguousarray(values, dtype=values.dtype.newbyteorder("="))
         validity, nulls = None, 0

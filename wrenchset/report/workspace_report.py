@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from .._jit import compile_seconds
+from .._jit import cache_dir, compile_seconds
 from .._json import finite_or_none
 from .._optional import require
 from ..poses import as_poses
@@ -229,7 +229,8 @@ def write_workspace_report(result: SweepResult, out: str | Path, *, heights=None
     with ThreadPoolExecutor(max_workers=2, thread_name_prefix="wrenchset-report") as pool:
         table = arrow_table(result.columns)
         written = [pool.submit(write_parquet, table, tables[0]), pool.submit(write_csv, table, tables[1])]
-        plotlyjs = pool.submit(packed_plotlyjs) if interactive else None
+        # packed once, then read from wrenchset's cache folder (beside the compiled kernels)
+        plotlyjs = pool.submit(packed_plotlyjs, cache_dir().parent) if interactive else None
         summary = summarize(result)
         per_point = position_aggregates(result)
 
