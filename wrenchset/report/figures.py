@@ -26,7 +26,8 @@ require("matplotlib", "report", "wrenchset.report.figures")
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.image import imsave  # noqa: E402
+import matplotlib  # noqa: E402
+from PIL import Image, PngImagePlugin  # noqa: E402  (matplotlib's own PNG writer)
 
 __all__ = ["region_outline", "section_map", "save_figure", "SectionMaps", "DEFAULT_DPI"]
 
@@ -103,6 +104,23 @@ def save_figure(fig: Figure, path: str | Path, dpi: int = DEFAULT_DPI) -> Path:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".").lower() or None)
     return path
+
+
+def _png(rgba: np.ndarray, dpi: int) -> bytes:
+    """An Agg canvas's pixels (H, W, 4) as PNG bytes, with the metadata that
+    ``Figure.savefig`` writes; RGB when every pixel is opaque (a quarter less
+    to compress), and zlib's level 3 rather than 6 (a file as small, made in
+    two thirds of the time)."""
+    mode = "RGBA"
+    if np.all(rgba[..., 3] == 255):
+        rgba, mode = np.ascontiguousarray(rgba[..., :3]), "RGB"
+    image = Image.frombuffer(mode, (rgba.shape[1], rgba.shape[0]), np.require(rgba, requirements="C"), "raw",
+                             mode, 0, 1)
+    info = PngImagePlugin.PngInfo()
+    info.add_text("Software", f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/")
+    buffer = io.BytesIO()
+    image.save(buffer, format="png", pnginfo=info, dpi=(dpi, dpi), compress_level=3)
+    return buffer.getvalue()
 
 
 class SectionMaps:
@@ -256,9 +274,4 @@ class SectionMaps:
         canvas.restore_region(self._frame(handles))
         for artist in self._changing():
             self._fig.draw_artist(artist)
-        buffer = io.BytesIO()
-        # as Figure.savefig writes it (matplotlib's PNG writer and metadata), with zlib's level 3 rather
-        # than 6: a file 6 % larger, encoded in two thirds of the time
-        imsave(buffer, np.asarray(canvas.buffer_rgba()), format="png", origin="upper", dpi=self.dpi,
-               pil_kwargs={"compress_level": 3})
-        return buffer.getvalue()
+        return _png(np.asarray(canvas.buffer_rgba()), self.dpi)
