@@ -69,7 +69,7 @@ def test_an_overflowing_payload_is_invalid_in_the_distribution(suspended):
 
 def test_a_heavy_cable_at_zero_force_is_slack_not_ok():
     """Under anchor 0 the vertical cable carries everything and the others have zero chord force:
-    a heavy cable at zero force has no finite sag, so the pose is slack (it was ok with NaN tensions)."""
+    a heavy cable at zero force has no finite sag, so the pose is slack, not ok with NaN tensions."""
     robot = point_robot_3()
     res = ws.solve_statics(robot, [[0, 0, 5], [1, 1, 5]], model="parabolic")
     assert res.status_labels() == ["slack", "ok"]
@@ -108,9 +108,9 @@ def test_linear_slack_poses_keep_the_exact_solution(robocrane):
 
 # --------------------------------------------------------------------------- item 6: the sag limit
 def test_tension_min_zero_min_sum_stops_at_the_sag_limit(suspended):
-    """tension.min = 0: min-sum used to drive the cables to where their own sag makes T_A reach
-    tension.max (tau_x of micronewtons, 2,039 m of cable on a 1 m chord, 'optimal'); now the lower
-    bound is the sag limit and the status says so."""
+    """tension.min = 0: min-sum does not drive the cables to where their own sag makes T_A reach
+    tension.max (tau_x of micronewtons, kilometres of cable on a 1 m chord): the lower bound is the
+    sag limit, and the status says so."""
     slack = suspended.with_changes(tension_min=np.zeros(8))
     poses = [[0, 0, 10], [5, -3, 15]]
     res = ws.distribute(slack, poses, objective="min-sum", check="elastic-catenary")

@@ -5,7 +5,7 @@ Figures are built on :class:`matplotlib.figure.Figure` with the Agg canvas,
 without pyplot, so that writing a report changes no global plotting state and
 needs no display.  :func:`section_map` makes one figure;
 :class:`SectionMaps` draws many maps of the sections of one lattice on one
-figure of fixed layout, several times faster a map.
+figure of fixed layout, drawing once what the maps share.
 """
 
 from __future__ import annotations

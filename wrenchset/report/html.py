@@ -141,9 +141,9 @@ def packed_plotlyjs(cache: str | Path | None = None) -> str:
     cache
         A folder where the packed text is kept, in a file named by plotly's
         version and the size of its ``plotly.min.js``, and read back by
-        later calls: packing takes about 0.2 s, reading it back a few
-        milliseconds.  A folder that cannot be written only costs the
-        packing each time.
+        later calls, so that plotly.js is compressed once per version of
+        plotly.  A folder that cannot be written only costs the packing each
+        time.
     """
     plotly = require("plotly", "report", "the report's interactive views")
 

@@ -1,11 +1,10 @@
 """The per-pose table of a sweep as files: ``poses.parquet`` and ``poses.csv``.
 
 Both files are written from one Arrow table made from the sweep's columns,
-without a pandas DataFrame.  The Parquet file holds what
-``pandas.DataFrame.to_parquet`` wrote before: the same columns and types
-(int64, float64, bool, large string), NaN stored as null, snappy compression
-(text columns dictionary-encoded, the others plain: a smaller file, written
-faster).
+without a pandas DataFrame.  The Parquet file holds the columns with the
+types pandas gives them (int64, float64, bool, large string), NaN stored as
+null, snappy compression (text columns dictionary-encoded, the others
+plain); ``pandas.read_parquet`` gives back ``SweepResult.table()``.
 
 The CSV file, one header line then one line per pose:
 
@@ -78,8 +77,8 @@ def label_codes(values: np.ndarray) -> tuple[list[str], np.ndarray]:
 
 
 # The arrays are made from their buffers: pyarrow.array() imports pandas, to
-# look for pandas objects in what it is given, which costs the report's first
-# run 0.4 s.
+# look for pandas objects in what it is given, which the report's first run
+# would pay for.
 def _arrow_array(values: np.ndarray):
     import pyarrow as pa
 
@@ -115,9 +114,9 @@ def _strings(words: list[str]):
 def write_parquet(table, path: str | Path) -> Path:
     """Write an Arrow table to ``path`` as Parquet (snappy), atomically.
 
-    Only text columns are dictionary-encoded: Arrow's default, every column,
-    makes the file of a 10^5-pose sweep larger (36 MB against 30 MB) and
-    takes four times as long to write.
+    Only text columns are dictionary-encoded: with Arrow's default, every
+    column, the sweep's floats (distinct values, which a dictionary does not
+    shorten) make a larger file, written more slowly.
     """
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -159,7 +158,7 @@ def write_csv(table, path: str | Path) -> Path:
     options = pcsv.WriteOptions(include_header=False, quoting_style="none")
     with atomic_path(path) as tmp:
         with pa.OSFile(str(tmp), "wb") as sink:
-            # Arrow quotes the names in a header of its own; the file's header is unquoted, as it was
+            # Arrow quotes the names in a header of its own; the file's header is unquoted
             sink.write(header)
             pcsv.write_csv(_csv_view(table), sink, options)
     return Path(path)
