@@ -27,7 +27,9 @@ with its table read back (``run_sweep(..., gather=True)``) and
 summaries), each the median of ``--repeat`` runs after a first one (whose
 writing, which imports the plotting and table libraries, is printed too),
 and their ratio, against the target: writing at most a third of the sweep's
-time at 10^5 poses.
+time at 10^5 poses.  At the largest of them it then times each part of the
+writing alone (the Arrow table, the CSV, the Parquet file, the summary, the
+maps, the meshes, plotly.js), wall and CPU, medians of ``--repeat``.
 """
 
 from __future__ import annotations
@@ -51,9 +53,52 @@ def _resolution_for(poses: float) -> int:
     return max(2, int(round(poses ** (1 / 3))))
 
 
+def _parts(result, folder: Path, repeat: int) -> dict[str, list[float]]:
+    """Median wall and CPU time [s] of each part of the writing, run alone, one after the other
+    (the report runs the tables and plotly.js on other threads while it draws the maps)."""
+    from wrenchset._jit import cache_dir
+    from wrenchset.report.html import packed_plotlyjs
+    from wrenchset.report.summary import position_aggregates, summarize
+    from wrenchset.report.tables import arrow_table, write_csv, write_parquet
+    from wrenchset.report.workspace_report import _aws_meshes, _export, _maps, feasible_boundary_mesh
+
+    table = arrow_table(result.columns)
+    per_point = position_aggregates(result)
+    summary = summarize(result)
+
+    def meshes():
+        boundary = feasible_boundary_mesh(result.plan.lattice, per_point["feasible"])
+        if boundary is not None:
+            _export(boundary, folder, "workspace")
+        for label, mesh in _aws_meshes(result, summary, []):
+            _export(mesh, folder, f"aws-{label}")
+
+    parts = {
+        "Arrow table of the columns": lambda: arrow_table(result.columns),
+        "poses.csv": lambda: write_csv(table, folder / "poses.csv"),
+        "poses.parquet": lambda: write_parquet(table, folder / "poses.parquet"),
+        "summary and per-point aggregates": lambda: (summarize(result), position_aggregates(result)),
+        "maps": lambda: _maps(result, per_point, folder, None, 100),
+        "meshes (workspace boundary, AWS views)": meshes,
+        "plotly.js, packed (from the cache)": lambda: packed_plotlyjs(cache_dir().parent),
+    }
+    out = {}
+    for name, fn in parts.items():
+        fn()
+        wall, cpu = [], []
+        for _ in range(repeat):
+            t0, c0 = time.perf_counter(), time.process_time()
+            fn()
+            wall.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+        out[name] = [float(np.median(wall)), float(np.median(cpu))]
+    return out
+
+
 def _report_times(plan, repeat: int, workers: int) -> dict:
     """Median wall times [s] of the report's sweep and of its writing, and
-    the writing's CPU time [s] (every thread), after a first run."""
+    the writing's CPU time [s] (every thread), after a first run; then the
+    parts of the writing one by one."""
     from wrenchset.report.workspace_report import write_workspace_report
     from wrenchset.sweep import run_sweep
 
@@ -65,6 +110,9 @@ def _report_times(plan, repeat: int, workers: int) -> dict:
             t1, c1 = time.perf_counter(), time.process_time()
             write_workspace_report(result, tmp)
             t2, c2 = time.perf_counter(), time.process_time()
+            if i == repeat:
+                with tempfile.TemporaryDirectory() as parts_dir:
+                    parts = _parts(result, Path(parts_dir), repeat)
         if i == 0:
             first = t2 - t1
             continue
@@ -72,7 +120,7 @@ def _report_times(plan, repeat: int, workers: int) -> dict:
         write.append(t2 - t1)
         cpu.append(c2 - c1)
     return {"report_sweep": float(np.median(sweep)), "report_write": float(np.median(write)),
-            "report_write_cpu": float(np.median(cpu)), "report_first_write": first}
+            "report_write_cpu": float(np.median(cpu)), "report_first_write": first, "report_parts": parts}
 
 
 def _child(size: float, repeat: int, chunk: int, workers: int, report: bool) -> dict:
@@ -157,6 +205,11 @@ def main() -> None:
         verdict = ("met" if ratio <= 1 / 3 else "NOT met") if size == 1e5 else "-"
         print(f"{r['poses']:>9,} {r['report_sweep']:>10.3f} {r['report_write']:>10.3f} "
               f"{r['report_write_cpu']:>14.3f} {r['report_first_write']:>16.3f} {ratio:>12.2f}  {verdict}")
+    size, r = reports[-1]
+    print(f"\nparts of the writing at {r['poses']:,} poses, each alone, median of {args.repeat}")
+    print(f"{'part':<40s} {'wall [s]':>9s} {'CPU [s]':>9s}")
+    for name, (wall, cpu) in r["report_parts"].items():
+        print(f"{name:<40s} {wall:>9.3f} {cpu:>9.3f}")
 
 
 if __name__ == "__main__":
