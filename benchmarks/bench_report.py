@@ -57,6 +57,7 @@ def _parts(result, folder: Path, repeat: int) -> dict[str, list[float]]:
     """Median wall and CPU time [s] of each part of the writing, run alone, one after the other
     (the report runs the tables and plotly.js on other threads while it draws the maps)."""
     from wrenchset._jit import cache_dir
+    from wrenchset.report.figures import DEFAULT_DPI
     from wrenchset.report.html import packed_plotlyjs
     from wrenchset.report.summary import position_aggregates, summarize
     from wrenchset.report.tables import arrow_table, write_csv, write_parquet
@@ -78,7 +79,7 @@ def _parts(result, folder: Path, repeat: int) -> dict[str, list[float]]:
         "poses.csv": lambda: write_csv(table, folder / "poses.csv"),
         "poses.parquet": lambda: write_parquet(table, folder / "poses.parquet"),
         "summary and per-point aggregates": lambda: (summarize(result), position_aggregates(result)),
-        "maps": lambda: _maps(result, per_point, folder, None, 100),
+        "maps": lambda: _maps(result, per_point, folder, None, DEFAULT_DPI),
         "meshes (workspace boundary, AWS views)": meshes,
         "plotly.js, packed (from the cache)": lambda: packed_plotlyjs(cache_dir().parent),
     }
