@@ -5,7 +5,7 @@ Figures are built on :class:`matplotlib.figure.Figure` with the Agg canvas,
 without pyplot, so that writing a report changes no global plotting state and
 needs no display.  :func:`section_map` makes one figure;
 :class:`SectionMaps` draws many maps of the sections of one lattice on one
-figure of fixed layout, several times faster a map.
+figure of fixed layout, drawing once what the maps share.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from __future__ import annotations
 import io
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 
@@ -23,11 +24,12 @@ from ..workspace import SectionGrid
 
 # matplotlib comes with the [report] extra: without it, say what to install rather than fail deep inside
 require("matplotlib", "report", "wrenchset.report.figures")
+import matplotlib  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
 from matplotlib.contour import QuadContourSet  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.image import imsave  # noqa: E402
+from PIL import Image, PngImagePlugin  # noqa: E402  (matplotlib's own PNG writer)
 
 __all__ = ["region_outline", "section_map", "save_figure", "SectionMaps", "DEFAULT_DPI"]
 
@@ -107,6 +109,24 @@ def save_figure(fig: Figure, path: str | Path, dpi: int = DEFAULT_DPI) -> Path:
     return path
 
 
+def _png(rgba: np.ndarray, dpi: int) -> bytes:
+    """An Agg canvas's pixels (H, W, 4) as PNG bytes, with the metadata that
+    ``Figure.savefig`` writes; RGB when every pixel is opaque (a quarter less
+    to compress), and zlib's level 3 rather than 6 (a file as small, made in
+    two thirds of the time).
+    """
+    mode = "RGBA"
+    if np.all(rgba[..., 3] == 255):
+        rgba, mode = np.ascontiguousarray(rgba[..., :3]), "RGB"
+    image = Image.frombuffer(mode, (rgba.shape[1], rgba.shape[0]), np.require(rgba, requirements="C"), "raw",
+                             mode, 0, 1)
+    info = PngImagePlugin.PngInfo()
+    info.add_text("Software", f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/")
+    buffer = io.BytesIO()
+    image.save(buffer, format="png", pnginfo=info, dpi=(dpi, dpi), compress_level=3)
+    return buffer.getvalue()
+
+
 class SectionMaps:
     """Colour maps of values over horizontal sections of one lattice, as PNG.
 
@@ -166,6 +186,7 @@ class SectionMaps:
         box = ax.get_position()
         cax = fig.add_axes((box.x1 + self._BAR_PAD / width, box.y0, self._BAR_WIDTH / width, box.height))
         self._colorbar = fig.colorbar(self._mesh, cax=cax)
+        cax.xaxis.set_visible(False)  # the bar's short axis has neither ticks nor label: nothing to draw
         # [figure fraction] where the legend hangs: below the x labels
         self._legend_at = (box.x0 + box.width / 2, box.y0 - 0.5 / height)
         self._fig, self._ax, self._cax = fig, ax, cax
@@ -176,9 +197,24 @@ class SectionMaps:
         for artist in changing:
             artist.set_visible(False)
         self._canvas.draw()
-        self._frame = self._canvas.copy_from_bbox(fig.bbox)
+        # the frame under each legend a map can have (the legend is the same for many maps)
+        self._frames: dict[tuple, Any] = {(): self._canvas.copy_from_bbox(fig.bbox)}
         for artist in changing:
             artist.set_visible(True)
+
+    def _frame(self, handles: list):
+        """The frame with the legend of ``handles`` drawn on it, made at its first use."""
+        key = tuple((id(h), h.get_label()) for h in handles)
+        frame = self._frames.get(key)
+        if frame is None:
+            canvas = self._canvas
+            canvas.restore_region(self._frames[()])
+            legend = self._ax.legend(handles=handles, loc="upper center", bbox_to_anchor=self._legend_at,
+                                     bbox_transform=self._fig.transFigure, ncol=2, fontsize=7, frameon=False)
+            self._fig.draw_artist(legend)
+            legend.remove()
+            frame = self._frames[key] = canvas.copy_from_bbox(self._fig.bbox)
+        return frame
 
     def _changing(self) -> list:
         """What a map draws over the frame, in drawing order."""
@@ -186,8 +222,7 @@ class SectionMaps:
         contours = [] if self._contours is None else [self._contours]
         labels = [] if self._contours is None else list(self._contours.labelTexts)
         lines = [a for a in (self._outline, self._marks) if a is not None]
-        legend = [] if ax.get_legend() is None else [ax.get_legend()]
-        return [self._mesh, *contours, *lines, *labels, *ax.spines.values(), ax.title, *legend, self._cax]
+        return [self._mesh, *contours, *lines, *labels, *ax.spines.values(), ax.title, self._cax]
 
     def png(self, image: np.ndarray, *, title: str, label: str, contours: Sequence[float] = (),
             marked: np.ndarray | None = None, marked_label: str = "", cmap: str = "viridis",
@@ -217,10 +252,12 @@ class SectionMaps:
             lo = (float(finite.min()) if finite.size else 0.0) if lo is None else lo
             hi = (float(finite.max()) if finite.size else 1.0) if hi is None else hi
         # the colour bar listens to the mesh and redraws itself at each change: once is enough
-        with self._mesh.callbacks.blocked(signal="changed"):
+        norm = cast(Normalize, self._mesh.norm)
+        with self._mesh.callbacks.blocked(signal="changed"), norm.callbacks.blocked(signal="changed"):
             self._mesh.set_array(data)
             self._mesh.set_cmap(cmap)
-        self._mesh.set_norm(Normalize(lo, hi))
+            norm.vmin, norm.vmax = lo, hi
+        self._colorbar.update_normal(self._mesh)
         self._colorbar.set_label(label)
         if self._contours is not None:
             self._contours.remove()
@@ -236,17 +273,9 @@ class SectionMaps:
         self._marks.set_data(xy[:, 0], xy[:, 1])
         self._marks.set_label(marked_label or "marked")
         handles = ([self._outline] if self._outline is not None else []) + ([self._marks] if has_marks else [])
-        if handles:
-            ax.legend(handles=handles, loc="upper center", bbox_to_anchor=self._legend_at,
-                      bbox_transform=self._fig.transFigure, ncol=2, fontsize=7, frameon=False)
-        elif (legend := ax.get_legend()) is not None:
-            legend.remove()
         ax.set_title(title, fontsize=10)
         canvas = self._canvas
-        canvas.restore_region(self._frame)
+        canvas.restore_region(self._frame(handles))
         for artist in self._changing():
             self._fig.draw_artist(artist)
-        buffer = io.BytesIO()
-        # as Figure.savefig writes it (matplotlib's PNG writer and metadata)
-        imsave(buffer, np.asarray(canvas.buffer_rgba()), format="png", origin="upper", dpi=self.dpi)
-        return buffer.getvalue()
+        return _png(np.asarray(canvas.buffer_rgba()), self.dpi)

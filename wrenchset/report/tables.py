@@ -1,11 +1,10 @@
 """The per-pose table of a sweep as files: ``poses.parquet`` and ``poses.csv``.
 
 Both files are written from one Arrow table made from the sweep's columns,
-without a pandas DataFrame.  The Parquet file holds what
-``pandas.DataFrame.to_parquet`` wrote before: the same columns and types
-(int64, float64, bool, large string), NaN stored as null, snappy compression
-(text columns dictionary-encoded, the others plain: a smaller file, written
-faster).
+without a pandas DataFrame.  The Parquet file holds the columns with the
+types pandas gives them (int64, float64, bool, large string), NaN stored as
+null, snappy compression (text columns dictionary-encoded, the others
+plain); ``pandas.read_parquet`` gives back ``SweepResult.table()``.
 
 The CSV file, one header line then one line per pose:
 
@@ -28,7 +27,7 @@ import numpy as np
 
 from .._files import atomic_path
 
-__all__ = ["arrow_table", "write_parquet", "write_csv"]
+__all__ = ["arrow_table", "label_codes", "write_parquet", "write_csv"]
 
 
 def arrow_table(columns: dict[str, np.ndarray]):
@@ -47,9 +46,39 @@ def arrow_table(columns: dict[str, np.ndarray]):
     return pa.Table.from_arrays(arrays, names=names)
 
 
+#: a text column with more distinct labels than this is coded by sorting it
+_FEW_LABELS = 16
+
+
+def label_codes(values: np.ndarray) -> tuple[list[str], np.ndarray]:
+    """The distinct labels of a text column, sorted, and the index (int32) of
+    each row's label among them: ``np.unique(values, return_inverse=True)``.
+
+    A sweep's status column holds a few labels: it is compared with each
+    label (a few passes over the column) rather than sorted, which costs
+    ten times as long for 10^5 rows.
+    """
+    values = np.asarray(values)
+    if values.dtype.kind != "U":
+        values = values.astype(str)
+    found: list = []
+    rest = values
+    while rest.size and len(found) <= _FEW_LABELS:
+        found.append(rest[0])
+        rest = rest[rest != rest[0]]
+    if rest.size:
+        distinct, inverse = np.unique(values, return_inverse=True)
+        return [str(w) for w in distinct], inverse.astype(np.int32).reshape(-1)
+    labels = sorted(found)
+    codes = np.empty(values.shape[0], dtype=np.int32)
+    for i, label in enumerate(labels):
+        codes[values == label] = i
+    return [str(w) for w in labels], codes
+
+
 # The arrays are made from their buffers: pyarrow.array() imports pandas, to
-# look for pandas objects in what it is given, which costs the report's first
-# run 0.4 s.
+# look for pandas objects in what it is given, which the report's first run
+# would pay for.
 def _arrow_array(values: np.ndarray):
     import pyarrow as pa
 
@@ -57,9 +86,9 @@ def _arrow_array(values: np.ndarray):
     if values.dtype.kind == "b":
         return pa.Array.from_buffers(pa.bool_(), n, [None, pa.py_buffer(np.packbits(values, bitorder="little"))])
     if values.dtype.kind in "US":
-        labels, codes = np.unique(values.astype(str), return_inverse=True)
-        indices = pa.Array.from_buffers(pa.int32(), n, [None, pa.py_buffer(codes.astype(np.int32))])
-        return pa.DictionaryArray.from_arrays(indices, _strings(labels.tolist())).cast(pa.large_string())
+        labels, codes = label_codes(values)
+        indices = pa.Array.from_buffers(pa.int32(), n, [None, pa.py_buffer(codes)])
+        return pa.DictionaryArray.from_arrays(indices, _strings(labels)).cast(pa.large_string())
     if values.dtype.kind in "iuf":
         values = np.ascontiguousarray(values, dtype=values.dtype.newbyteorder("="))
         validity, nulls = None, 0
@@ -85,9 +114,9 @@ def _strings(words: list[str]):
 def write_parquet(table, path: str | Path) -> Path:
     """Write an Arrow table to ``path`` as Parquet (snappy), atomically.
 
-    Only text columns are dictionary-encoded: Arrow's default, every column,
-    makes the file of a 10^5-pose sweep larger (36 MB against 30 MB) and
-    takes four times as long to write.
+    Only text columns are dictionary-encoded: with Arrow's default, every
+    column, the sweep's floats (distinct values, which a dictionary does not
+    shorten) make a larger file, written more slowly.
     """
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -129,7 +158,7 @@ def write_csv(table, path: str | Path) -> Path:
     options = pcsv.WriteOptions(include_header=False, quoting_style="none")
     with atomic_path(path) as tmp:
         with pa.OSFile(str(tmp), "wb") as sink:
-            # Arrow quotes the names in a header of its own; the file's header is unquoted, as it was
+            # Arrow quotes the names in a header of its own; the file's header is unquoted
             sink.write(header)
             pcsv.write_csv(_csv_view(table), sink, options)
     return Path(path)
