@@ -7,6 +7,34 @@ and elastic-catenary models.
 
 Data flows one way: robot file -> :class:`Robot` -> :class:`Poses` -> cable
 model -> result.
+
+Where each concept lives
+------------------------
+* the robot: ``robot`` (:class:`Robot` and its checks), ``regions`` (the
+  workspace), ``exchange`` (robot files: ``robot_file`` reads the YAML within
+  limits, ``robot_schema`` its keys, ``robot_reader`` builds the robot;
+  ``export`` writes meshes), ``_validate`` (the rules on values);
+* poses and geometry: ``poses``, ``geometry`` (chords), ``pose_core`` (the one
+  per-pose kernel core: rotation, chords, W_u and f_cab, the balance);
+* cable models: ``cables`` (``massless``, ``parabolic``, ``catenary``,
+  ``elastic``, ``stretch`` for the unstrained length, behind ``base``);
+* statics and bounds: ``statics`` (W_x, f_cab, the square statics, with the LU of ``linalg``),
+  ``bounds`` (chord-force bounds from the tension limits, Eq 13);
+* tension distribution: ``distribution`` (``problem`` and ``validation``,
+  ``objectives``, ``solve``, ``solution``, ``check``; the native solver in
+  ``native``, ``native_kernel``, ``native_pose``, ``native_layout`` and the
+  active-set routines ``_kernels``; the other solvers in ``backends``; the
+  planner ``planner`` with ``pose_data``);
+* available wrench sets: ``aws`` (``available``, ``zonotope`` with
+  ``zonotope_kernels`` and ``tableau``, ``margin`` with ``margin_kernel`` and
+  ``pose_kernels``, ``mesh`` with ``slice_kernels`` and ``mesh_kernels``,
+  ``required``, ``polytope``);
+* workspaces and reports: ``workspace`` (lattices), ``sweep`` (the chunked,
+  resumable evaluation), ``report`` (tables, maps, the HTML page);
+* outcomes and errors: ``status`` (one numbering of every status),
+  ``exceptions``, ``tolerances`` (one tolerance object, :data:`tol`);
+* compilation and threads: ``_jit`` (the kernel cache), ``warmup``,
+  ``parallel``, ``batch``; the command line: ``cli``.
 """
 
 from __future__ import annotations

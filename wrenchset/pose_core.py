@@ -23,7 +23,7 @@ import numpy as np
 
 from ._jit import njit
 
-__all__ = ["balance_residual", "chord_frame", "columns_into", "pose_chords", "rotation_into"]
+__all__ = ["balance_residual", "chord_frame", "columns_into", "finite_pose_and_wrench", "pose_chords", "rotation_into"]
 
 
 @njit
@@ -130,3 +130,15 @@ def balance_residual(W, t, rhs, fe, out, lanes) -> None:
             out[0, l] = max(out[0, l], abs(acc))
     for l in range(lanes):
         out[0, l] /= out[1, l]
+
+
+@njit(inline="always")
+def finite_pose_and_wrench(pose, wrench) -> bool:
+    """True when the six numbers of ``pose`` and every entry of ``wrench`` (n,) are finite."""
+    for k in range(6):
+        if not np.isfinite(pose[k]):
+            return False
+    for k in range(wrench.shape[0]):
+        if not np.isfinite(wrench[k]):
+            return False
+    return True

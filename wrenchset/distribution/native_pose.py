@@ -14,6 +14,7 @@ import numpy as np
 from .._jit import bound_call, njit
 from ..bounds import model_limits, validity_factor
 from ..exceptions import DistributionError, short_repr
+from ..pose_core import finite_pose_and_wrench
 from ..poses import real_array
 from ..robot import Robot
 from ..tolerances import tol
@@ -127,12 +128,8 @@ def solve_pose_into(pose, wrench, fbuf, ibuf, bbuf):
         code, or -1 (nothing written) when the pose or the wrench has a
         non-finite value.
     """
-    for k in range(6):
-        if not np.isfinite(pose[k]):
-            return BAD_INPUT
-    for k in range(wrench.shape[0]):
-        if not np.isfinite(wrench[k]):
-            return BAD_INPUT
+    if not finite_pose_and_wrench(pose, wrench):
+        return BAD_INPUT
     m, n = ibuf[0], ibuf[1]
     info, residual = borrowed_view(fbuf, 0, (5,)), borrowed_view(fbuf, 5, (1,))
     out = borrowed_view(fbuf, _FLOAT_HEAD, (2, m))

@@ -26,7 +26,7 @@ import numpy as np
 from .._jit import bound_call, njit
 from ..bounds import cable_bounds_into
 from ..exceptions import DistributionError, PoseError
-from ..pose_core import columns_into, pose_chords
+from ..pose_core import columns_into, finite_pose_and_wrench, pose_chords
 from ..robot import Robot
 from ..status import INFEASIBLE, OK, OPTIMAL, SINGULAR
 from ..tolerances import tol
@@ -151,12 +151,8 @@ def pose_program_into(pose, wrench, model, rows, work, data, code):
         bounds (``code``); 2: W_u is rank-deficient; -1: the pose or the
         wrench has a non-finite value (nothing written).
     """
-    for k in range(6):
-        if not np.isfinite(pose[k]):
-            return BAD_INPUT
-    for k in range(wrench.shape[0]):
-        if not np.isfinite(wrench[k]):
-            return BAD_INPUT
+    if not finite_pose_and_wrench(pose, wrench):
+        return BAD_INPUT
     m, n = code.shape[0], rows.shape[0]
     anchors, attachments, w, tension_min, tension_max, weights, ref, com, o = model_arrays(model, m)
     weight, objective, singular_tol = model[o + TAIL.weight], model[o + TAIL.objective], model[o + TAIL.singular]
