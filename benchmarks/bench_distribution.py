@@ -153,9 +153,7 @@ def planning_call_us(robot, pose6: np.ndarray, repeat: int) -> float:
 _MEMORY_SCRIPT = """
 import tracemalloc
 import numpy as np, wrenchset as ws
-from wrenchset.bounds import cable_bounds_into
-from wrenchset.distribution import _kernels as K
-from wrenchset.pose_core import balance_residual, columns_into, pose_chords
+from wrenchset.distribution.native import solve_native
 
 
 def peak_rss_mb():  # VmHWM: this process's peak resident set (ru_maxrss would include the parent's)
@@ -193,7 +191,7 @@ print({{"seconds": elapsed, "cache_misses": misses}})
 """
 
 
-@njit(parallel=True)
+@njit
 def _stage_kernel(position, rpy, fe, anchors, attachments, w, tension_min, tension_max, rows, upto, block):
     """The stages of the native pose solve, cumulatively up to ``upto`` (0: geometry and W_u;
     1: + bounds, a group at a time; 2: + elimination, a group of LANES poses at a time; 3: + reduced QP and its
@@ -202,7 +200,7 @@ def _stage_kernel(position, rpy, fe, anchors, attachments, w, tension_min, tensi
     """
     P, m, n = position.shape[0], anchors.shape[0], rows.shape[0]
     sink = np.zeros(P)
-    for blk in numba.prange((P + block - 1) // block):
+    for blk in range((P + block - 1) // block):  # one thread: the stages are timed on one
         pw, gw = work_arrays(m, n, LANES)  # as in the batch kernel
         R3, arm, chord, W, rhs, L, c, s, lo, hi = pw.R3, pw.arm, pw.chord, pw.W, pw.rhs, pw.L, pw.c, pw.s, pw.lo, pw.hi
         fcab = pw.fcab
