@@ -160,7 +160,7 @@ def facet_mesh(points, A, d, atol, flat_atol):
         a, b = starts[f], starts[f + 1]
         for i in range(a, b):
             edge[i] = rings[i] * P + rings[i + 1 if i + 1 < b else a]
-    edge.sort()
+    edge = edge[np.argsort(edge, kind="mergesort")]  # the module's one sort: no quicksort to compile
     for i in range(E):
         if i > 0 and edge[i] == edge[i - 1]:
             return False, none, no_faces

@@ -133,7 +133,10 @@ def slice_candidates(merged, centre, moment, on, side, flat_tol, slack):
     g = merged.shape[1]
     full = (np.int64(1) << g) - 1
     Gf = merged[:3]
-    Gm = np.ascontiguousarray(merged[3:])
+    Gm = np.empty((merged.shape[0] - 3, merged.shape[1]))  # a copy by loops: no ascontiguousarray to compile
+    for r in range(Gm.shape[0]):
+        for j in range(Gm.shape[1]):
+            Gm[r, j] = merged[r + 3, j]
     rhs = np.empty(3)
     for p in range(3):
         rhs[p] = moment[p] - centre[3 + p]
@@ -257,7 +260,10 @@ def distinct_points(points, atol):
     earlier kept one, in their order.
     """
     P = points.shape[0]
-    order = np.argsort(np.ascontiguousarray(points[:, 0]), kind="mergesort")
+    first = np.empty(P)
+    for p in range(P):
+        first[p] = points[p, 0]
+    order = np.argsort(first, kind="mergesort")
     kept = np.empty(P, dtype=np.int64)
     nk = 0
     start = 0
@@ -277,8 +283,9 @@ def distinct_points(points, atol):
             nk += 1
     out = np.empty((nk, 3))
     kept = kept[:nk][np.argsort(kept[:nk], kind="mergesort")]
-    for q, i in enumerate(kept):
-        out[q] = points[i]
+    for q in range(nk):  # element by element: a row assignment compiles a shape-mismatch error path
+        for j in range(3):
+            out[q, j] = points[kept[q], j]
     return out
 
 

@@ -56,8 +56,12 @@ def merged_span(G, parallel_tol, flat_tol):
         for r in range(n):
             acc += G[r, i] * G[r, i]
         norm[i] = np.sqrt(acc)
-    live = np.flatnonzero(norm > 0)
-    nl = live.shape[0]
+    nl = 0
+    live = np.empty(k, dtype=np.int64)
+    for i in range(k):
+        if norm[i] > 0:
+            live[nl] = i
+            nl += 1
     first = np.empty(nl, dtype=np.int64)
     orient = np.zeros(k, dtype=np.int8)
     for a in range(nl):
@@ -83,8 +87,11 @@ def merged_span(G, parallel_tol, flat_tol):
     is_rep = np.zeros(nl, dtype=np.bool_)
     for a in range(nl):
         is_rep[first[a]] = True
-    rank_of = np.cumsum(is_rep) - 1
-    g = int(is_rep.sum())
+    rank_of = np.empty(nl, dtype=np.int64)
+    g = 0
+    for a in range(nl):
+        g += is_rep[a]
+        rank_of[a] = g - 1
     group = np.full(k, -1, dtype=np.int64)
     merged = np.zeros((n, g))
     for a in range(nl):
@@ -132,7 +139,9 @@ def null_vector_into(M, x) -> None:
     then back substitution with the last unknown at 1.
     """
     d = M.shape[0]
-    col = np.arange(d)
+    col = np.empty(d, dtype=np.int64)
+    for k in range(d):
+        col[k] = k
     for k in range(d - 1):
         best, br, bc = -1.0, k, k
         for i in range(k, d):
@@ -207,7 +216,7 @@ def hyperplane_table(hull, merged, flat_tol, Jall, Joff, rowsets, drop, counts):
         acc = np.sqrt(acc)
         for a in range(d):
             D[a, j] /= acc
-    raw, ok, _ = hyperplane_normals(np.ascontiguousarray(D), flat_tol, Jall, Joff, rowsets, drop, counts)
+    raw, ok, _ = hyperplane_normals(D, flat_tol, Jall, Joff, rowsets, drop, counts)
     S = raw.shape[0]
     for q in range(S):
         if ok[q]:
@@ -240,7 +249,13 @@ def hyperplane_table(hull, merged, flat_tol, Jall, Joff, rowsets, drop, counts):
             on_all[q] = on_q
             side_all[q] = side_q
     # the first subset spanning each hyperplane stands for it
-    cand = np.flatnonzero(ok)
+    count = 0
+    cand = np.empty(ok.shape[0], dtype=np.int64)
+    for q in range(ok.shape[0]):
+        if ok[q]:
+            cand[count] = q
+            count += 1
+    cand = cand[:count]
     order = cand[np.argsort(on_all[cand], kind="mergesort")]
     firsts = np.empty(order.shape[0], dtype=np.int64)
     H = 0
@@ -258,7 +273,8 @@ def hyperplane_table(hull, merged, flat_tol, Jall, Joff, rowsets, drop, counts):
     size = np.empty(H, dtype=np.int64)
     for h in range(H):
         q = firsts[h]
-        normals[h] = raw[q]
+        for j in range(d):  # element by element: a row assignment compiles a shape-mismatch error path
+            normals[h, j] = raw[q, j]
         on[h] = on_all[q]
         side[h] = side_all[q]
         size[h] = _popcount(on[h])
