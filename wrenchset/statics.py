@@ -188,18 +188,18 @@ def equilibrium_residual(W: np.ndarray, x: np.ndarray, offset: np.ndarray, fe: n
 @njit
 def pose_scratch(m, n):
     """Per-thread scratch of :func:`solve_square_pose` for m cables and n DOF:
-    R, arm, chord, W, A, rhs, t, L, c, s, fcab (n,), and ``lane`` for :func:`balance_residual` at one
-    lane: W and rhs as (n, m, 1) and (n, 1) views, t (m, 1), f_e (n, 1) and its scratch (2, 1).
+    R, arm, chord, W, A, rhs, t, L, c, s, and ``lane`` for :func:`balance_residual` at one lane:
+    W and rhs as (n, m, 1) and (n, 1) views, t (m, 1), f_e (n, 1) and its scratch (2, 1).
     """
     W, rhs = np.empty((n, m)), np.empty(n)
     lane = (W.reshape((n, m, 1)), rhs.reshape((n, 1)), np.empty((m, 1)), np.empty((n, 1)), np.empty((2, 1)))
     return (np.empty((3, 3)), np.empty((m, 3)), np.empty((m, 3)), W, np.empty((n, m)), rhs, np.empty(m), np.empty(m),
-            np.empty(m), np.empty(m), np.empty(n), lane)
+            np.empty(m), np.empty(m), lane)
 
 
 @njit
 def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular_tol,
-                      R, arm, chord, W, A, rhs, t, L, c, s, fcab, lane):
+                      R, arm, chord, W, A, rhs, t, L, c, s, lane):
     """Eq 26 at one pose, in chord forces: fills t, L, c, s (m,), returns (status, residual).
 
     ``R`` (3, 3), ``arm``, ``chord`` (m, 3), ``W``, ``A`` (n, m), ``rhs`` (n,)
@@ -211,9 +211,10 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     """
     n, m = W.shape
     pose_chords(position, rpy, anchors, attachments, R, arm, chord)
-    columns_into(arm, chord, w, rows, W, fcab, L, c, s)
+    # t (n = m here) holds f_cab until it receives the right-hand side: one array less to pass per pose
+    columns_into(arm, chord, w, rows, W, t, L, c, s)
     for r in range(n):
-        rhs[r] = fe[r] - fcab[r]
+        rhs[r] = fe[r] - t[r]
     # element loops: a slice assignment compiles numba's shape-mismatch error path, seconds of it
     for r in range(n):
         t[r] = rhs[r]
@@ -243,11 +244,11 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
 def _linear_square_kernel(first, last, position, rpy, anchors, attachments, w, fe, rows, singular_tol, t, L, c, s,
                           status, residual) -> None:
     m, n = anchors.shape[0], rows.shape[0]
-    R, arm, chord, W, A, rhs, _, _, _, _, fcab, lane = pose_scratch(m, n)
+    R, arm, chord, W, A, rhs, _, _, _, _, lane = pose_scratch(m, n)
     for p in range(first, last):
         status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
                                                    singular_tol, R, arm, chord, W, A, rhs, t[p], L[p], c[p], s[p],
-                                                   fcab, lane)
+                                                   lane)
 
 
 def require_in_plane(robot: Robot, poses: Poses, what: str = "poses") -> None:

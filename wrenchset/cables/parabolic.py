@@ -167,10 +167,10 @@ def _square_state_kernel(first, last, position, rpy, anchors, attachments, w, va
                          out, status, residual) -> None:
     """Eq 26 and the cable states in one pass over the poses (no (P, m) temporaries)."""
     m, n = anchors.shape[0], rows.shape[0]
-    R, arm, chord, W, A, rhs, t, L, c, s, fcab, lane = pose_scratch(m, n)
+    R, arm, chord, W, A, rhs, t, L, c, s, lane = pose_scratch(m, n)
     for p in range(first, last):
         status[p], residual[p] = solve_square_pose(position[p], rpy[p], anchors, attachments, w, fe[p], rows,
-                                                   singular_tol, R, arm, chord, W, A, rhs, t, L, c, s, fcab, lane)
+                                                   singular_tol, R, arm, chord, W, A, rhs, t, L, c, s, lane)
         for i in range(m):
             store_state(out, p, i, t[i], c[i], s[i], L[i], w[i], validity_weight[i])
 
