@@ -185,6 +185,10 @@ def equilibrium_residual(W: np.ndarray, x: np.ndarray, offset: np.ndarray, fe: n
     return np.abs(res).max(-1) / scale
 
 
+# inlined where it is called per pose: as a call it would count a reference on each of its nine arrays
+_columns_into = njit(columns_into, inline="always")
+
+
 @njit
 def pose_scratch(m, n):
     """Per-thread scratch of :func:`solve_square_pose` for m cables and n DOF:
@@ -212,7 +216,7 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     n, m = W.shape
     pose_chords(position, rpy, anchors, attachments, R, arm, chord)
     # t (n = m here) holds f_cab until it receives the right-hand side: one array less to pass per pose
-    columns_into(arm, chord, w, rows, W, t, L, c, s)
+    _columns_into(arm, chord, w, rows, W, t, L, c, s)
     for r in range(n):
         rhs[r] = fe[r] - t[r]
     # element loops: a slice assignment compiles numba's shape-mismatch error path, seconds of it
