@@ -229,7 +229,9 @@ def polygon_fans(vertices, corners, counts, normals):
     """
     F = counts.shape[0]
     faces = np.empty((max(counts.sum() - 2 * F, 0), 3), dtype=np.int64)
-    cmax = max(counts.max(), 1) if F else 1
+    cmax = 1  # a loop, not counts.max(): numba's reduction is a compilation of its own
+    for f in range(F):
+        cmax = max(cmax, counts[f])
     rel = np.empty((cmax, 3))
     angle = np.empty(cmax)
     start = 0

@@ -278,7 +278,10 @@ def hyperplane_table(hull, merged, flat_tol, Jall, Joff, rowsets, drop, counts):
         on[h] = on_all[q]
         side[h] = side_all[q]
         size[h] = _popcount(on[h])
-    width = np.int64(1) << max(size.max(), 0) if H else 1
+    largest = 0  # a loop, not size.max(): numba's reduction is a compilation of its own
+    for h in range(H):
+        largest = max(largest, size[h])
+    width = np.int64(1) << largest if H else 1
     table = np.zeros((H, width), dtype=np.int64)
     keep = np.zeros((H, width), dtype=np.bool_)
     general = np.zeros(H, dtype=np.bool_)
