@@ -606,14 +606,15 @@ def test_null_space_of_zero_square_matrices():
 
 @pytest.mark.parametrize("m, n, lanes", [(8, 6, 1), (8, 6, 64), (6, 6, 1), (4, 3, 7), (12, 6, 64)])
 def test_work_buffers_hold_the_carved_work_arrays_exactly(m, n, lanes):
-    """The buffers of work_buffers, cut by carve_work, give the documented shapes and dtypes, those of
+    """Buffers of the lengths of work_sizes, cut by carve_work, give the documented shapes and dtypes, those of
     the batch kernel's work_arrays, none overlapping another (every entry written is read back),
     and fill the buffers exactly.
     """
-    from wrenchset.distribution.native_layout import carve_work, work_arrays, work_buffers
+    from wrenchset.distribution.native_layout import carve_work, work_arrays, work_sizes
 
     d = m - n
-    fbuf, ibuf, bbuf = work_buffers(m, n, lanes)
+    floats, ints, bytes_ = work_sizes(m, n, lanes)
+    fbuf, ibuf, bbuf = np.zeros(floats), np.zeros(ints, dtype=np.int64), np.zeros(bytes_, dtype=np.int8)
     (pose, group), used = getattr(carve_work, "py_func", carve_work)(fbuf, ibuf, bbuf, m, n, lanes)
     assert used == (fbuf.size, ibuf.size, bbuf.size)
     allocated = getattr(work_arrays, "py_func", work_arrays)(m, n, lanes)  # the batch kernel's own arrays

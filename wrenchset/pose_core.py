@@ -23,7 +23,8 @@ import numpy as np
 
 from ._jit import njit
 
-__all__ = ["balance_residual", "chord_frame", "columns_into", "finite_pose_and_wrench", "pose_chords", "rotation_into"]
+__all__ = ["balance_residual", "chord_frame", "columns_into", "columns_into_inlined", "finite_pose_and_wrench",
+           "pose_chords", "rotation_into"]
 
 
 @njit
@@ -101,6 +102,11 @@ def columns_into(arm, chord, w, rows, W, fcab, L, c, s) -> None:
         for r in range(n):
             W[r, i] = col[rows[r]]
             fcab[r] += weight_wrench[rows[r]]
+
+
+#: :func:`columns_into` inlined where it is called at every pose: as a call it counts a reference on
+#: each of its nine arrays, and hides from a kernel compiled for m and n the sizes of its loops
+columns_into_inlined = njit(columns_into, inline="always")
 
 
 @njit(inline="always")

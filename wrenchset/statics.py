@@ -25,7 +25,7 @@ from .exceptions import ModelError, PoseError
 from .geometry import ChordGeometry, chord_geometry
 from .linalg import lu_solve_inplace
 from .parallel import run_batch
-from .pose_core import balance_residual, columns_into, pose_chords
+from .pose_core import balance_residual, columns_into_inlined, pose_chords
 from .poses import Poses, as_poses, real_array
 from .robot import Robot
 from .status import OK, SINGULAR, SLACK
@@ -185,9 +185,6 @@ def equilibrium_residual(W: np.ndarray, x: np.ndarray, offset: np.ndarray, fe: n
     return np.abs(res).max(-1) / scale
 
 
-# inlined where it is called per pose: as a call it would count a reference on each of its nine arrays
-_columns_into = njit(columns_into, inline="always")
-
 
 @njit
 def pose_scratch(m, n):
@@ -216,7 +213,7 @@ def solve_square_pose(position, rpy, anchors, attachments, w, fe, rows, singular
     n, m = W.shape
     pose_chords(position, rpy, anchors, attachments, R, arm, chord)
     # t (n = m here) holds f_cab until it receives the right-hand side: one array less to pass per pose
-    _columns_into(arm, chord, w, rows, W, t, L, c, s)
+    columns_into_inlined(arm, chord, w, rows, W, t, L, c, s)
     for r in range(n):
         rhs[r] = fe[r] - t[r]
     # element loops: a slice assignment compiles numba's shape-mismatch error path, seconds of it

@@ -42,7 +42,7 @@ from .._jit import njit
 from ..bounds import BoundCode, cable_bounds_into
 from ..cables.parabolic import store_state
 from ..cables.stretch import unstrained_one
-from ..pose_core import balance_residual, columns_into, pose_chords
+from ..pose_core import balance_residual, columns_into_inlined, pose_chords
 from ..status import NON_FINITE_POSE, NON_FINITE_WRENCH, PoseStatus
 from ..tolerances import tol
 from . import _kernels as K
@@ -121,10 +121,9 @@ def reason_of(status: int, code: int, cable: int) -> str:
     return ""
 
 
-# The per-pose front end inlined here, where the kernel compiled for the robot's m and n sees the sizes
-# of its loops (as a call it would not): 12 % of the batch's CPU time on the shipped 8-cable robot.
-_pose_chords, _columns_into = njit(pose_chords, inline="always"), njit(columns_into, inline="always")
-_residual = balance_residual
+# The chords inlined here, as the columns are (pose_core.columns_into_inlined): the kernel compiled for the
+# robot's m and n then sees the sizes of their loops.
+_pose_chords = njit(pose_chords, inline="always")
 
 
 @njit
@@ -275,7 +274,7 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
                         rhs[k] -= ay * weight
                     elif row == 4:
                         rhs[k] += ax * weight
-            _columns_into(arm, chord, w, rows, W, fcab, L, c, s)
+            columns_into_inlined(arm, chord, w, rows, W, fcab, L, c, s)
             for k in range(n):
                 rhs[k] -= fcab[k]
             if geometry:
@@ -387,7 +386,7 @@ def solve_block(first, last, position, rpy, fe, weight, com, cables, limits, row
                         sound &= abs(state[f, p, i]) < np.inf
             if not sound:
                 _fail(p, K.SOLVER_ERROR, _UNSOUND, -1, iters, outputs, extras)
-        _residual(W_l, t_l, rhs_l, fe_l, lane_res, lanes)
+        balance_residual(W_l, t_l, rhs_l, fe_l, lane_res, lanes)
         for lane in range(count):
             p = group + lane
             if status[p] == K.OPTIMAL or status[p] == K.SAG_LIMIT:

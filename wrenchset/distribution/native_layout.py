@@ -5,8 +5,9 @@ field name, never by position.
 
 Work arrays
 -----------
-:func:`carve_work` cuts three flat buffers (float64, int64, int8, from
-:func:`work_buffers`) into the arrays of the pose solve, as two named tuples:
+:func:`carve_work` cuts three flat buffers (float64, int64, int8, of the
+lengths :func:`work_sizes` gives) into the arrays of the pose solve, as two
+named tuples:
 
 * :class:`PoseWork`, the arrays of one pose: R3 (3, 3), arm, chord (m, 3),
   W (n, m), rhs, fcab (n,), L, c, s, lo, hi, h, g (m,), Z (m, d), t0 (m,),
@@ -45,7 +46,7 @@ import numpy as np
 from .._jit import njit
 
 __all__ = ["GroupWork", "MODEL_TAIL", "PoseWork", "TAIL", "borrowed_view", "carve_work", "model_arrays", "model_size",
-           "take", "view", "work_arrays", "work_buffers", "work_sizes"]
+           "tail_index", "take", "view", "work_arrays", "work_sizes"]
 
 PoseWork = namedtuple("PoseWork", "R3 arm chord W rhs fcab L c s lo hi h g Z t0 G a J Rg y t dv z r u active in_set "
                                   "pos ang")
@@ -225,17 +226,14 @@ def work_sizes(m: int, n: int, lanes: int) -> tuple[int, int, int]:
     return pose_floats + group_floats, d + 1 + lanes * (m + 1), 2 * m + lanes * m
 
 
-def work_buffers(m: int, n: int, lanes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Zeroed buffers (float64, int64, int8) of the exact sizes :func:`carve_work` cuts for m cables,
-    n DOF and ``lanes`` poses a group.
-    """
-    floats, ints, bytes_ = work_sizes(m, n, lanes)
-    return np.zeros(floats), np.zeros(ints, dtype=np.int64), np.zeros(bytes_, dtype=np.int8)
-
-
 def model_size(m: int) -> int:
     """Length of the packed model of m cables."""
     return 11 * m + 3 + len(MODEL_TAIL)
+
+
+def tail_index(m: int, name: str) -> int:
+    """Index of the scalar ``name`` of :data:`MODEL_TAIL` in the packed model of m cables."""
+    return model_size(m) - len(MODEL_TAIL) + MODEL_TAIL.index(name)
 
 
 @njit(inline="always")

@@ -19,7 +19,7 @@ from ..poses import real_array
 from ..robot import Robot
 from ..tolerances import tol
 from .native_kernel import BAD_INPUT, NativeStatus, solve_one_block
-from .native_layout import MODEL_TAIL, TAIL, borrowed_view, carve_work, model_arrays, model_size, work_sizes
+from .native_layout import MODEL_TAIL, TAIL, borrowed_view, carve_work, model_arrays, model_size, tail_index, work_sizes
 from .validation import check_redundant, min_norm_reference, min_norm_weights
 
 __all__ = ["NATIVE_OBJECTIVES", "PoseSolver", "objective_code", "pack_model", "pose_buffers", "robot_arrays",
@@ -209,7 +209,7 @@ class PoseSolver:
         self.tau_x = self._out[1]
         self.active = bbuf[:m]
         self._model = fbuf[_FLOAT_HEAD + 2 * m:_FLOAT_HEAD + 2 * m + model.shape[0]]
-        self._weight_at = model.shape[0] - len(MODEL_TAIL) + TAIL.weight
+        self._weight_at = tail_index(m, "weight")
         self._zero_wrench = np.zeros(n)
         self._pose = np.zeros(6)
         self._rows = list(robot.wrench_rows)

@@ -30,7 +30,7 @@ from ..pose_core import columns_into, finite_pose_and_wrench, pose_chords
 from ..robot import Robot
 from ..status import INFEASIBLE, OK, OPTIMAL, SINGULAR
 from ..tolerances import tol
-from .native_layout import MODEL_TAIL, TAIL, model_arrays, model_size, take
+from .native_layout import TAIL, model_arrays, tail_index, take
 from .native_pose import pack_model
 from .objectives import OBJECTIVES, PoseProgram
 
@@ -311,7 +311,7 @@ class PoseData:
 
     def set_payload(self, payload: float) -> None:
         """[kg] the payload from the next :meth:`build` on (validated by the caller)."""
-        self.model[model_size(self.robot.m) - len(MODEL_TAIL) + TAIL.weight] = \
+        self.model[tail_index(self.robot.m, "weight")] = \
             (self.robot.mass + float(payload)) * self.robot.gravity
 
     def build(self, pose, wrench=None) -> int:
